@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "imucal/math/so3.hpp"
+#include "imucal/units.hpp"
 
 namespace imucal::filter {
 
@@ -20,7 +21,8 @@ constexpr double kDirectionDof = 2.0;  // a unit-vector observation constrains t
 template <int kParams>
 RobustCalibrator<kParams>::RobustCalibrator(const FilterOptions& options)
     : options_(options), settings_(options.robust) {
-  pending_ticks_.reserve(kMaxPendingTicks);
+  static_.pending_ticks.reserve(kMaxPendingTicks);
+  bootstrap_.pending_ticks.reserve(kMaxPendingTicks);
   detector_.set_known_noise(settings_.gyro_noise_radps, settings_.accel_noise_mps2,
                             settings_.mag_noise_uT);
   set_prior(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(),
@@ -34,26 +36,31 @@ void RobustCalibrator<kParams>::set_prior(const Eigen::Matrix3d& h, const Eigen:
                                           const Eigen::Vector3d& scale_sigma,
                                           const Eigen::Vector3d& bias_sigma,
                                           double misalignment_sigma) {
-  theta_ = Model::from_physical(h, bias);
-  P_.setZero();
+  Track& t = static_;
+  t.theta = Model::from_physical(h, bias);
+  t.P.setZero();
   for (int i = 0; i < 3; ++i) {
     // σ(1/h) = σ(h)/h²
     const double hii = h(i, i);
     const double sigma_w = scale_sigma[i] / (hii * hii);
     const int wi = kParams == 12 ? 4 * i : i;
-    P_(3 + wi, 3 + wi) = sigma_w * sigma_w;
+    t.P(3 + wi, 3 + wi) = sigma_w * sigma_w;
     if constexpr (Model::kHasBias) {
-      P_(3 + Model::kBiasIndex + i, 3 + Model::kBiasIndex + i) = bias_sigma[i] * bias_sigma[i];
+      t.P(3 + Model::kBiasIndex + i, 3 + Model::kBiasIndex + i) = bias_sigma[i] * bias_sigma[i];
     }
   }
   if constexpr (kParams == 12) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
-        if (r != c) P_(3 + 3 * r + c, 3 + 3 * r + c) = misalignment_sigma * misalignment_sigma;
+        if (r != c) t.P(3 + 3 * r + c, 3 + 3 * r + c) = misalignment_sigma * misalignment_sigma;
   }
-  prior_theta_ = theta_;
-  prior_param_cov_ = P_.template bottomRightCorner<kParams, kParams>();
+  t.segment_updates = 0;
+  t.last_process_noise_time_s = now_s_;
+  prior_theta_ = t.theta;
+  prior_param_cov_ = t.P.template bottomRightCorner<kParams, kParams>();
   restart_stream();
+  sync_bootstrap();
+  bootstrap_active_ = true;
 }
 
 template <int kParams>
@@ -67,17 +74,38 @@ void RobustCalibrator<kParams>::reset(const Calibration& prior) {
 
 template <int kParams>
 void RobustCalibrator<kParams>::drop_attitude() {
-  attitude_valid_ = false;
-  has_gravity_nav_ = false;
-  has_mag_nav_ = false;
+  static_.drop_attitude();
+  bootstrap_.drop_attitude();
   has_dip_ref_ = false;
-  R_nav_from_body_.setIdentity();
-  P_.template topLeftCorner<3, 3>().setZero();
-  P_.template topRightCorner<3, kParams>().setZero();
-  P_.template bottomLeftCorner<kParams, 3>().setZero();
-  pending_.reset();
-  pending_ticks_.clear();
-  pending_overflow_ = false;
+}
+
+template <int kParams>
+void RobustCalibrator<kParams>::sync_bootstrap() {
+  // a copy of the static track's state; the stretch starts afresh (no tick copies)
+  bootstrap_.theta = static_.theta;
+  bootstrap_.P = static_.P;
+  bootstrap_.R_nav_from_body = static_.R_nav_from_body;
+  bootstrap_.attitude_valid = static_.attitude_valid;
+  bootstrap_.gravity_nav = static_.gravity_nav;
+  bootstrap_.mag_nav = static_.mag_nav;
+  bootstrap_.has_gravity_nav = static_.has_gravity_nav;
+  bootstrap_.has_mag_nav = static_.has_mag_nav;
+  bootstrap_.last_process_noise_time_s = static_.last_process_noise_time_s;
+  bootstrap_.segment_updates = static_.segment_updates;
+  bootstrap_.clear_pending();
+}
+
+template <int kParams>
+const typename RobustCalibrator<kParams>::Track& RobustCalibrator<kParams>::published() const {
+  return static_.segment_updates > 0 || bootstrap_.segment_updates == 0 ? static_ : bootstrap_;
+}
+
+template <int kParams>
+double RobustCalibrator<kParams>::worst_scale_sigma(const Track& track) const {
+  const auto d = track.P.diagonal().template segment<kParams>(Track::kParamsAt);
+  double worst = 0.0;
+  for (int i = 0; i < 3; ++i) worst = std::max(worst, d[kParams == 12 ? 4 * i : i]);
+  return std::sqrt(worst);
 }
 
 template <int kParams>
@@ -90,29 +118,28 @@ void RobustCalibrator<kParams>::restart_stream() {
   has_previous_ = false;
   before_previous_candidate_ = false;
   static_fix_ = StaticFix{};
+  zero_rate_ = reference::BlockStatistics{};
   detector_.end_interval();
 }
 
 template <int kParams>
-void RobustCalibrator<kParams>::anchor_attitude(const Eigen::Vector3d& u_gravity, bool with_mag,
-                                                const Eigen::Vector3d& u_mag, double gravity_var) {
-  drop_attitude();
-  // The fix defines the navigation frame: body = nav at this moment.
-  R_nav_from_body_.setIdentity();
-  P_.template topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * gravity_var;
-  gravity_nav_ = u_gravity;
-  has_gravity_nav_ = true;
-  if (with_mag) {
-    mag_nav_ = u_mag;
-    has_mag_nav_ = true;
+void RobustCalibrator<kParams>::anchor_attitude(Track& track, const StaticDirections& d) {
+  track.drop_attitude();
+  // The fix defines the track's navigation frame: body = nav at this moment.
+  track.P.template topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * d.gravity_var;
+  track.gravity_nav = d.u_gravity;
+  track.has_gravity_nav = true;
+  if (d.mag_ok) {
+    track.mag_nav = d.u_mag;
+    track.has_mag_nav = true;
   }
-  attitude_valid_ = true;
+  track.attitude_valid = true;
 }
 
 template <int kParams>
 double RobustCalibrator<kParams>::offset_sigma_radps() const {
   if constexpr (!Model::kHasBias) return 0.0;
-  const auto d = P_.diagonal().template segment<3>(3 + Model::kBiasIndex);
+  const auto d = published().P.diagonal().template segment<3>(3 + Model::kBiasIndex);
   return std::sqrt(std::max(d.maxCoeff(), 0.0));
 }
 
@@ -120,7 +147,8 @@ template <int kParams>
 void RobustCalibrator<kParams>::step(const Tick& tick) {
   if (samples_ == 0) {
     first_time_s_ = tick.time_s - tick.dt_s;
-    last_process_noise_time_s_ = first_time_s_;
+    static_.last_process_noise_time_s = first_time_s_;
+    bootstrap_.last_process_noise_time_s = first_time_s_;
   }
   ++samples_;
   now_s_ = tick.time_s;
@@ -130,7 +158,7 @@ void RobustCalibrator<kParams>::step(const Tick& tick) {
   }
 
   const double gyro_var = detector_.gyro_noise_var_radps2();
-  const Eigen::Vector3d rate = Model::rate(theta_, tick.gyro_radps);
+  const Eigen::Vector3d rate = Model::rate(published().theta, tick.gyro_radps);
 
   // filter 1: random walk of the calibrated rate
   const double q = settings_.rate_process_radps * settings_.rate_process_radps;
@@ -148,7 +176,10 @@ void RobustCalibrator<kParams>::step(const Tick& tick) {
     // a value repeated exactly is the sensor holding its last sample, not a new one
     const bool held = tick.mag_uT == last_mag_uT_;
     last_mag_uT_ = tick.mag_uT;
-    if (!held && tick.time_s - last_mag_fix_time_s_ >= 1.0 / settings_.mag_fix_rate_hz) {
+    // the bootstrap needs only coarse fixes: a few per second keep its iterate in the basin
+    constexpr double kBootstrapFixRate_hz = 5.0;
+    const double fix_rate_hz = std::min(settings_.mag_fix_rate_hz, kBootstrapFixRate_hz);
+    if (!held && bootstrap_active_ && tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz) {
       current_.mag_fix_ticks = current_.tick_count;
       // the field as the body saw it at the end of the tick
       current_.mag_fix_uT = so3::exp(-rate * tick.mag_age_s) * tick.mag_uT;
@@ -163,7 +194,7 @@ void RobustCalibrator<kParams>::step(const Tick& tick) {
 template <int kParams>
 void RobustCalibrator<kParams>::close_block() {
   detector_.observe(current_.stats);
-  const Eigen::Vector3d mean_rate = Model::rate(theta_, current_.stats.gyro.mean());
+  const Eigen::Vector3d mean_rate = Model::rate(published().theta, current_.stats.gyro.mean());
   current_.candidate = detector_.is_candidate(current_.stats, mean_rate, offset_sigma_radps());
   if (has_previous_) {
     const bool is_static = before_previous_candidate_ && previous_.candidate && current_.candidate;
@@ -180,20 +211,11 @@ void RobustCalibrator<kParams>::close_block() {
 }
 
 template <int kParams>
-bool RobustCalibrator<kParams>::motion_mag_fixes_wanted() const {
-  // Coarse updates from short stretches while the scale is still uncertain, or when static
-  // intervals are rare; afterwards the static-to-static comparison alone sets the precision,
-  // free of the magnetometer's own (orientation-dependent) errors.
+bool RobustCalibrator<kParams>::bootstrap_wanted() const {
+  // Coarse updates from short stretches while the scale is still uncertain; afterwards the
+  // static-to-static comparison alone keeps the iterate in its basin.
   constexpr double kBootstrapScaleSigma = 3e-3;
-  constexpr double kStaticDrought_s = 30.0;
-  if (now_s_ - last_static_fix_time_s_ > kStaticDrought_s) return true;
-  const auto d = P_.diagonal().template segment<kParams>(3);
-  double worst = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const int wi = kParams == 12 ? 4 * i : i;
-    worst = std::max(worst, d[wi]);
-  }
-  return std::sqrt(worst) > kBootstrapScaleSigma;
+  return worst_scale_sigma(static_) > kBootstrapScaleSigma;
 }
 
 template <int kParams>
@@ -201,7 +223,11 @@ void RobustCalibrator<kParams>::commit(Block& block, bool is_static) {
   if (is_static) {
     ++counters_.static_blocks;
     detector_.confirm_static(block.stats);
-    if constexpr (Model::kHasBias) zero_rate_update(block.stats);
+    // zero-rate updates over a few blocks at once: the same information, a tenth of the updates
+    zero_rate_.gyro.sum += block.stats.gyro.sum;
+    zero_rate_.gyro.count += block.stats.gyro.count;
+    zero_rate_.duration_s += block.stats.duration_s;
+    if (zero_rate_.duration_s >= kZeroRateSpan_s) flush_zero_rate();
     // the attitude is held through a static block: its gyro samples served the zero-rate update
     static_fix_.accel.sum += block.stats.accel.sum;
     static_fix_.accel.count += block.stats.accel.count;
@@ -209,43 +235,95 @@ void RobustCalibrator<kParams>::commit(Block& block, bool is_static) {
     static_fix_.mag.count += block.stats.mag.count;
     static_fix_.span_s += block.stats.duration_s;
     static_fix_.interval_s += block.stats.duration_s;
-    if (static_fix_.span_s >= settings_.fix_interval_s) emit_static_fixes();
+    if (static_fix_.span_s >= settings_.fix_interval_s) {
+      flush_zero_rate();
+      emit_static_fixes();
+    }
     return;
   }
   ++counters_.moving_blocks;
+  flush_zero_rate();
   if (static_fix_.accel.count > 0 && static_fix_.interval_s >= settings_.static_min_s)
     emit_static_fixes();
   static_fix_ = StaticFix{};
   detector_.end_interval();
 
-  if (block.has_mag_fix && attitude_valid_ && motion_mag_fixes_wanted()) {
-    append_pending(block.ticks.data(), block.mag_fix_ticks);
-    const Eigen::Vector3d m = block.mag_fix_uT;
-    const double norm = m.norm();
-    if (mag_norm_ref_uT_ > 0.0 &&
-        std::abs(norm - mag_norm_ref_uT_) > settings_.field_norm_gate * mag_norm_ref_uT_) {
-      ++counters_.gated_magnetic;
-    } else if (norm > 0.0) {
-      if (!has_mag_nav_) {
-        propagate_pending();
-        mag_nav_ = R_nav_from_body_ * (m / norm);
-        has_mag_nav_ = true;
-        if (mag_norm_ref_uT_ <= 0.0) mag_norm_ref_uT_ = norm;
-      } else {
-        const double timing_rad = block.mag_fix_rate_radps * settings_.mag_timing_s;
-        const double var = detector_.mag_noise_var_uT2() / (norm * norm) +
-                           settings_.heading_floor_rad * settings_.heading_floor_rad +
-                           timing_rad * timing_rad;
-        const std::array<DirectionFix, 1> fixes{DirectionFix{m / norm, mag_nav_, var, &mag_scale_}};
-        if (segment_update<1>(fixes)) ++counters_.mag_fixes;
-      }
-      last_mag_fix_time_s_ = now_s_;
+  // while the bootstrap runs, the static track's update starts from the bootstrap's θ and
+  // integrates its stretch there: integrating it at its own θ tick by tick would be wasted
+  append_pending(static_, block.ticks.data(), block.tick_count, bootstrap_active_);
+  if (bootstrap_active_) bootstrap_motion_fixes(block);
+}
+
+template <int kParams>
+bool RobustCalibrator<kParams>::bootstrap_brief_stop_fix(const Block& block) {
+  // Without a magnetometer the bootstrap has only gravity: at a brief stop in the motion (low
+  // rate, |a| ≈ g) the specific force is gravity up to the hand's linear acceleration, a tilt
+  // error of a few degrees — coarse, but enough to keep the static track's iterate in its basin.
+  constexpr double kBriefStopRate_radps = 0.3;
+  constexpr double kBriefStopGravity_mps2 = 0.3;
+  constexpr double kBriefStopTilt_rad = 0.05;
+  Track& t = bootstrap_;
+  if (options_.reference != Reference::accel || !t.attitude_valid || !t.has_gravity_nav ||
+      block.stats.accel.count == 0)
+    return false;
+  const Eigen::Vector3d a = block.stats.accel.mean();
+  const double excess_mps2 = std::abs(a.norm() - units::kStandardGravity_mps2);
+  if (excess_mps2 > kBriefStopGravity_mps2 ||
+      Model::rate(t.theta, block.stats.gyro.mean()).norm() > kBriefStopRate_radps)
+    return false;
+  append_pending(t, block.ticks.data(), block.tick_count);
+  const double tilt_rad = excess_mps2 / units::kStandardGravity_mps2;
+  const double var = kBriefStopTilt_rad * kBriefStopTilt_rad + tilt_rad * tilt_rad;
+  const std::array<DirectionFix, 1> fixes{
+      DirectionFix{a.normalized(), t.gravity_nav, var, &brief_stop_scale_}};
+  segment_update<1>(t, fixes, t.theta);
+  return true;
+}
+
+template <int kParams>
+void RobustCalibrator<kParams>::flush_zero_rate() {
+  if constexpr (Model::kHasBias) {
+    if (zero_rate_.gyro.count > 0) {
+      zero_rate_update(static_, zero_rate_);
+      if (bootstrap_active_) zero_rate_update(bootstrap_, zero_rate_);
     }
-    append_pending(block.ticks.data() + block.mag_fix_ticks,
-                   block.tick_count - block.mag_fix_ticks);
-  } else {
-    append_pending(block.ticks.data(), block.tick_count);
   }
+  zero_rate_ = reference::BlockStatistics{};
+}
+
+template <int kParams>
+void RobustCalibrator<kParams>::bootstrap_motion_fixes(Block& block) {
+  Track& t = bootstrap_;
+  if (bootstrap_brief_stop_fix(block)) return;
+  if (!(block.has_mag_fix && t.attitude_valid)) {
+    append_pending(t, block.ticks.data(), block.tick_count);
+    return;
+  }
+  append_pending(t, block.ticks.data(), block.mag_fix_ticks);
+  const Eigen::Vector3d m = block.mag_fix_uT;
+  const double norm = m.norm();
+  if (mag_norm_ref_uT_ > 0.0 &&
+      std::abs(norm - mag_norm_ref_uT_) > settings_.field_norm_gate * mag_norm_ref_uT_) {
+    ++counters_.gated_magnetic;
+  } else if (norm > 0.0) {
+    if (!t.has_mag_nav) {
+      propagate_pending(t);
+      t.mag_nav = t.R_nav_from_body * (m / norm);
+      t.has_mag_nav = true;
+      if (mag_norm_ref_uT_ <= 0.0) mag_norm_ref_uT_ = norm;
+    } else {
+      const double timing_rad = block.mag_fix_rate_radps * settings_.mag_timing_s;
+      const double var = detector_.mag_noise_var_uT2() / (norm * norm) +
+                         settings_.heading_floor_rad * settings_.heading_floor_rad +
+                         timing_rad * timing_rad;
+      const std::array<DirectionFix, 1> fixes{
+          DirectionFix{m / norm, t.mag_nav, var, &motion_mag_scale_}};
+      if (segment_update<1>(t, fixes, t.theta)) ++counters_.mag_fixes;
+    }
+    last_mag_fix_time_s_ = now_s_;
+  }
+  append_pending(t, block.ticks.data() + block.mag_fix_ticks,
+                 block.tick_count - block.mag_fix_ticks);
 }
 
 template <int kParams>
@@ -255,27 +333,28 @@ void RobustCalibrator<kParams>::emit_static_fixes() {
   if (!have_accel) return;
   last_static_fix_time_s_ = now_s_;
 
+  StaticDirections d;
   const Eigen::Vector3d a = static_fix_.accel.mean();
-  const Eigen::Vector3d u_gravity = a.normalized();
+  d.u_gravity = a.normalized();
   const double accel_var = detector_.accel_noise_var_mps4();
-  const double gravity_var = accel_var / (static_fix_.accel.count * a.squaredNorm()) +
-                             settings_.tilt_floor_rad * settings_.tilt_floor_rad;
+  d.gravity_var = accel_var / (static_fix_.accel.count * a.squaredNorm()) +
+                  settings_.tilt_floor_rad * settings_.tilt_floor_rad;
 
-  bool mag_ok = have_mag;
-  Eigen::Vector3d u_mag = Eigen::Vector3d::UnitX();
-  double mag_var = 0.0;
+  d.mag_ok = have_mag;
+  d.u_mag = Eigen::Vector3d::UnitX();
+  d.mag_var = 0.0;
   if (have_mag) {
     const Eigen::Vector3d m = static_fix_.mag.mean();
     const double norm = m.norm();
-    u_mag = m / norm;
-    mag_var = detector_.mag_noise_var_uT2() / (static_fix_.mag.count * norm * norm) +
-              settings_.heading_floor_rad * settings_.heading_floor_rad;
-    const double dip = std::acos(std::clamp(u_gravity.dot(u_mag), -1.0, 1.0));
+    d.u_mag = m / norm;
+    d.mag_var = detector_.mag_noise_var_uT2() / (static_fix_.mag.count * norm * norm) +
+                settings_.heading_floor_rad * settings_.heading_floor_rad;
+    const double dip = std::acos(std::clamp(d.u_gravity.dot(d.u_mag), -1.0, 1.0));
     if (mag_norm_ref_uT_ > 0.0 &&
         std::abs(norm - mag_norm_ref_uT_) > settings_.field_norm_gate * mag_norm_ref_uT_)
-      mag_ok = false;
-    if (has_dip_ref_ && std::abs(dip - dip_ref_rad_) > settings_.dip_gate_rad) mag_ok = false;
-    if (!mag_ok) {
+      d.mag_ok = false;
+    if (has_dip_ref_ && std::abs(dip - dip_ref_rad_) > settings_.dip_gate_rad) d.mag_ok = false;
+    if (!d.mag_ok) {
       ++counters_.gated_magnetic;
     } else {
       if (mag_norm_ref_uT_ <= 0.0) mag_norm_ref_uT_ = norm;
@@ -286,144 +365,206 @@ void RobustCalibrator<kParams>::emit_static_fixes() {
     }
   }
 
-  if (!attitude_valid_) {
-    anchor_attitude(u_gravity, mag_ok, u_mag, gravity_var);
-  } else {
-    const bool use_gravity = has_gravity_nav_;
-    const bool use_mag = mag_ok && has_mag_nav_;
-    const DirectionFix gravity{u_gravity, gravity_nav_, gravity_var, &gravity_scale_};
-    const DirectionFix field{u_mag, mag_nav_, mag_var, &mag_scale_};
-    bool accepted = true;
-    if (use_gravity && use_mag) {
-      accepted = segment_update<2>({gravity, field});
-      if (accepted) {
-        ++counters_.gravity_fixes;
-        ++counters_.mag_fixes;
-      }
-    } else if (use_gravity) {
-      accepted = segment_update<1>({gravity});
-      if (accepted) ++counters_.gravity_fixes;
-    } else if (use_mag) {
-      accepted = segment_update<1>({field});
-      if (accepted) ++counters_.mag_fixes;
-    } else {
-      propagate_pending();
-    }
-    if (!accepted) {
-      // A static fix is the most reliable reference there is: when the attitude carried by the
-      // gyro disagrees with it beyond the gate, the carried attitude is what gets dropped.
-      ++counters_.reanchors;
-      anchor_attitude(u_gravity, mag_ok, u_mag, gravity_var);
-    }
-    // a reference seen for the first time is anchored where the attitude now stands
-    if (!has_gravity_nav_) {
-      gravity_nav_ = R_nav_from_body_ * u_gravity;
-      has_gravity_nav_ = true;
-    }
-    if (mag_ok && !has_mag_nav_) {
-      mag_nav_ = R_nav_from_body_ * u_mag;
-      has_mag_nav_ = true;
-    }
-  }
+  if (bootstrap_active_) static_update(bootstrap_, d, bootstrap_.theta);
+  // the static track's iterate starts where the bootstrap stands (the same when inactive)
+  static_update(static_, d, bootstrap_.theta);
+  bootstrap_active_ = bootstrap_wanted();
+  if (!bootstrap_active_) sync_bootstrap();
+
   static_fix_.accel = {};
   static_fix_.mag = {};
   static_fix_.span_s = 0.0;
 }
 
 template <int kParams>
-void RobustCalibrator<kParams>::append_pending(const GyroTick* ticks, int count) {
-  if (!attitude_valid_) return;
-  const double gyro_var = detector_.gyro_noise_var_radps2();
-  for (int i = 0; i < count; ++i) {
-    pending_.integrate(theta_, ticks[i].gyro_radps, ticks[i].dt_s, gyro_var);
-    if (pending_ticks_.size() < kMaxPendingTicks) pending_ticks_.push_back(ticks[i]);
-    else pending_overflow_ = true;
+void RobustCalibrator<kParams>::static_update(Track& track, const StaticDirections& d,
+                                              const typename Model::Params& start_theta) {
+  if (!track.attitude_valid) {
+    anchor_attitude(track, d);
+    return;
+  }
+  const bool use_gravity = track.has_gravity_nav;
+  const bool use_mag = d.mag_ok && track.has_mag_nav;
+  const bool learn = &track == &static_;  // only static fixes of the static track teach λ
+  AdaptiveNoiseScale unused_gravity = gravity_scale_;
+  AdaptiveNoiseScale unused_mag = mag_scale_;
+  const DirectionFix gravity{d.u_gravity, track.gravity_nav, d.gravity_var,
+                             learn ? &gravity_scale_ : &unused_gravity};
+  const DirectionFix field{d.u_mag, track.mag_nav, d.mag_var, learn ? &mag_scale_ : &unused_mag};
+  const bool spans_motion = track.pending.duration_s > 0.0;
+  bool accepted = true;
+  if (use_gravity && use_mag) {
+    accepted = segment_update<2>(track, {gravity, field}, start_theta);
+    if (accepted && learn) {
+      ++counters_.gravity_fixes;
+      ++counters_.mag_fixes;
+    }
+  } else if (use_gravity) {
+    accepted = segment_update<1>(track, {gravity}, start_theta);
+    if (accepted && learn) ++counters_.gravity_fixes;
+  } else if (use_mag) {
+    accepted = segment_update<1>(track, {field}, start_theta);
+    if (accepted && learn) ++counters_.mag_fixes;
+  } else {
+    propagate_pending(track);
+  }
+  if (accepted && spans_motion && (use_gravity || use_mag)) ++track.segment_updates;
+  if (!accepted) {
+    // A static fix is the most reliable reference there is: when the attitude carried by the
+    // gyro disagrees with it beyond the gate, the carried attitude is what gets dropped.
+    if (learn) ++counters_.reanchors;
+    anchor_attitude(track, d);
+  }
+  // a reference seen for the first time is anchored where the attitude now stands
+  if (!track.has_gravity_nav) {
+    track.gravity_nav = track.R_nav_from_body * d.u_gravity;
+    track.has_gravity_nav = true;
+  }
+  if (d.mag_ok && !track.has_mag_nav) {
+    track.mag_nav = track.R_nav_from_body * d.u_mag;
+    track.has_mag_nav = true;
   }
 }
 
 template <int kParams>
-void RobustCalibrator<kParams>::integrate_pending(const typename Model::Params& theta,
+void RobustCalibrator<kParams>::append_pending(Track& track, const GyroTick* ticks, int count,
+                                               bool defer) const {
+  if (!track.attitude_valid) return;
+  if (defer && track.pending_ticks.empty()) track.pending_deferred = true;
+  if (!defer) ensure_integrated(track);
+  const double gyro_var = detector_.gyro_noise_var_radps2();
+  for (int i = 0; i < count; ++i) {
+    if (track.pending_ticks.size() >= kMaxPendingTicks) {
+      // too long to keep: from here on only the running preintegration is left
+      ensure_integrated(track);
+      track.pending_overflow = true;
+    }
+    if (track.pending_deferred)
+      track.pending.accumulate(track.theta, ticks[i].gyro_radps, ticks[i].dt_s, gyro_var);
+    else
+      track.pending.integrate(track.theta, ticks[i].gyro_radps, ticks[i].dt_s, gyro_var);
+    if (!track.pending_overflow) track.pending_ticks.push_back(ticks[i]);
+  }
+}
+
+template <int kParams>
+void RobustCalibrator<kParams>::ensure_integrated(Track& track) const {
+  if (!track.pending_deferred) return;
+  Preintegration full;
+  track.pending_deferred = false;  // integrate_pending reads the ticks, not the running state
+  integrate_pending(track, track.theta, full);
+  track.pending.delta_R = full.delta_R;
+  track.pending.jacobian = full.jacobian;
+}
+
+template <int kParams>
+void RobustCalibrator<kParams>::integrate_pending(const Track& track,
+                                                  const typename Model::Params& theta,
                                                   Preintegration& out) const {
-  if (pending_overflow_) {
+  if (track.pending_overflow) {
     // first-order correction of the running preintegration
-    out = pending_;
-    out.delta_R = pending_.delta_R * so3::exp(pending_.jacobian * (theta - theta_));
+    out = track.pending;
+    out.delta_R = track.pending.delta_R * so3::exp(track.pending.jacobian * (theta - track.theta));
     return;
   }
   out.reset();
-  for (const GyroTick& t : pending_ticks_) out.integrate(theta, t.gyro_radps, t.dt_s, 0.0);
-  out.noise_var_rad2 = pending_.noise_var_rad2;
+  for (const GyroTick& t : track.pending_ticks) out.integrate(theta, t.gyro_radps, t.dt_s, 0.0);
+  out.noise_var_rad2 = track.pending.noise_var_rad2;
 }
 
 template <int kParams>
-void RobustCalibrator<kParams>::add_parameter_process_noise() {
-  const double elapsed_s = now_s_ - last_process_noise_time_s_;
-  last_process_noise_time_s_ = now_s_;
+void RobustCalibrator<kParams>::add_parameter_process_noise(Track& track) const {
+  const double elapsed_s = now_s_ - track.last_process_noise_time_s;
+  track.last_process_noise_time_s = now_s_;
   if constexpr (Model::kHasBias) {
     if (elapsed_s > 0.0) {
       const double q = settings_.bias_instability_radps_per_sqrt_s;
       for (int i = 0; i < 3; ++i)
-        P_(3 + Model::kBiasIndex + i, 3 + Model::kBiasIndex + i) += q * q * elapsed_s;
+        track.P(3 + Model::kBiasIndex + i, 3 + Model::kBiasIndex + i) += q * q * elapsed_s;
     }
   }
 }
 
 template <int kParams>
-double RobustCalibrator<kParams>::stretch_noise_var_rad2() const {
+double RobustCalibrator<kParams>::stretch_noise_var_rad2(const Track& track) const {
   // gyro white noise, plus the model error that grows with the angle turned (systematic, so it
   // adds up linearly rather than as a random walk)
-  const double model_rad = settings_.rate_model_error * pending_.rotation_rad;
-  return pending_.noise_var_rad2 + model_rad * model_rad;
+  const double model_rad = settings_.rate_model_error * track.pending.rotation_rad;
+  return track.pending.noise_var_rad2 + model_rad * model_rad;
 }
 
 template <int kParams>
-void RobustCalibrator<kParams>::propagate_pending() {
-  add_parameter_process_noise();
-  if (attitude_valid_ && pending_.duration_s > 0.0) {
+void RobustCalibrator<kParams>::propagate_pending(Track& track) {
+  add_parameter_process_noise(track);
+  ensure_integrated(track);
+  const Preintegration& pending = track.pending;
+  if (track.attitude_valid && pending.duration_s > 0.0) {
     // δφ⁺ = ΔRᵀ δφ + J δθ + noise
     Covariance<kState> F = Covariance<kState>::Identity();
-    F.template topLeftCorner<3, 3>() = pending_.delta_R.transpose();
-    F.template topRightCorner<3, kParams>() = pending_.jacobian;
-    P_ = F * P_ * F.transpose();
-    P_.template topLeftCorner<3, 3>().diagonal().array() += stretch_noise_var_rad2();
-    R_nav_from_body_ = so3::orthonormalize(R_nav_from_body_ * pending_.delta_R);
+    F.template topLeftCorner<3, 3>() = pending.delta_R.transpose();
+    F.template topRightCorner<3, kParams>() = pending.jacobian;
+    const Covariance<kState> propagated = F.lazyProduct(track.P).lazyProduct(F.transpose());
+    track.P = propagated;
+    track.P.template topLeftCorner<3, 3>().diagonal().array() += stretch_noise_var_rad2(track);
+    track.R_nav_from_body = so3::orthonormalize(track.R_nav_from_body * pending.delta_R);
   }
-  pending_.reset();
-  pending_ticks_.clear();
-  pending_overflow_ = false;
+  track.clear_pending();
 }
 
 template <int kParams>
 template <int kFixes>
-bool RobustCalibrator<kParams>::segment_update(const std::array<DirectionFix, kFixes>& fixes) {
-  add_parameter_process_noise();
+bool RobustCalibrator<kParams>::segment_update(Track& track,
+                                               const std::array<DirectionFix, kFixes>& fixes,
+                                               const typename Model::Params& start_theta) {
+  add_parameter_process_noise(track);
   // Augmented error ξ = [δφ at the stretch's start (3), δθ, n: gyro noise on the end attitude (3)]
   constexpr int kAug = kState + 3;
   constexpr int kMeas = 3 * kFixes;
   using AugVector = StateVector<kAug>;
   Covariance<kAug> P0 = Covariance<kAug>::Zero();
-  P0.template topLeftCorner<kState, kState>() = P_;
+  P0.template topLeftCorner<kState, kState>() = track.P;
   P0.template bottomRightCorner<3, 3>() =
-      Eigen::Matrix3d::Identity() * std::max(stretch_noise_var_rad2(), 1e-18);
+      Eigen::Matrix3d::Identity() * std::max(stretch_noise_var_rad2(track), 1e-18);
   Covariance<kMeas> R = Covariance<kMeas>::Zero();
   for (int k = 0; k < kFixes; ++k)
     R.template block<3, 3>(3 * k, 3 * k) =
         Eigen::Matrix3d::Identity() * (fixes[k].variance * fixes[k].scale->lambda);
 
   AugVector xi = AugVector::Zero();
+  xi.template segment<kParams>(3) = start_theta - track.theta;
+  // The stretch at an iterate θ_i: integrated afresh only when θ_i has moved so far from the
+  // last integration that the first-order form ΔR(θ_i) ≈ ΔR(θ_ref)·Exp(J·(θ_i − θ_ref)) would
+  // be off by more than a negligible share of any fix's noise (second order in that angle).
+  constexpr double kRelinearise_rad = 1e-3;
+  Preintegration reference = track.pending;
+  typename Model::Params theta_ref = track.theta;
+  if (track.pending_deferred) {
+    integrate_pending(track, start_theta, reference);
+    theta_ref = start_theta;
+  }
+  const auto preintegrate_at = [&](const typename Model::Params& theta_i, Preintegration& out) {
+    const Eigen::Vector3d correction = reference.jacobian * (theta_i - theta_ref);
+    if (correction.norm() > kRelinearise_rad) {
+      integrate_pending(track, theta_i, reference);
+      theta_ref = theta_i;
+      out = reference;
+      return;
+    }
+    out = reference;
+    out.delta_R = reference.delta_R * so3::exp(correction);
+  };
   Preintegration pre;
   MeasurementMatrix<kMeas, kAug> H;
   StateVector<kMeas> residual;
   Eigen::Matrix<double, kAug, kMeas> K;
   // the end attitude at iterate ξ: R·Exp(δφ0)·ΔR(θ + δθ)·Exp(n)
   const auto end_attitude = [&](const AugVector& x, const Preintegration& p) -> Eigen::Matrix3d {
-    return R_nav_from_body_ * so3::exp(x.template head<3>()) * p.delta_R *
+    return track.R_nav_from_body * so3::exp(x.template head<3>()) * p.delta_R *
            so3::exp(x.template tail<3>());
   };
   for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
-    // Integrate the stretch again with the current iterate of θ (Gauss–Newton on the fix).
-    const typename Model::Params theta_i = theta_ + xi.template segment<kParams>(3);
-    integrate_pending(theta_i, pre);
+    // The stretch with the current iterate of θ (Gauss–Newton on the fix).
+    preintegrate_at(track.theta + xi.template segment<kParams>(3), pre);
     const Eigen::Matrix3d R_end = end_attitude(xi, pre);
     for (int k = 0; k < kFixes; ++k) {
       // u = Exp(−δφ_end)·R_endᵀ v ≈ û + [û]× δφ_end, δφ_end = ΔRᵀ δφ0 + J δθ + n
@@ -434,24 +575,26 @@ bool RobustCalibrator<kParams>::segment_update(const std::array<DirectionFix, kF
       H.template block<3, 3>(3 * k, kState) = skew;
       residual.template segment<3>(3 * k) = fixes[k].measured_body - predicted;
     }
-    const Eigen::Matrix<double, kAug, kMeas> PHt = P0 * H.transpose();
-    const Covariance<kMeas> S = H * PHt + R;
+    const Eigen::Matrix<double, kAug, kMeas> PHt = P0.lazyProduct(H.transpose());
+    const Covariance<kMeas> S = H.lazyProduct(PHt) + R;
     const Eigen::LLT<Covariance<kMeas>> llt(S);
     if (llt.info() != Eigen::Success) {
-      propagate_pending();
+      propagate_pending(track);
       return false;
     }
     if (iteration == 0) {
-      const double nis = residual.dot(llt.solve(residual));
+      // the innovation against the prior, linearised at the starting iterate
+      const StateVector<kMeas> innovation = residual + H * xi;
+      const double nis = innovation.dot(llt.solve(innovation));  // once per fix
       for (int k = 0; k < kFixes; ++k)
         fixes[k].scale->observe(nis / kFixes, kDirectionDof, settings_.chi2_gate);
       if (!(nis <= settings_.chi2_gate * kFixes)) {
         ++counters_.gated_chi2;
-        propagate_pending();
+        propagate_pending(track);
         return false;
       }
     }
-    K = llt.solve(PHt.transpose()).transpose();
+    K = PHt.lazyProduct(spd_inverse<kMeas>(S, llt));
     // ξ_{i+1} = K (r_i + H_i ξ_i): the iterated-EKF step from the prior
     const AugVector next = K * (residual + H * xi);
     const double step = (next - xi).norm();
@@ -459,67 +602,77 @@ bool RobustCalibrator<kParams>::segment_update(const std::array<DirectionFix, kF
     if (step < 1e-10) break;
   }
   // geometry at the converged iterate
-  const typename Model::Params theta_new = theta_ + xi.template segment<kParams>(3);
-  integrate_pending(theta_new, pre);
+  const typename Model::Params theta_new = track.theta + xi.template segment<kParams>(3);
+  preintegrate_at(theta_new, pre);
   const Eigen::Matrix3d R_end = end_attitude(xi, pre);
 
-  const Covariance<kAug> I_KH = Covariance<kAug>::Identity() - K * H;
-  const Covariance<kAug> P_aug = I_KH * P0 * I_KH.transpose() + K * R * K.transpose();
+  // Joseph form (eq. 7); the products are small and fixed-size, so coefficient-based
+  const Covariance<kAug> I_KH = Covariance<kAug>::Identity() - K.lazyProduct(H);
+  const Covariance<kAug> P_aug = I_KH.lazyProduct(P0).lazyProduct(I_KH.transpose()) +
+                                 K.lazyProduct(R).lazyProduct(K.transpose());
   // back to [δφ at the end, δθ]
   Eigen::Matrix<double, kState, kAug> T = Eigen::Matrix<double, kState, kAug>::Zero();
   T.template block<3, 3>(0, 0) = pre.delta_R.transpose();
   T.template block<3, kParams>(0, 3) = pre.jacobian;
   T.template block<3, 3>(0, kState) = Eigen::Matrix3d::Identity();
   T.template block<kParams, kParams>(3, 3).setIdentity();
-  P_ = T * P_aug * T.transpose();
-  P_ = 0.5 * (P_ + P_.transpose());
-  theta_ = theta_new;
-  R_nav_from_body_ = so3::orthonormalize(R_end);
-  pending_.reset();
-  pending_ticks_.clear();
-  pending_overflow_ = false;
-  updates_ += kFixes;
+  track.P = T.lazyProduct(P_aug).lazyProduct(T.transpose());
+  track.P = 0.5 * (track.P + track.P.transpose());
+  track.theta = theta_new;
+  track.R_nav_from_body = so3::orthonormalize(R_end);
+  track.clear_pending();
+  if (&track == &static_) updates_ += kFixes;
   guard_numerics();
   return true;
 }
 
 template <int kParams>
-void RobustCalibrator<kParams>::zero_rate_update(const reference::BlockStatistics& block) {
-  add_parameter_process_noise();
+void RobustCalibrator<kParams>::zero_rate_update(Track& track,
+                                                 const reference::BlockStatistics& block) {
+  add_parameter_process_noise(track);
   const Eigen::Vector3d m = block.gyro.mean();
   // At rest the gyro reads its offset: m̄ = b + noise, exactly linear. (Written as 0 = W·m̄ − W·b
   // instead, the update would pull W towards 0, since the noise of m̄ then scales with W.)
   MeasurementMatrix<3, kState> H = MeasurementMatrix<3, kState>::Zero();
   H.template rightCols<kParams>() = Model::bias_jacobian();
-  const StateVector<3> innovation = m - Model::bias(theta_);
+  const StateVector<3> innovation = m - Model::bias(track.theta);
   const double var = detector_.gyro_noise_var_radps2() / block.gyro.count +
                      kZeroRateFloor_radps * kZeroRateFloor_radps;
   const Covariance<3> R = Covariance<3>::Identity() * var;
   StateVector<kState> error = StateVector<kState>::Zero();
   const UpdateOutcome outcome =
-      joseph_update<kState, 3>(error, P_, innovation, H, R, settings_.chi2_gate * 4.0);
+      joseph_update<kState, 3>(error, track.P, innovation, H, R, settings_.chi2_gate * 4.0);
+  const bool counted = &track == &static_;
   if (!outcome.applied) {
-    ++counters_.gated_chi2;
+    if (counted) ++counters_.gated_chi2;
     return;
   }
-  if (attitude_valid_) R_nav_from_body_ = R_nav_from_body_ * so3::exp(error.template head<3>());
-  theta_ += error.template tail<kParams>();
-  ++counters_.zero_rate_updates;
-  ++updates_;
+  if (track.attitude_valid)
+    track.R_nav_from_body = track.R_nav_from_body * so3::exp(error.template head<3>());
+  track.theta += error.template tail<kParams>();
+  if (counted) {
+    ++counters_.zero_rate_updates;
+    ++updates_;
+  }
   guard_numerics();
 }
 
 template <int kParams>
 void RobustCalibrator<kParams>::guard_numerics() {
-  if (P_.allFinite() && theta_.allFinite() && (P_.diagonal().array() >= 0.0).all() &&
-      R_nav_from_body_.allFinite())
-    return;
+  const auto healthy = [](const Track& t) {
+    return t.P.allFinite() && t.theta.allFinite() && (t.P.diagonal().array() >= 0.0).all() &&
+           t.R_nav_from_body.allFinite();
+  };
+  if (healthy(static_) && healthy(bootstrap_)) return;
   ++numerical_resets_;
   spdlog::warn("robust filter: non-finite covariance or state; parameters reset to the prior");
-  theta_ = prior_theta_;
-  P_.setZero();
-  P_.template bottomRightCorner<kParams, kParams>() = prior_param_cov_;
+  static_.theta = prior_theta_;
+  static_.P.setZero();
+  static_.P.template bottomRightCorner<kParams, kParams>() = prior_param_cov_;
+  static_.segment_updates = 0;
   restart_stream();
+  sync_bootstrap();
+  bootstrap_active_ = true;
 }
 
 template <int kParams>
@@ -528,9 +681,10 @@ Calibration RobustCalibrator<kParams>::calibration() const {
   c.method = Method::robust;
   c.model = kParams == 3 ? GyroModel::scale : (kParams == 6 ? GyroModel::scale_bias : GyroModel::full);
   c.reference = options_.reference;
-  const Eigen::Matrix3d W = Model::inverse_scale(theta_);
+  const Track& track = published();
+  const Eigen::Matrix3d W = Model::inverse_scale(track.theta);
   const Eigen::Matrix3d H = W.inverse();
-  const Eigen::Vector3d bias = Model::bias(theta_);
+  const Eigen::Vector3d bias = Model::bias(track.theta);
   c.matrix = H;
   c.bias_radps = bias;
 
@@ -547,7 +701,7 @@ Calibration RobustCalibrator<kParams>::calibration() const {
     G.template block<3, 1>(9, p) = db;
   }
   const Eigen::Matrix<double, 12, 12> cov =
-      G * P_.template bottomRightCorner<kParams, kParams>() * G.transpose();
+      G * track.P.template bottomRightCorner<kParams, kParams>() * G.transpose();
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col)
       c.matrix_sigma(r, col) = std::sqrt(std::max(cov(3 * r + col, 3 * r + col), 0.0));

@@ -30,11 +30,26 @@ struct GyroPreintegration {
     Eigen::Matrix3d jr;
     so3::exp_and_right_jacobian(phi, step, jr);
     // J_{k+1} = Exp(φ)ᵀ J_k + Jr(φ)·D(m)·dt
-    jacobian = step.transpose() * jacobian + (jr * dt_s) * Model::rate_jacobian(theta, measured_radps);
-    delta_R = delta_R * step;
+    // small fixed-size products: coefficient-based (lazyProduct), not Eigen's blocked GEMM
+    // (through temporaries: a lazy product must not write the matrix it reads)
+    const Eigen::Matrix<double, 3, kParams> next_jacobian =
+        step.transpose().lazyProduct(jacobian) +
+        Model::times_rate_jacobian(jr * dt_s, theta, measured_radps);
+    const Eigen::Matrix3d next_delta_R = delta_R.lazyProduct(step);
+    jacobian = next_jacobian;
+    delta_R = next_delta_R;
     noise_var_rad2 += gyro_noise_var_radps2 * dt_s * dt_s;
     duration_s += dt_s;
     rotation_rad += phi.norm();
+  }
+
+  // Only noise, duration and angle turned; delta_R and jacobian are left for a later
+  // integration of the same ticks (a stretch whose geometry may never be needed at this θ).
+  void accumulate(const typename Model::Params& theta, const Eigen::Vector3d& measured_radps,
+                  double dt_s, double gyro_noise_var_radps2) {
+    noise_var_rad2 += gyro_noise_var_radps2 * dt_s * dt_s;
+    duration_s += dt_s;
+    rotation_rad += Model::rate(theta, measured_radps).norm() * dt_s;
   }
 };
 

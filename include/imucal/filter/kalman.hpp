@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 
@@ -22,24 +23,36 @@ struct UpdateOutcome {
   double nis = 0.0;  // zᵀ S⁻¹ z, the normalised innovation squared
 };
 
+// S⁻¹ of a small symmetric positive definite S whose Cholesky factorisation succeeded: closed
+// form up to 4×4 (Eigen's fixed-size inverse; a triangular solve with a matrix right-hand side
+// costs several times more at these sizes), otherwise through the factorisation.
+template <int M>
+Covariance<M> spd_inverse(const Covariance<M>& S, const Eigen::LLT<Covariance<M>>& llt) {
+  if constexpr (M <= 4) return S.inverse();
+  else return llt.solve(Covariance<M>::Identity());
+}
+
 // z: innovation y − C x; C: measurement matrix; R: measurement noise covariance.
 template <int N, int M>
 UpdateOutcome joseph_update(StateVector<N>& x, Covariance<N>& P, const StateVector<M>& z,
                             const MeasurementMatrix<M, N>& C, const Covariance<M>& R,
                             double gate = std::numeric_limits<double>::infinity()) {
-  const Eigen::Matrix<double, N, M> PCt = P * C.transpose();
-  const Covariance<M> S = C * PCt + R;
+  // small fixed-size products: coefficient-based (lazyProduct), not Eigen's blocked GEMM
+  const Eigen::Matrix<double, N, M> PCt = P.lazyProduct(C.transpose());
+  const Covariance<M> S = C.lazyProduct(PCt) + R;
   const Eigen::LLT<Covariance<M>> llt(S);
   UpdateOutcome outcome;
   if (llt.info() != Eigen::Success) return outcome;
-  const StateVector<M> s_inv_z = llt.solve(z);
-  outcome.nis = z.dot(s_inv_z);
+  const Covariance<M> S_inv = spd_inverse<M>(S, llt);
+  outcome.nis = z.dot(S_inv * z);
   if (!(outcome.nis <= gate)) return outcome;
   // K = P Cᵀ S⁻¹
-  const Eigen::Matrix<double, N, M> K = llt.solve(PCt.transpose()).transpose();
+  const Eigen::Matrix<double, N, M> K = PCt.lazyProduct(S_inv);
   x += K * z;
-  const Covariance<N> I_KC = Covariance<N>::Identity() - K * C;
-  P = I_KC * P * I_KC.transpose() + K * R * K.transpose();
+  const Covariance<N> I_KC = Covariance<N>::Identity() - K.lazyProduct(C);
+  const Covariance<N> joseph =
+      I_KC.lazyProduct(P).lazyProduct(I_KC.transpose()) + K.lazyProduct(R).lazyProduct(K.transpose());
+  P = joseph;
   P = 0.5 * (P + P.transpose());
   outcome.applied = true;
   return outcome;

@@ -6,14 +6,20 @@
 //   - the gyro is preintegrated on SO(3) with the current θ and its Jacobian between attitude
 //     fixes (GyroPreintegration), so the rotation between fixes is compared with the gyro
 //     integrated in between, for arbitrary motion, with the error model of eq. 14 as it is
-//     (GyroErrorModel; no eq. 15 approximation). The ticks of the stretch are kept, and each fix is an
-//     iterated update that integrates them again at every iterate: a long motion between two
-//     static intervals (tens of rad) converges where a single linearised step would not;
-//   - while the parameters are still uncertain (or static intervals are rare), magnetic fixes
-//     taken during motion split long stretches into short ones (coarse updates first);
-//   - attitude fixes are direction observations: gravity, averaged over quasi-static
-//     intervals only (specific force ≈ gravity there); the Earth field, averaged in static
-//     intervals and sampled while moving (the magnetometer is not disturbed by acceleration);
+//     (GyroErrorModel; no eq. 15 approximation). The ticks of the stretch are kept, and each fix
+//     is an iterated update that integrates them again whenever the iterate has moved beyond
+//     the first-order correction ΔR·Exp(J·δθ): a long motion between two static intervals (tens
+//     of rad) converges where a single linearised step would not;
+//   - two AttitudeTracks (attitude_track.hpp): the published static track is updated only at
+//     quasi-static intervals, so each update compares the rotation between two of them with
+//     the gyro in between (DKF.md §7; on hand-held motion, references taken while moving are
+//     biased by ~1 %). While its scales are still uncertain a bootstrap track also takes coarse
+//     fixes from short stretches (magnetic fixes while moving; gravity at brief stops when there
+//     is no magnetometer), and the static track's iterated update starts from the bootstrap's
+//     parameters, so a long stretch with large initial errors does not wrap past π. Nothing of
+//     the bootstrap's own information reaches the published estimate;
+//   - attitude fixes are direction observations: gravity and the Earth field, averaged over
+//     quasi-static intervals (specific force ≈ gravity there);
 //     tilt and heading carry separate noise floors, and each source's noise is scaled by the
 //     innovation statistics (measurement noise estimated from the data);
 //   - zero-rate updates in static intervals observe the offsets directly; the gyro samples of
@@ -28,6 +34,7 @@
 #include <array>
 #include <vector>
 
+#include "imucal/filter/attitude_track.hpp"
 #include "imucal/filter/calibrator.hpp"
 #include "imucal/filter/gyro_error_model.hpp"
 #include "imucal/filter/gyro_preintegration.hpp"
@@ -62,7 +69,7 @@ struct RobustCounters {
 template <int kParams>
 class RobustCalibrator final : public Calibrator {
  public:
-  static constexpr int kState = 3 + kParams;
+  static constexpr int kState = AttitudeTrack<kParams>::kState;
   static constexpr double kBlockDuration_s = 0.05;
   using Model = GyroErrorModel<kParams>;
   using Preintegration = GyroPreintegration<kParams>;
@@ -77,10 +84,7 @@ class RobustCalibrator final : public Calibrator {
   const RobustCounters& counters() const { return counters_; }
 
  private:
-  struct GyroTick {
-    Eigen::Vector3d gyro_radps;
-    double dt_s;
-  };
+  using Track = AttitudeTrack<kParams>;
   static constexpr int kMaxBlockTicks = 64;
   static constexpr std::size_t kMaxPendingTicks = 1u << 15;  // 164 s at 200 Hz
   static constexpr int kMaxIterations = 8;
@@ -107,59 +111,73 @@ class RobustCalibrator final : public Calibrator {
     double span_s = 0.0;      // averaged so far
     double interval_s = 0.0;  // length of the open static interval
   };
+  struct StaticDirections {  // one static fix, as both tracks use it
+    Eigen::Vector3d u_gravity;
+    double gravity_var;
+    bool mag_ok;
+    Eigen::Vector3d u_mag;
+    double mag_var;
+  };
 
+  const Track& published() const;  // the static track once it has compared two intervals
   void close_block();
   void commit(Block& block, bool is_static);
+  void bootstrap_motion_fixes(Block& block);
+  bool bootstrap_brief_stop_fix(const Block& block);  // false: not a brief stop
   void emit_static_fixes();
-  void append_pending(const GyroTick* ticks, int count);
-  void integrate_pending(const typename Model::Params& theta, Preintegration& out) const;
-  void propagate_pending();
-  double stretch_noise_var_rad2() const;  // attitude noise the pending stretch adds (rad²)
-  void add_parameter_process_noise();
-  // Iterated update of the attitude at the end of the pending stretch with kFixes direction
-  // fixes; returns false when the innovation gate refused it (the state is then propagated).
+  void static_update(Track& track, const StaticDirections& d,
+                     const typename Model::Params& start_theta);
+  void sync_bootstrap();
+  bool bootstrap_wanted() const;
+  // defer: leave the stretch's geometry to its first use (a fresh stretch only)
+  void append_pending(Track& track, const GyroTick* ticks, int count, bool defer = false) const;
+  void ensure_integrated(Track& track) const;  // a deferred stretch integrated at track.theta
+  void integrate_pending(const Track& track, const typename Model::Params& theta,
+                         Preintegration& out) const;
+  void propagate_pending(Track& track);
+  double stretch_noise_var_rad2(const Track& track) const;  // attitude noise of the stretch (rad²)
+  void add_parameter_process_noise(Track& track) const;
+  // Iterated update of the track's attitude at the end of its pending stretch with kFixes
+  // direction fixes, the Gauss–Newton iterate starting at start_theta; returns false when the
+  // innovation gate refused it (the track is then propagated).
   template <int kFixes>
-  bool segment_update(const std::array<DirectionFix, kFixes>& fixes);
-  bool motion_mag_fixes_wanted() const;
-  void zero_rate_update(const reference::BlockStatistics& block);
+  bool segment_update(Track& track, const std::array<DirectionFix, kFixes>& fixes,
+                      const typename Model::Params& start_theta);
+  void zero_rate_update(Track& track, const reference::BlockStatistics& block);
+  void flush_zero_rate();  // the zero-rate update of the static blocks gathered so far
   void guard_numerics();
   void set_prior(const Eigen::Matrix3d& h, const Eigen::Vector3d& bias_radps,
                  const Eigen::Vector3d& scale_sigma, const Eigen::Vector3d& bias_sigma_radps,
                  double misalignment_sigma);
-  void drop_attitude();   // the carried attitude and its stretch are forgotten
+  void drop_attitude();   // both tracks' attitudes and stretches are forgotten
   void restart_stream();  // and the block pipeline too (after a gap)
-  void anchor_attitude(const Eigen::Vector3d& u_gravity, bool with_mag, const Eigen::Vector3d& u_mag,
-                       double gravity_var);
+  static void anchor_attitude(Track& track, const StaticDirections& d);
   double offset_sigma_radps() const;
+  double worst_scale_sigma(const Track& track) const;
 
   FilterOptions options_;
   RobustSettings settings_;
-  typename Model::Params theta_;
-  Covariance<kState> P_;
-  Eigen::Matrix3d R_nav_from_body_ = Eigen::Matrix3d::Identity();
-  bool attitude_valid_ = false;
-  bool has_gravity_nav_ = false;
-  bool has_mag_nav_ = false;
-  Eigen::Vector3d gravity_nav_ = Eigen::Vector3d::UnitZ();  // unit, "up"
-  Eigen::Vector3d mag_nav_ = Eigen::Vector3d::UnitX();      // unit
+  Track static_;     // static-to-static comparisons only: what is published
+  Track bootstrap_;  // also fixes taken while moving: a starting point, never published
+  bool bootstrap_active_ = true;
   double mag_norm_ref_uT_ = 0.0;
   double dip_ref_rad_ = 0.0;
   bool has_dip_ref_ = false;
 
-  Preintegration pending_;  // motion since the last attitude update, integrated with theta_
-  std::vector<GyroTick> pending_ticks_;  // the same stretch's ticks (reserved; no growth)
-  bool pending_overflow_ = false;        // too long to keep: updates fall back to one step
   double last_static_fix_time_s_ = -1e300;
   Block current_;
   Block previous_;  // waits for the next block to confirm its class
   bool has_previous_ = false;
   bool before_previous_candidate_ = false;
   StaticFix static_fix_;
+  static constexpr double kZeroRateSpan_s = 0.5;
+  reference::BlockStatistics zero_rate_;  // static blocks not yet used for a zero-rate update
   double last_mag_fix_time_s_ = -1e300;
   Eigen::Vector3d last_mag_uT_ = Eigen::Vector3d::Zero();  // to recognise sample-and-hold
-  double last_process_noise_time_s_ = 0.0;
-  AdaptiveNoiseScale gravity_scale_;
-  AdaptiveNoiseScale mag_scale_;
+  AdaptiveNoiseScale gravity_scale_;     // static gravity fixes (learnt by the static track)
+  AdaptiveNoiseScale mag_scale_;         // static magnetic fixes (learnt by the static track)
+  AdaptiveNoiseScale motion_mag_scale_;  // magnetic fixes while moving (bootstrap track)
+  AdaptiveNoiseScale brief_stop_scale_;  // gravity fixes at brief stops (bootstrap track)
   reference::QuasiStaticDetector detector_;
 
   // filter 1

@@ -1,0 +1,73 @@
+// One estimate of the robust filter's error state [attitude δφ (3), parameters θ] (DKF.md §7),
+// with the gyro stretch integrated since its last attitude update and the navigation-frame
+// directions its fixes are compared with. RobustCalibrator keeps two of them:
+//   - the static track takes attitude fixes only in quasi-static intervals, so each of its
+//     updates compares the rotation between two static intervals with the gyro integrated in
+//     between: the reference of the batch static-to-static fit, free of the errors that
+//     accelerometer and magnetometer show while the device moves;
+//   - the bootstrap track also takes magnetic fixes while moving (and gravity fixes at brief
+//     stops). Those are biased by ~1 % on hand-held motion, so nothing of theirs reaches the
+//     published estimate: the bootstrap only supplies the point where the static track's
+//     iterated update starts, so that a long stretch with large initial errors does not wrap
+//     past π.
+// Plain data; the calibrator owns the logic. Not thread-safe.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "imucal/filter/gyro_error_model.hpp"
+#include "imucal/filter/gyro_preintegration.hpp"
+#include "imucal/filter/kalman.hpp"
+
+namespace imucal::filter {
+
+struct GyroTick {
+  Eigen::Vector3d gyro_radps;  // mean measured rate over the tick, body
+  double dt_s;
+};
+
+template <int kParams>
+struct AttitudeTrack {
+  static constexpr int kAttitude = 0;  // δφ, rad, body frame at the stretch's end
+  static constexpr int kParamsAt = 3;  // δθ, GyroErrorModel's units
+  static constexpr int kState = 3 + kParams;
+  using Params = typename GyroErrorModel<kParams>::Params;
+
+  Params theta = Params::Zero();
+  Covariance<kState> P = Covariance<kState>::Zero();
+  Eigen::Matrix3d R_nav_from_body = Eigen::Matrix3d::Identity();  // at the last update
+  bool attitude_valid = false;
+  Eigen::Vector3d gravity_nav = Eigen::Vector3d::UnitZ();  // unit, "up"
+  Eigen::Vector3d mag_nav = Eigen::Vector3d::UnitX();      // unit
+  bool has_gravity_nav = false;
+  bool has_mag_nav = false;
+
+  GyroPreintegration<kParams> pending;  // motion since the last attitude update, with theta
+  std::vector<GyroTick> pending_ticks;  // the same stretch's ticks (reserved; no growth)
+  bool pending_overflow = false;        // too long to keep: updates fall back to one step
+  bool pending_deferred = false;        // pending holds noise, duration and angle only
+  double last_process_noise_time_s = 0.0;
+  std::uint64_t segment_updates = 0;    // accepted attitude updates that spanned motion
+
+  void clear_pending() {
+    pending.reset();
+    pending_ticks.clear();
+    pending_overflow = false;
+    pending_deferred = false;
+  }
+  // forget the attitude (and the stretch), keep the parameters
+  void drop_attitude() {
+    attitude_valid = false;
+    has_gravity_nav = false;
+    has_mag_nav = false;
+    R_nav_from_body.setIdentity();
+    P.template topLeftCorner<3, 3>().setZero();
+    P.template topRightCorner<3, kParams>().setZero();
+    P.template bottomLeftCorner<kParams, 3>().setZero();
+    clear_pending();
+  }
+};
+
+}  // namespace imucal::filter

@@ -1,0 +1,114 @@
+// The robust method on real hand-held recordings (BROAD, see ../shared/data/README.md), with a
+// known scale/bias error injected into the gyro: g' = S·g + b. The recordings are not part of
+// the repository; the tests are skipped when ../shared/data/broad (or $IMUCAL_SHARED_DATA/broad)
+// is absent.
+//
+// Truth: the data README's batch fit of scale and bias to the optical orientation at the
+// static intervals (static-to-static rotations, zero rate inside them), per trial; with the
+// injection it becomes S·scale and S·bias + b. That fit itself is uncertain by ~3e-4 in scale
+// (an independent refit with other interval limits moves it by up to 1e-3 on trial 05), so the
+// bounds are the acceptance bars of the calibration core: 2e-3 in scale, 2e-4 rad/s in bias,
+// and 5e-3 in scale with gravity alone.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "imucal/filter/filter_options.hpp"
+#include "imucal/io/sample_csv_reader.hpp"
+#include "imucal/pipeline/device_pipeline.hpp"
+
+using namespace imucal;
+
+namespace {
+
+struct Trial {
+  const char* file;
+  Eigen::Vector3d scale;      // the sensor's own, from the optical truth
+  Eigen::Vector3d bias_radps;
+};
+
+const Trial kTrial05{"05_undisturbed_slow_rotation_with_breaks_B.csv", {1.0106, 0.9990, 1.0014},
+                     {0.00347, 0.00206, -0.00395}};
+const Trial kTrial09{"09_undisturbed_fast_rotation_with_breaks_B.csv", {0.9961, 0.9970, 1.0018},
+                     {0.00363, 0.00209, -0.00409}};
+
+// the injected error: within the datasheet range, different on every axis
+const Eigen::Vector3d kInjectedScale{1.03, 0.98, 1.05};
+const Eigen::Vector3d kInjectedBias_radps{0.01, -0.02, 0.015};
+
+std::filesystem::path broad_dir() {
+  if (const char* env = std::getenv("IMUCAL_SHARED_DATA")) return std::filesystem::path(env) / "broad";
+  return std::filesystem::path(IMUCAL_SOURCE_DIR) / ".." / "shared" / "data" / "broad";
+}
+
+struct Outcome {
+  filter::Calibration calibration;
+  Eigen::Vector3d scale_error;
+  Eigen::Vector3d bias_error_radps;
+};
+
+Outcome replay_with_injected_error(const Trial& trial, filter::Reference reference) {
+  filter::FilterOptions options;
+  options.reference = reference;
+  DevicePipeline pipeline(options, 200.0);
+  io::SampleCsvReader reader((broad_dir() / trial.file).string());
+  ImuSample sample;
+  while (reader.next(sample)) {
+    for (int i = 0; i < 3; ++i)
+      sample.gyro_radps[i] = kInjectedScale[i] * sample.gyro_radps[i] + kInjectedBias_radps[i];
+    pipeline.push(sample);
+  }
+  pipeline.finish();
+  Outcome o;
+  o.calibration = pipeline.calibration();
+  o.scale_error = o.calibration.scale() - kInjectedScale.cwiseProduct(trial.scale);
+  o.bias_error_radps =
+      o.calibration.bias_radps - (kInjectedScale.cwiseProduct(trial.bias_radps) + kInjectedBias_radps);
+  return o;
+}
+
+class BroadRecording : public ::testing::TestWithParam<Trial> {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(broad_dir() / GetParam().file))
+      GTEST_SKIP() << "BROAD recording not found under " << broad_dir();
+  }
+};
+
+}  // namespace
+
+// GIVEN a real hand-held recording with a known error injected into its gyro,
+// WHEN it is calibrated with accelerometer and magnetometer,
+// THEN scale and offset match the optical truth within the acceptance bars.
+TEST_P(BroadRecording, attitude_reference_recovers_the_injected_error) {
+  const Outcome o = replay_with_injected_error(GetParam(), filter::Reference::attitude);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(std::abs(o.scale_error[i]), 2e-3) << "axis " << i;
+    EXPECT_LE(std::abs(o.bias_error_radps[i]), 2e-4) << "axis " << i;
+    EXPECT_TRUE(o.calibration.observable[i]) << "axis " << i;
+  }
+}
+
+std::string trial_name(const ::testing::TestParamInfo<Trial>& trial) {
+  return std::string("trial_") + std::string(trial.param.file).substr(0, 2);
+}
+INSTANTIATE_TEST_SUITE_P(shared_trials, BroadRecording, ::testing::Values(kTrial05, kTrial09),
+                         trial_name);
+
+// GIVEN trial 09 and no magnetometer, WHEN calibrated from gravity alone,
+// THEN every axis reported observable has its scale within 5e-3, and the offsets still match.
+TEST(broad_recording, gravity_only_reference_on_trial_09) {
+  if (!std::filesystem::exists(broad_dir() / kTrial09.file))
+    GTEST_SKIP() << "BROAD recording not found under " << broad_dir();
+  const Outcome o = replay_with_injected_error(kTrial09, filter::Reference::accel);
+  int observable = 0;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(std::abs(o.bias_error_radps[i]), 2e-4) << "axis " << i;
+    if (!o.calibration.observable[i]) continue;
+    ++observable;
+    EXPECT_LE(std::abs(o.scale_error[i]), 5e-3) << "axis " << i;
+  }
+  EXPECT_GE(observable, 1);
+}
