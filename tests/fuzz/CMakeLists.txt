@@ -1,4 +1,5 @@
-# libFuzzer targets, one per decoder, plus the layout-file parser (IMUCAL_BUILD_FUZZ=ON, clang).
+# libFuzzer targets, one per decoder, plus the layout-file parser and the capture reader and
+# replay transport (IMUCAL_BUILD_FUZZ=ON, clang).
 # Each is built with -fsanitize=fuzzer,address,undefined over an instrumented copy of the
 # protocol sources, seeded by make_fuzz_seeds (real-looking frames from our encoders and the
 # worked vectors), and registered as a ctest test "fuzz.<name>" that runs for
@@ -14,8 +15,7 @@ set(_fuzz_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined
 
 # The decoders under test, instrumented for coverage (the core library is not).
 get_target_property(_core_sources imucal_core SOURCES)
-list(FILTER _core_sources INCLUDE REGEX
-  "/src/protocol/|/src/io/(csv_column_map|decimal_seconds|sample_csv_writer)\\.cpp$")
+list(FILTER _core_sources INCLUDE REGEX "/src/protocol/|/src/io/")
 add_library(imucal_fuzz_protocol STATIC ${_core_sources})
 target_include_directories(imucal_fuzz_protocol PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(imucal_fuzz_protocol PUBLIC nlohmann_json::nlohmann_json)
@@ -35,7 +35,7 @@ add_custom_command(OUTPUT ${_seeds}/stamp
   COMMENT "Writing fuzz seed corpora")
 add_custom_target(fuzz_seeds ALL DEPENDS ${_seeds}/stamp)
 
-foreach(_name witmotion mavlink tlog csv_lines candump hid can layouts)
+foreach(_name witmotion mavlink tlog csv_lines candump hid can layouts capture)
   add_executable(fuzz_${_name} ${CMAKE_CURRENT_LIST_DIR}/fuzz_${_name}.cpp)
   target_link_libraries(fuzz_${_name} PRIVATE imucal_fuzz_protocol)
   target_compile_options(fuzz_${_name} PRIVATE -fsanitize=fuzzer)

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "imucal/io/candump_log_writer.hpp"
+#include "imucal/io/capture_writer.hpp"
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/candump_record.hpp"
@@ -196,6 +198,82 @@ int main(int argc, char** argv) {
       const Bytes b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       write("layouts", k++, b);
     }
+  }
+  // Capture files: imucal captures (serial and HID), a tlog, a candump log, a sample CSV, each
+  // after a mode byte (see fuzz_capture.cpp), plus a capture cut inside its last record.
+  {
+    const std::filesystem::path tmp = g_out / "capture.tmp";
+    auto file_bytes = [&](std::uint8_t mode) {
+      std::ifstream in(tmp, std::ios::binary);
+      Bytes b{mode};
+      b.insert(b.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      return b;
+    };
+    int k = 0;
+    {
+      io::CaptureHeader h;
+      h.protocol = "witmotion";
+      io::CaptureWriter w(tmp.string(), h);
+      WitmotionEncoder enc;
+      for (int i = 0; i < 6; ++i) {
+        Bytes b;
+        enc.encode(sample(i), b);
+        w.write(i * 5'000'000LL, b);
+      }
+      w.finish();
+      write("capture", k++, file_bytes(0x00));
+      write("capture", k++, file_bytes(0x24));
+      Bytes cut = file_bytes(0x10);
+      cut.resize(cut.size() - 7);
+      write("capture", k++, cut);
+    }
+    {
+      io::CaptureHeader h;
+      h.transport = "hidraw";
+      h.protocol = "hid";
+      h.options = {{"layout", "dualsense"}};
+      io::CaptureWriter w(tmp.string(), h);
+      HidEncoder enc(HidLayout::load("dualsense"));
+      for (int i = 0; i < 4; ++i) w.write(i * 4'000'000LL, enc.encode(sample(i), i * 4'000'000LL));
+      w.finish();
+      write("capture", k++, file_bytes(0x05));
+    }
+    {
+      MavlinkEncoder enc;
+      Bytes t{0x03};
+      for (int i = 0; i < 4; ++i) {
+        Bytes f;
+        enc.encode_highres_imu(sample(i), f);
+        std::uint8_t ts[8];
+        bytes::store_u64_be(ts, 1'700'000'000'000'000ULL + static_cast<std::uint64_t>(i) * 5000);
+        t.insert(t.end(), ts, ts + 8);
+        t.insert(t.end(), f.begin(), f.end());
+      }
+      write("capture", k++, t);
+      Bytes raw{0x02};
+      for (int i = 0; i < 4; ++i) enc.encode_scaled_imu(sample(i), raw);
+      write("capture", k++, raw);
+    }
+    {
+      io::CandumpLogWriter w(tmp.string());
+      CanEncoder enc(CanLayout::load("bosch-mm7"));
+      for (int i = 0; i < 3; ++i) {
+        std::vector<CanFdFrame> frames;
+        enc.encode(sample(i), static_cast<std::uint32_t>(i), frames);
+        for (const auto& f : frames) w.write(sample(i).time_ns, f);
+      }
+      w.finish();
+      write("capture", k++, file_bytes(0x06));
+    }
+    {
+      const std::string csv =
+          "time_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2\n"
+          "0.005,0.1,0.2,0.3,0,0,9.8\n0.010,0.1,0.2,0.3,0,0,9.8\n0.015,x,0.2,0.3,0,0,9.8\n";
+      Bytes b{0x01};
+      b.insert(b.end(), csv.begin(), csv.end());
+      write("capture", k++, b);
+    }
+    std::filesystem::remove(tmp);
   }
   return 0;
 }

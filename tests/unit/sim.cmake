@@ -3,4 +3,5 @@
 imucal_add_test(test_simulator
   ${CMAKE_CURRENT_LIST_DIR}/test_simulator.cpp
   ${PROJECT_SOURCE_DIR}/tools/imucal/sim_command.cpp
-  ${PROJECT_SOURCE_DIR}/tools/imucal/cli_args.cpp)
+  ${PROJECT_SOURCE_DIR}/tools/imucal/cli_args.cpp
+  ${PROJECT_SOURCE_DIR}/tools/imucal/wire_capture_writer.cpp)

@@ -8,5 +8,7 @@ int run_replay(int argc, char** argv);
 int run_sim(int argc, char** argv);
 int run_plot(int argc, char** argv);
 int run_decode(int argc, char** argv);
+int run_emulate(int argc, char** argv);
+int run_capture(int argc, char** argv);
 
 }  // namespace imucal::cli

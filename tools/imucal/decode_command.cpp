@@ -1,41 +1,41 @@
-// imucal decode: runs a byte-stream capture through a protocol decoder and writes the sample
-// CSV (SPEC §2); the decoder's counters go to standard error as one JSON line.
+// imucal decode: runs a capture through its protocol decoder (the replay transport, as fast as
+// possible) and writes the sample CSV (SPEC §2); the decoder's counters go to standard error
+// as one JSON line.
 #include <cstdio>
-#include <fstream>
-#include <iterator>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <vector>
 
 #include "cli_args.hpp"
 #include "command.hpp"
 #include "imucal/error.hpp"
+#include "imucal/io/capture_format.hpp"
+#include "imucal/io/capture_player.hpp"
 #include "imucal/io/sample_csv_writer.hpp"
 #include "imucal/protocol/decoder_counters.hpp"
 #include "imucal/protocol/function_sink.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
 
 namespace imucal::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: imucal decode CAPTURE [--protocol auto|NAME] [--options JSON] [-o OUT.csv]\n"
-    "  Byte-stream protocols (mavlink, tlog, witmotion, csv, candump). Without a time in the\n"
-    "  frames, samples carry the capture's byte offset as their time (1 ns per byte).\n";
+    "usage: imucal decode CAPTURE [--protocol auto|NAME] [--layout NAME|FILE] [--options JSON]\n"
+    "                     [-o OUT.csv]\n"
+    "  CAPTURE: an imucal capture (serial or HID records), candump -l log, MAVLink .tlog,\n"
+    "  sample CSV or a raw byte dump (mavlink, witmotion, csv lines). Samples keep the frames'\n"
+    "  own time; without one, the arrival time of their record, or for a raw dump the time the\n"
+    "  bytes take at the options' \"baud\" (default 115200, 10 bits a byte).\n";
 
 constexpr OptionSpec kOptions[] = {OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"},
-                                   OptionSpec{"--options"}, OptionSpec{"--output", true, "-o"}};
-
-std::vector<std::uint8_t> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+                                   OptionSpec{"--layout"}, OptionSpec{"--options"},
+                                   OptionSpec{"--output", true, "-o"}};
 
 }  // namespace
 
 int run_decode(int argc, char** argv) {
-  std::string input, output, protocol_name, options_text;
+  std::string input, output;
+  io::CapturePlayerOptions options;
+  options.speed = 0.0;
   try {
     const ParsedArgs parsed(argc, argv, kOptions);
     if (parsed.has("--help")) {
@@ -45,43 +45,40 @@ int run_decode(int argc, char** argv) {
     if (parsed.positionals().size() != 1) throw ConfigError("decode: expected one CAPTURE");
     input = std::string(parsed.positionals()[0]);
     output = std::string(parsed.value("--output").value_or("-"));
-    protocol_name = std::string(parsed.value("--protocol").value_or("auto"));
-    options_text = std::string(parsed.value("--options").value_or("{}"));
+    options.protocol = std::string(parsed.value("--protocol").value_or("auto"));
+    if (const auto text = parsed.value("--options")) {
+      options.decoder_options = nlohmann::json::parse(*text, nullptr, false);
+      if (options.decoder_options.is_discarded() || !options.decoder_options.is_object())
+        throw ConfigError("--options: expected a JSON object");
+    }
+    if (const auto layout = parsed.value("--layout")) {
+      if (options.decoder_options.is_null()) options.decoder_options = nlohmann::json::object();
+      options.decoder_options["layout"] = std::string(*layout);
+    }
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "imucal decode: %s\n%s", e.what(), kUsage);
     return 2;
   }
   try {
-    const auto bytes = read_file(input);
-    const nlohmann::json options = nlohmann::json::parse(options_text, nullptr, false);
-    if (options.is_discarded()) throw ConfigError("--options: not valid JSON");
-    const protocol::ProtocolDescriptor* descriptor =
-        protocol_name == "auto" ? protocol::probe_protocol(std::span(bytes).first(
-                                      std::min<std::size_t>(bytes.size(), 4096)))
-                                : protocol::find_protocol(protocol_name);
-    if (!descriptor)
-      throw ConfigError(protocol_name == "auto" ? input + ": protocol not recognised, give --protocol"
-                                                : "--protocol: unknown protocol '" + protocol_name + "'");
-    if (descriptor->framing != protocol::Framing::kStream)
-      throw ConfigError("--protocol: '" + std::string(descriptor->name) +
-                        "' is record-framed and needs a capture file with record boundaries");
-    auto decoder = descriptor->make(options);
-    std::FILE* out = output == "-" ? stdout : nullptr;
+    io::CapturePlayer player(input, options);
     std::unique_ptr<io::SampleCsvWriter> writer =
-        out ? std::make_unique<io::SampleCsvWriter>(out) : std::make_unique<io::SampleCsvWriter>(output);
+        output == "-" ? std::make_unique<io::SampleCsvWriter>(stdout, "<stdout>")
+                      : std::make_unique<io::SampleCsvWriter>(output);
     protocol::FunctionSink sink([&](const ImuSample& s) { writer->write(s); });
-    constexpr std::size_t kChunk = 4096;
-    for (std::size_t offset = 0; offset < bytes.size(); offset += kChunk) {
-      const std::size_t n = std::min(kChunk, bytes.size() - offset);
-      decoder->feed(std::span(bytes).subspan(offset, n), static_cast<std::int64_t>(offset), sink);
+    while (player.play(std::chrono::nanoseconds::zero(), sink)) {
     }
-    decoder->finish(sink);
     writer->finish();
-    nlohmann::json report = protocol::to_json(decoder->counters());
-    report["protocol"] = std::string(descriptor->name);
+    nlohmann::json report = protocol::to_json(player.decoder_counters());
+    report["protocol"] = std::string(player.protocol());
+    report["format"] = std::string(player.format());
+    if (player.truncated_records() > 0) report["truncated_records"] = player.truncated_records();
     std::fprintf(stderr, "%s\n", report.dump().c_str());
     return 0;
   } catch (const ConfigError& e) {
+    std::fprintf(stderr, "imucal decode: %s\n", e.what());
+    return 2;
+  } catch (const io::UnrecognisedCaptureError& e) {
+    // The user must name the protocol.
     std::fprintf(stderr, "imucal decode: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -13,7 +13,9 @@ constexpr const char* kUsage =
     "  replay   run a capture through the calibration pipeline and print the result\n"
     "  sim      simulate an IMU experiment (sample CSV and truth JSON)\n"
     "  plot     plot a replay trace against the truth\n"
-    "  decode   decode a byte-stream capture into the sample CSV\n"
+    "  decode   decode a capture into the sample CSV\n"
+    "  emulate  play a capture into a pseudo-terminal: a mock serial device\n"
+    "  capture  record a serial port or hidraw node into a capture file\n"
     "  version  print the version\n"
     "Run 'imucal COMMAND --help' for a command's options.\n";
 
@@ -37,6 +39,8 @@ int main(int argc, char** argv) {
   if (command == "sim") return imucal::cli::run_sim(argc - 1, argv + 1);
   if (command == "plot") return imucal::cli::run_plot(argc - 1, argv + 1);
   if (command == "decode") return imucal::cli::run_decode(argc - 1, argv + 1);
+  if (command == "emulate") return imucal::cli::run_emulate(argc - 1, argv + 1);
+  if (command == "capture") return imucal::cli::run_capture(argc - 1, argv + 1);
   std::fprintf(stderr, "imucal: unknown command '%s'\n%s", argv[1], kUsage);
   return 2;
 }

@@ -15,7 +15,10 @@
 #include "command.hpp"
 #include "imucal/error.hpp"
 #include "imucal/filter/filter_options.hpp"
-#include "imucal/io/sample_csv_reader.hpp"
+#include "imucal/io/capture_format.hpp"
+#include "imucal/io/capture_player.hpp"
+#include "imucal/protocol/decoder_counters.hpp"
+#include "imucal/protocol/sample_sink.hpp"
 #include "imucal/pipeline/device_pipeline.hpp"
 #include "imucal/pipeline/sample_ring.hpp"
 #include "imucal/sim/truth_json.hpp"
@@ -25,14 +28,19 @@ namespace imucal::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: imucal replay INPUT [--protocol auto|csv] [--method robust|paper]\n"
+    "usage: imucal replay INPUT [--protocol auto|csv|mavlink|tlog|witmotion|candump|hidrec]\n"
+    "                     [--layout NAME|FILE] [--options JSON] [--method robust|paper]\n"
     "                     [--model scale|scale_bias|full] [--reference attitude|accel]\n"
     "                     [--speed max|FACTOR] [--rate-hz HZ] [--device NAME] [--json]\n"
-    "                     [--trace FILE] [--trace-rate-hz HZ] [--truth TRUTH.json] [--quiet]\n";
+    "                     [--trace FILE] [--trace-rate-hz HZ] [--truth TRUTH.json] [--quiet]\n"
+    "  INPUT: an imucal capture, candump -l log, MAVLink .tlog, sample CSV or a raw byte\n"
+    "  dump; --protocol auto recognises it by content. --layout names the HID or CAN layout,\n"
+    "  --options gives the decoder's options object (JSON).\n";
 
 struct ReplayArgs {
   std::string input;
   std::string protocol = "auto";
+  nlohmann::json decoder_options;  // null: the capture's own
   filter::FilterOptions filter;
   double speed = 0.0;  // 0: as fast as possible
   double rate_hz = 200.0;
@@ -45,7 +53,8 @@ struct ReplayArgs {
 };
 
 constexpr OptionSpec kOptions[] = {
-    OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"}, OptionSpec{"--method"},
+    OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"}, OptionSpec{"--layout"},
+    OptionSpec{"--options"}, OptionSpec{"--method"},
     OptionSpec{"--model"},  OptionSpec{"--reference"}, OptionSpec{"--speed"},
     OptionSpec{"--rate-hz"}, OptionSpec{"--device"}, OptionSpec{"--json", false},
     OptionSpec{"--quiet", false}, OptionSpec{"--trace"}, OptionSpec{"--trace-rate-hz"},
@@ -83,8 +92,15 @@ ReplayArgs parse_args(int argc, char** argv) {
                                                    : "replay: more than one INPUT given");
   a.input = std::string(parsed.positionals()[0]);
   a.protocol = std::string(parsed.value("--protocol").value_or("auto"));
-  if (a.protocol != "auto" && a.protocol != "csv")
-    throw ConfigError("--protocol: unknown protocol '" + a.protocol + "'");
+  if (const auto text = parsed.value("--options")) {
+    a.decoder_options = nlohmann::json::parse(*text, nullptr, false);
+    if (a.decoder_options.is_discarded() || !a.decoder_options.is_object())
+      throw ConfigError("--options: expected a JSON object");
+  }
+  if (const auto layout = parsed.value("--layout")) {
+    if (a.decoder_options.is_null()) a.decoder_options = nlohmann::json::object();
+    a.decoder_options["layout"] = std::string(*layout);
+  }
   choose(parsed, "--method", filter::parse_method, a.filter.method, "robust or paper");
   choose(parsed, "--model", filter::parse_model, a.filter.model, "scale, scale_bias or full");
   choose(parsed, "--reference", filter::parse_reference, a.filter.reference, "attitude or accel");
@@ -99,6 +115,16 @@ ReplayArgs parse_args(int argc, char** argv) {
   a.truth_path = std::string(parsed.value("--truth").value_or(""));
   return a;
 }
+
+// The reader thread's sink: offline replay must not lose samples, so it waits for room.
+class RingSink final : public protocol::SampleSink {
+ public:
+  explicit RingSink(SampleRing& ring) : ring_(ring) {}
+  void on_sample(const ImuSample& sample) override { ring_.push_wait(sample); }
+
+ private:
+  SampleRing& ring_;
+};
 
 class TraceWriter {
  public:
@@ -184,31 +210,36 @@ int run_replay(int argc, char** argv) {
   try {
     std::optional<sim::SimTruth> truth;
     if (!args.truth_path.empty()) truth = sim::read_truth_json(args.truth_path);
-    io::SampleCsvReader reader(args.input);
+    io::CapturePlayerOptions player_options;
+    player_options.protocol = args.protocol;
+    player_options.decoder_options = args.decoder_options;
+    player_options.speed = args.speed;
+    // A malformed sample CSV row is an error here, reported with its file and line.
+    player_options.strict = true;
+    io::CapturePlayer player(args.input, player_options);
     DevicePipeline pipeline(args.filter, args.rate_hz);
     TraceWriter trace(args.trace_path, args.trace_rate_hz);
     SampleRing ring(8192);
     const bool progress_bar = !args.quiet && isatty(STDERR_FILENO);
 
     std::atomic<bool> reader_done{false};
+    std::atomic<double> progress{0.0};
     std::exception_ptr reader_error;
     // The reader thread only decodes and pushes, exactly like a live transport.
     std::thread reader_thread([&] {
       try {
-        ImuSample sample;
-        bool first = true;
-        std::int64_t first_ns = 0;
+        RingSink sink(ring);
         const auto wall_start = std::chrono::steady_clock::now();
-        while (reader.next(sample)) {
-          if (args.speed > 0.0) {
-            if (first) first_ns = sample.time_ns;
-            first = false;
-            const double capture_s = units::ns_to_s(sample.time_ns - first_ns) / args.speed;
+        for (;;) {
+          const auto elapsed = args.speed > 0.0 ? std::chrono::steady_clock::now() - wall_start
+                                                : std::chrono::steady_clock::duration::zero();
+          const auto next = player.play(
+              std::chrono::duration_cast<std::chrono::nanoseconds>(elapsed), sink);
+          progress.store(player.progress(), std::memory_order_relaxed);
+          if (!next) break;
+          if (args.speed > 0.0 && *next > elapsed)
             std::this_thread::sleep_until(
-                wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                 std::chrono::duration<double>(capture_s)));
-          }
-          ring.push_wait(sample);
+                wall_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(*next));
         }
       } catch (...) {
         reader_error = std::current_exception();
@@ -226,7 +257,8 @@ int run_replay(int argc, char** argv) {
       if (done && n == 0) break;
       if (n == 0) std::this_thread::yield();
       if (progress_bar) {
-        const int percent = static_cast<int>(reader.progress() * 100.0);
+        const int percent =
+            static_cast<int>(progress.load(std::memory_order_relaxed) * 100.0);
         if (percent != last_percent) {
           last_percent = percent;
           std::fprintf(stderr, "\r[%-50.*s] %3d%%", percent / 2,
@@ -249,6 +281,14 @@ int run_replay(int argc, char** argv) {
                    static_cast<unsigned long long>(counters.ticks),
                    static_cast<unsigned long long>(counters.gaps),
                    static_cast<unsigned long long>(counters.non_monotonic));
+    if (!args.quiet && player.format() != "sample CSV") {
+      nlohmann::json report = protocol::to_json(player.decoder_counters());
+      report["protocol"] = std::string(player.protocol());
+      std::fprintf(stderr, "imucal replay: decoder %s\n", report.dump().c_str());
+    }
+    if (!args.quiet && player.truncated_records() > 0)
+      std::fprintf(stderr, "imucal replay: %s: last record cut off (ignored)\n",
+                   args.input.c_str());
     if (args.json) {
       std::printf("%s\n", filter::to_json(calibration).dump().c_str());
     } else {
@@ -256,6 +296,10 @@ int run_replay(int argc, char** argv) {
     }
     return 0;
   } catch (const ConfigError& e) {
+    std::fprintf(stderr, "imucal replay: %s\n", e.what());
+    return 2;
+  } catch (const io::UnrecognisedCaptureError& e) {
+    // The user must name the protocol.
     std::fprintf(stderr, "imucal replay: %s\n", e.what());
     return 2;
   } catch (const InputError& e) {

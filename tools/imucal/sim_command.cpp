@@ -15,15 +15,21 @@
 #include "imucal/sim/scenario.hpp"
 #include "imucal/sim/sim_config.hpp"
 #include "imucal/sim/truth_json.hpp"
+#include "wire_capture_writer.hpp"
 
 namespace imucal::cli {
 
 namespace {
 
-constexpr std::string_view kUsage = R"(usage: imucal sim SCENARIO [options] [-o OUT.csv] [--truth OUT.json]
+constexpr std::string_view kUsage = R"(usage: imucal sim SCENARIO [options] [-o OUT] [--truth OUT.json]
+                  [--protocol csv|mavlink|tlog|witmotion|candump|hid [--layout NAME|FILE]]
 
 Writes a simulated IMU capture as a sample CSV (stdout when -o is missing or "-") and,
 with --truth, the ground truth as JSON. Nav frame: x magnetic north, y west, z up.
+With --protocol, the capture is the device's wire format instead, quantised as the device
+would send it: an imucal capture file (csv lines, mavlink, witmotion, hid with --layout), a
+MAVLink .tlog (tlog) or a candump -l log (candump with --layout, e.g. bosch-mm7). Sensors the
+format cannot carry are left out.
 
 Scenarios:
   paper    the paper's experiment: 18 rotations of 10 s (+/- pairs about x, y, z), pauses between
@@ -52,6 +58,9 @@ Options (defaults in brackets):
                                     [tumble 0.06,-0.04,0.09; others 0,0,0]
   --rotation-rate-radps W           paper: rotation rate [0.5]
   --random-attitude                 static: a fixed random attitude instead of level
+  --protocol P                      wire format: csv, mavlink, tlog, witmotion, candump, hid
+  --layout NAME|FILE                candump, hid: the CAN or HID layout
+  --mavlink-message M               highres_imu, scaled_imu or raw_imu [highres_imu]
   -h, --help                        this text
 )";
 
@@ -76,6 +85,9 @@ constexpr std::array kOptions{
     OptionSpec{"--lever-arm-m"},
     OptionSpec{"--rotation-rate-radps"},
     OptionSpec{"--random-attitude", false},
+    OptionSpec{"--protocol"},
+    OptionSpec{"--layout"},
+    OptionSpec{"--mavlink-message"},
     OptionSpec{"--help", false, "-h"},
 };
 
@@ -120,9 +132,18 @@ sim::SimConfig config_from(const ParsedArgs& args) {
 }
 
 int simulate(const sim::SimConfig& config, const std::string& output,
-             const std::optional<std::string_view>& truth_path) {
+             const std::optional<std::string_view>& truth_path,
+             const std::optional<WireCaptureOptions>& wire) {
   sim::ImuSimulator simulator(config);
   const bool to_stdout = output.empty() || output == "-";
+  if (wire) {
+    const auto writer = make_wire_capture_writer(*wire, to_stdout ? "/dev/stdout" : output);
+    ImuSample sample;
+    while (simulator.next(sample)) writer->write(sample);
+    writer->finish();
+    if (truth_path) sim::write_truth_json(simulator.truth(), std::string(*truth_path));
+    return 0;
+  }
   std::optional<io::SampleCsvWriter> writer;
   if (to_stdout) {
     writer.emplace(stdout, "<stdout>");
@@ -150,8 +171,18 @@ int run_sim(int argc, char** argv) {
   try {
     const ParsedArgs args(argc, argv, kOptions);
     const sim::SimConfig config = config_from(args);
+    std::optional<WireCaptureOptions> wire;
+    if (const auto protocol = args.value("--protocol")) {
+      wire.emplace();
+      wire->protocol = std::string(*protocol);
+      wire->layout = std::string(args.value("--layout").value_or(""));
+      wire->mavlink_message = std::string(args.value("--mavlink-message").value_or("highres_imu"));
+    } else if (args.has("--layout") || args.has("--mavlink-message")) {
+      throw ConfigError(std::string(args.has("--layout") ? "--layout" : "--mavlink-message") +
+                        ": only with --protocol");
+    }
     return simulate(config, std::string(args.value("--output").value_or("-")),
-                    args.value("--truth"));
+                    args.value("--truth"), wire);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "imucal sim: %s\n", e.what());
     return 2;

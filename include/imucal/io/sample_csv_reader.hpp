@@ -1,7 +1,7 @@
 // Reads a sample CSV file (SPEC section 2) row by row into ImuSample.
 //
-// The whole file is mapped into memory (or, for pipes and other unmappable files, read in one
-// go), so that replaying a capture costs little more than parsing it: no iostreams, no
+// The whole file is mapped into memory (MappedFile: or, for pipes and other unmappable files,
+// read in one go), so that replaying a capture costs little more than parsing it: no iostreams, no
 // allocation per row. Blank lines, a UTF-8 BOM and a trailing '\r' on every line are skipped.
 //
 // Not thread-safe: one reader belongs to one thread. Errors are InputError with the path and,
@@ -9,11 +9,13 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
 #include "imucal/imu_sample.hpp"
 #include "imucal/io/csv_column_map.hpp"
+#include "imucal/io/mapped_file.hpp"
 
 namespace imucal::io {
 
@@ -23,7 +25,6 @@ class SampleCsvReader {
   // InputError("PATH: empty file, expected a header line") or the header's InputError
   // ("PATH:LINE: header: ...").
   explicit SampleCsvReader(const std::string& path);
-  ~SampleCsvReader();
 
   SampleCsvReader(const SampleCsvReader&) = delete;
   SampleCsvReader& operator=(const SampleCsvReader&) = delete;
@@ -33,12 +34,23 @@ class SampleCsvReader {
   // that wants to skip bad rows may catch, count and call next() again.
   bool next(ImuSample& out);
 
+  enum class Row : std::uint8_t { kSample, kMalformed, kEnd };
+  // As next(), without throwing: kMalformed consumes the bad row and leaves its message in
+  // last_error() ("PATH:LINE: what is wrong"). For readers that count bad rows and go on.
+  Row try_next(ImuSample& out);
+  const std::string& last_error() const { return last_error_; }
+
+  // Back to the first data row (the header is kept); line numbers restart.
+  void rewind();
+
   // 1-based line number of the row last returned by next() (of the header before the first).
   std::size_t line_number() const { return line_number_; }
   // Fraction of the file's bytes consumed so far, 0..1 (1 for an exhausted or empty file).
   double progress() const;
   // Size of the file in bytes.
   std::size_t size_bytes() const { return size_; }
+  // Bytes consumed so far (header and rows).
+  std::size_t offset_bytes() const { return offset_; }
 
   const CsvColumnMap& columns() const { return columns_; }
   const std::string& path() const { return path_; }
@@ -54,13 +66,15 @@ class SampleCsvReader {
   bool next_line(std::string_view& line);
 
   std::string path_;
-  const char* data_ = nullptr;  // file contents: mapped_ or owned_
+  MappedFile file_;
+  const char* data_ = nullptr;  // file contents
   std::size_t size_ = 0;
   std::size_t offset_ = 0;      // start of the first unread line
-  void* mapped_ = nullptr;      // mmap() region, or nullptr when owned_ holds the data
-  std::string owned_;
+  std::size_t first_row_offset_ = 0;
+  std::size_t first_row_line_ = 0;
   std::size_t line_number_ = 0;
   std::string error_;           // reused for row errors
+  std::string last_error_;
   CsvColumnMap columns_;
 };
 

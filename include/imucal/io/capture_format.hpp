@@ -1,0 +1,42 @@
+// The kinds of capture file imucal reads, and recognising them by content (`--protocol auto`).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "imucal/error.hpp"
+
+namespace imucal::io {
+
+// A file whose content matches no capture kind: the user has to name the protocol.
+class UnrecognisedCaptureError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+enum class CaptureKind : std::uint8_t {
+  kUnknown,
+  kRecords,     // imucal capture: header line + timestamped records (serial chunks, HID reports)
+  kCandumpLog,  // `candump -l` log: one CAN frame per line, timed by the line
+  kTlog,        // MAVLink .tlog: 8-byte big-endian microsecond timestamp before each packet
+  kSampleCsv,   // SPEC section 2 sample CSV: header, then one row per sample, timed by a column
+  kRawStream,   // bytes without timing (a dump of what a serial port sent): witmotion, mavlink
+};
+
+std::string_view to_string(CaptureKind kind);
+
+struct CaptureFormat {
+  CaptureKind kind = CaptureKind::kUnknown;
+  // The protocol_table() name of the bytes' decoder ("mavlink", "witmotion", "csv", "candump",
+  // "tlog"); empty for kRecords (the header names it) and kUnknown.
+  std::string protocol;
+};
+
+// Looks at the first bytes of a file (CaptureReader::kDetectBytes suffice): the imucal capture
+// magic, a sample CSV header, then the stream protocols' probes (protocol_probe()). Never throws
+// (but std::bad_alloc).
+CaptureFormat detect_capture_format(std::span<const std::uint8_t> head);
+
+}  // namespace imucal::io

@@ -1,0 +1,37 @@
+#include "imucal/io/capture_format.hpp"
+
+#include <string_view>
+
+#include "imucal/io/capture_header.hpp"
+#include "imucal/io/csv_column_map.hpp"
+#include "imucal/protocol/protocol_descriptor.hpp"
+
+namespace imucal::io {
+
+std::string_view to_string(CaptureKind kind) {
+  switch (kind) {
+    case CaptureKind::kRecords: return "imucal capture";
+    case CaptureKind::kCandumpLog: return "candump log";
+    case CaptureKind::kTlog: return "MAVLink tlog";
+    case CaptureKind::kSampleCsv: return "sample CSV";
+    case CaptureKind::kRawStream: return "raw byte stream";
+    case CaptureKind::kUnknown: break;
+  }
+  return "unknown";
+}
+
+CaptureFormat detect_capture_format(std::span<const std::uint8_t> head) {
+  const std::string_view text(reinterpret_cast<const char*>(head.data()), head.size());
+  const std::string magic = std::string(CaptureHeader::kMagic) + " ";
+  if (text.substr(0, magic.size()) == magic) return {CaptureKind::kRecords, {}};
+  if (CsvColumnMap::looks_like_header(text)) return {CaptureKind::kSampleCsv, "csv"};
+  const protocol::ProtocolDescriptor* p = protocol::probe_protocol(head);
+  if (p == nullptr) return {};
+  const std::string_view name = p->name;
+  if (name == "tlog") return {CaptureKind::kTlog, "tlog"};
+  if (name == "candump") return {CaptureKind::kCandumpLog, "candump"};
+  if (name == "csv") return {CaptureKind::kSampleCsv, "csv"};
+  return {CaptureKind::kRawStream, std::string(name)};
+}
+
+}  // namespace imucal::io

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz: one per decoder, the layout parser, the capture
+# reader and replay transport) with clang, ASan and UBSan, in a build directory of their own,
+# and runs each for a bounded time from its seed corpus (findings: BUILD/tests/fuzz/artifacts/).
+#   tools/fuzz.sh            60 s per target
+#   tools/fuzz.sh --quick    15 s per target (CI)
+#   tools/fuzz.sh --seconds N [TARGET...]
+# Environment: IMUCAL_FUZZ_BUILD_DIR (default build-fuzz). Exit code 1 if a target found a crash.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds=60
+targets=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --quick) seconds=15 ;;
+    --seconds) seconds="$2"; shift ;;
+    -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -*) echo "tools/fuzz.sh: unknown option $1" >&2; exit 2 ;;
+    *) targets+=("$1") ;;
+  esac
+  shift
+done
+all=(witmotion mavlink tlog csv_lines candump hid can layouts capture)
+[ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+
+build_dir="${IMUCAL_FUZZ_BUILD_DIR:-build-fuzz}"
+CC=clang CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DIMUCAL_BUILD_FUZZ=ON -DIMUCAL_BUILD_BENCH=OFF -DIMUCAL_FUZZ_SECONDS="$seconds" >/dev/null
+cmake --build "$build_dir" -j2 --target "${targets[@]/#/fuzz_}"
+
+fuzz_dir="$build_dir/tests/fuzz"
+mkdir -p "$fuzz_dir/artifacts"
+failed=()
+for t in "${targets[@]}"; do
+  corpus="$fuzz_dir/corpus/$t"
+  mkdir -p "$corpus"
+  log="$fuzz_dir/fuzz_$t.log"
+  echo "fuzz_$t: ${seconds} s"
+  if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+      "$fuzz_dir/fuzz_$t" -max_total_time="$seconds" -seed=1 -rss_limit_mb=1024 -timeout=10 \
+      -print_final_stats=1 -artifact_prefix="$fuzz_dir/artifacts/" "$corpus" "$fuzz_dir/seeds/$t" \
+      >"$log" 2>&1; then
+    # One line per target: executions, coverage, corpus.
+    execs=$(grep -m1 '^stat::number_of_executed_units' "$log" | awk '{print $2}')
+    cov=$(grep -E '#[0-9]+.*(DONE|pulse|NEW|REDUCE)' "$log" | tail -1 | grep -o 'cov: [0-9]*' || true)
+    ft=$(grep -E '#[0-9]+.*(DONE|pulse|NEW|REDUCE)' "$log" | tail -1 | grep -o 'ft: [0-9]*' || true)
+    echo "  ok: ${execs:-?} executions, ${cov:-cov: ?}, ${ft:-ft: ?}, corpus $(ls "$corpus" | wc -l) files"
+  else
+    echo "  FAILED (log: $log)"
+    tail -40 "$log"
+    failed+=("$t")
+  fi
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "tools/fuzz.sh: findings in: ${failed[*]} (inputs in $fuzz_dir/artifacts/)" >&2
+  exit 1
+fi
