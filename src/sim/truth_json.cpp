@@ -1,18 +1,13 @@
 #include "imucal/sim/truth_json.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <cstring>
 #include <vector>
 
 #include "imucal/error.hpp"
+#include "imucal/io/atomic_file.hpp"
 
 namespace imucal::sim {
 
@@ -25,24 +20,6 @@ using ordered_json = nlohmann::ordered_json;
 
 ordered_json vec_json(const Eigen::Vector3d& v) {
   return ordered_json::array({v[0], v[1], v[2]});
-}
-
-[[noreturn]] void fail_io(const std::string& path, const char* what, int error_number) {
-  throw InputError(path + ": " + what + ": " + std::strerror(error_number));
-}
-
-// Writes all of `text` to `fd`, retrying short writes and EINTR.
-bool write_all(int fd, const std::string& text) {
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  return true;
 }
 
 class TruthReader {
@@ -116,36 +93,7 @@ void write_truth_json(const SimTruth& truth, const std::string& path) {
   j["nav_frame"] = "NWU";
   const std::string text = j.dump(2) + "\n";
 
-  const std::filesystem::path target(path);
-  std::string temp = path + ".tmp-XXXXXX";
-  std::vector<char> name(temp.begin(), temp.end());
-  name.push_back('\0');
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) fail_io(path, "cannot create", errno);
-  temp = name.data();
-  if (::fchmod(fd, 0644) != 0 || !write_all(fd, text) || ::fsync(fd) != 0) {
-    const int saved = errno;
-    ::close(fd);
-    ::unlink(temp.c_str());
-    fail_io(path, "cannot write", saved);
-  }
-  if (::close(fd) != 0) {
-    const int saved = errno;
-    ::unlink(temp.c_str());
-    fail_io(path, "cannot write", saved);
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    const int saved = errno;
-    ::unlink(temp.c_str());
-    fail_io(path, "cannot rename temporary file into place", saved);
-  }
-  // Make the rename itself durable (best effort: not every file system allows it).
-  const std::string dir = target.has_parent_path() ? target.parent_path().string() : ".";
-  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
+  io::write_file_atomically(path, text);
 }
 
 SimTruth read_truth_json(const std::string& path) {
