@@ -1,0 +1,117 @@
+#include "request_dispatcher.hpp"
+
+#include <exception>
+
+namespace imucal::api {
+namespace {
+
+// Deeper requests are refused before anything recurses over them.
+constexpr int kMaxNestingDepth = 64;
+
+using Json = nlohmann::json;
+
+}  // namespace
+
+std::string to_line(const Json& message) {
+  std::string line = message.dump(-1, ' ', false, Json::error_handler_t::replace);
+  line.push_back('\n');
+  return line;
+}
+
+Json error_reply(const Json& id, int code, const std::string& message) {
+  return Json{{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", code}, {"message", message}}}};
+}
+
+Json RequestDispatcher::error(const Json& id, int code, const std::string& message) {
+  count(counters_.errors);
+  return error_reply(id, code, message);
+}
+
+std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscription& subscription) {
+  if (line.find_first_not_of(" \t\r") == std::string_view::npos) return {};
+  bool too_deep = false;
+  Json message;
+  try {
+    message = Json::parse(line, [&too_deep](int depth, Json::parse_event_t, Json&) {
+      if (depth > kMaxNestingDepth) too_deep = true;
+      return !too_deep;
+    });
+  } catch (const Json::parse_error& e) {
+    count(counters_.requests);
+    return to_line(error(nullptr, rpc_code::kParseError,
+                         "parse error at byte " + std::to_string(e.byte) + " of the request"));
+  }
+  if (too_deep) {
+    count(counters_.requests);
+    return to_line(error(nullptr, rpc_code::kInvalidRequest,
+                         "request nested deeper than " + std::to_string(kMaxNestingDepth) +
+                             " levels"));
+  }
+  if (!message.is_array()) {
+    const auto reply = handle_request(message, subscription);
+    return reply ? to_line(*reply) : std::string();
+  }
+  if (message.empty()) {
+    count(counters_.requests);
+    return to_line(error(nullptr, rpc_code::kInvalidRequest, "empty batch"));
+  }
+  Json replies = Json::array();
+  for (const Json& request : message) {
+    if (auto reply = handle_request(request, subscription)) replies.push_back(std::move(*reply));
+  }
+  return replies.empty() ? std::string() : to_line(replies);
+}
+
+std::optional<Json> RequestDispatcher::handle_request(const Json& request,
+                                                      WatchSubscription& subscription) {
+  count(counters_.requests);
+  if (!request.is_object())
+    return error(nullptr, rpc_code::kInvalidRequest, "a request must be a JSON object");
+  const auto id_it = request.find("id");
+  const bool is_notification = id_it == request.end();
+  Json id = nullptr;
+  if (!is_notification) {
+    if (!id_it->is_string() && !id_it->is_number() && !id_it->is_null())
+      return error(nullptr, rpc_code::kInvalidRequest, "'id' must be a string, number or null");
+    id = *id_it;
+  }
+  const auto version = request.find("jsonrpc");
+  if (version == request.end() || *version != "2.0")
+    return error(id, rpc_code::kInvalidRequest, "'jsonrpc' must be \"2.0\"");
+  const auto method = request.find("method");
+  if (method == request.end() || !method->is_string())
+    return error(id, rpc_code::kInvalidRequest, "'method' must be a string");
+
+  std::optional<Json> reply;
+  const auto params = request.find("params");
+  if (params != request.end() && !params->is_object()) {
+    reply = error(id, rpc_code::kInvalidParams, "'params' must be an object");
+  } else {
+    try {
+      Json result = invoke(method->get_ref<const std::string&>(),
+                           params == request.end() ? Json(nullptr) : *params, subscription);
+      reply = Json{{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}};
+    } catch (const RpcError& e) {
+      reply = error(id, e.code(), e.what());
+    } catch (const std::exception& e) {
+      reply = error(id, rpc_code::kInternalError, std::string("internal error: ") + e.what());
+    }
+  }
+  if (is_notification) return std::nullopt;
+  return reply;
+}
+
+Json RequestDispatcher::invoke(const std::string& method, const Json& params,
+                               WatchSubscription& subscription) {
+  if (method == "watch") {
+    subscription.start(parse_watch_params(params, handler_, options_));
+    return Json{{"watching", true}};
+  }
+  if (method == "unwatch") {
+    subscription.stop();
+    return Json{{"watching", false}};
+  }
+  return handler_.call(method, params);
+}
+
+}  // namespace imucal::api

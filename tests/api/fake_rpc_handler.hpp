@@ -1,0 +1,87 @@
+// An RpcHandler with two devices (imu0, imu1) returning the daemon's result shapes, for the
+// server and imucalctl tests and the latency measurement.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "imucal/api/rpc_handler.hpp"
+
+namespace imucal::test_support {
+
+inline nlohmann::json fake_calibration(const std::string& device, double time_s = 400.0) {
+  return nlohmann::json{{"device", device},
+                        {"method", "robust"},
+                        {"model", "scale_bias"},
+                        {"reference", "attitude"},
+                        {"scale", {1.00231, 0.9988, 1.0001}},
+                        {"scale_sigma", {0.00012, 0.0002, 0.00011}},
+                        {"bias_radps", {0.000215, -0.00102, 0.0005}},
+                        {"bias_sigma_radps", {7e-6, 8e-6, 6e-6}},
+                        {"matrix", {{1.00231, 0, 0}, {0, 0.9988, 0}, {0, 0, 1.0001}}},
+                        {"observable", {true, true, false}},
+                        {"converged", true},
+                        {"samples", 80000},
+                        {"updates", 1200},
+                        {"time_s", time_s}};
+}
+
+class FakeRpcHandler : public api::RpcHandler {
+ public:
+  nlohmann::json call(std::string_view method, const nlohmann::json& params) override {
+    if (method == "version") return {{"name", "imucald"}, {"version", "0.1.0"}, {"api", 1}};
+    if (method == "status") return status();
+    if (method == "devices") {
+      return nlohmann::json::array(
+          {{{"name", "imu0"}, {"transport", "serial"}, {"path", "/dev/ttyUSB0"},
+            {"protocol", "witmotion"}},
+           {{"name", "imu1"}, {"transport", "hidraw"}, {"match", {{"vid", "054c"}, {"pid", "0ce6"}}},
+            {"protocol", "hid"}, {"layout", "dualsense"}}});
+    }
+    if (method == "calibration") {
+      if (params.is_object() && params.contains("device")) {
+        return fake_calibration(device_of(params));
+      }
+      return nlohmann::json::array({fake_calibration("imu0"), fake_calibration("imu1")});
+    }
+    if (method == "reset") return {{"reset", device_of(params)}};
+    if (method == "save") return {{"files", {"/var/lib/imucald/imu0.json"}}};
+    if (method == "explode") throw std::runtime_error("boom");
+    throw api::RpcError(api::rpc_code::kMethodNotFound,
+                        "unknown method '" + std::string(method) + "'");
+  }
+
+  bool has_device(std::string_view device) const override {
+    return device == "imu0" || device == "imu1";
+  }
+
+  static nlohmann::json status() {
+    auto device = [](const std::string& name) {
+      return nlohmann::json{{"name", name},
+                            {"transport", "serial"},
+                            {"protocol", "witmotion"},
+                            {"state", "connected"},
+                            {"reconnects", 0},
+                            {"counters", {{"bytes", 1}, {"frames", 1}, {"decode_errors", 0}, {"dropped", 0}}},
+                            {"rates_hz", {{"gyro", 200.0}, {"accel", 200.0}, {"mag", 50.0}}}};
+    };
+    return {{"uptime_s", 12.3},
+            {"clients", 2},
+            {"worker", {{"rate_hz", 199.98}, {"target_rate_hz", 200}, {"ticks", 2460},
+                        {"overruns", 0}, {"jitter_p50_us", 12.0}, {"jitter_p99_us", 80.0}}},
+            {"devices", {device("imu0"), device("imu1")}}};
+  }
+
+ private:
+  std::string device_of(const nlohmann::json& params) const {
+    if (!params.is_object() || !params.contains("device") || !params["device"].is_string())
+      throw api::RpcError(api::rpc_code::kInvalidParams, "'device' (string) is required");
+    const std::string device = params["device"].get<std::string>();
+    if (!has_device(device))
+      throw api::RpcError(api::rpc_code::kUnknownDevice, "unknown device '" + device + "'");
+    return device;
+  }
+};
+
+}  // namespace imucal::test_support

@@ -1,0 +1,12 @@
+# imucalctl: the socket client (SPEC §1). Shares the option parser of the imucal tool.
+add_executable(imucalctl
+  ${CMAKE_CURRENT_LIST_DIR}/main.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/rpc_client.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/text_table.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/views.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/watch_command.cpp
+  ${PROJECT_SOURCE_DIR}/tools/imucal/cli_args.cpp)
+target_include_directories(imucalctl PRIVATE ${PROJECT_SOURCE_DIR}/tools/imucal)
+target_link_libraries(imucalctl PRIVATE imucal::daemon)
+imucal_apply_build_settings(imucalctl)
+install(TARGETS imucalctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,141 @@
+// imucalctl: the command-line client of imucald's socket (SPEC §1, §4).
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "cli_args.hpp"
+#include "imucal/error.hpp"
+#include "rpc_client.hpp"
+#include "views.hpp"
+#include "watch_command.hpp"
+
+namespace {
+
+using imucal::ConfigError;
+using imucal::ctl::ClientError;
+using imucal::ctl::RpcClient;
+using Json = nlohmann::json;
+
+constexpr const char* kDefaultSocket = "/run/imucald/imucald.sock";
+
+constexpr const char* kUsage =
+    "usage: imucalctl [--socket PATH] [--json] COMMAND [ARGS]\n"
+    "commands:\n"
+    "  status                 daemon uptime, worker rate, per-device state, rates and counters\n"
+    "  devices                configured devices: transport, path or match, protocol\n"
+    "  calibration [DEVICE]   current calibration of one device, or of all\n"
+    "  watch [DEVICE] [--rate HZ] [--samples]\n"
+    "                         follow the calibration (and samples) live; Ctrl-C ends\n"
+    "  reset DEVICE           restart a device's estimate from its prior\n"
+    "  save [DEVICE]          write the state file(s) now\n"
+    "  version                daemon and client versions\n"
+    "options:\n"
+    "  --socket PATH          daemon socket (default $IMUCALD_SOCKET, else /run/imucald/imucald.sock)\n"
+    "  --json                 print the raw JSON result (watch: one notification per line)\n"
+    "  --rate HZ              watch: notifications per second per device (default 10)\n"
+    "  --samples              watch: also show the samples\n";
+
+const imucal::cli::OptionSpec kOptions[] = {
+    {"--socket"},           {"--json", false},    {"--rate"},
+    {"--samples", false},   {"--help", false, "-h"}, {"--version", false},
+};
+
+std::string socket_path(const imucal::cli::ParsedArgs& args) {
+  if (const auto given = args.value("--socket")) return std::string(*given);
+  if (const char* env = std::getenv("IMUCALD_SOCKET"); env != nullptr && *env != '\0') return env;
+  return kDefaultSocket;
+}
+
+void print(const std::string& text) { std::fwrite(text.data(), 1, text.size(), stdout); }
+
+void expect_arguments(const std::vector<std::string_view>& positionals, std::size_t min,
+                      std::size_t max) {
+  const std::size_t given = positionals.size() - 1;
+  if (given < min) throw ConfigError(std::string(positionals[0]) + ": missing DEVICE");
+  if (given > max)
+    throw ConfigError(std::string(positionals[0]) + ": unexpected argument '" +
+                      std::string(positionals[max + 1]) + "'");
+}
+
+int run(const imucal::cli::ParsedArgs& args) {
+  const auto& positionals = args.positionals();
+  if (positionals.empty()) throw ConfigError("missing COMMAND");
+  const std::string command(positionals[0]);
+  const bool json = args.has("--json");
+  if (command != "watch" && (args.has("--rate") || args.has("--samples")))
+    throw ConfigError(std::string(args.has("--rate") ? "--rate" : "--samples") +
+                      ": only for watch");
+
+  // Everything but watch: one call, one result.
+  std::string method = command;
+  Json params = nullptr;
+  std::string (*render)(const Json&) = nullptr;
+  if (command == "status") {
+    expect_arguments(positionals, 0, 0);
+    render = imucal::ctl::render_status;
+  } else if (command == "devices") {
+    expect_arguments(positionals, 0, 0);
+    render = imucal::ctl::render_devices;
+  } else if (command == "calibration") {
+    expect_arguments(positionals, 0, 1);
+    if (positionals.size() > 1) params = Json{{"device", std::string(positionals[1])}};
+    render = imucal::ctl::render_calibration;
+  } else if (command == "reset") {
+    expect_arguments(positionals, 1, 1);
+    params = Json{{"device", std::string(positionals[1])}};
+    render = imucal::ctl::render_reset;
+  } else if (command == "save") {
+    expect_arguments(positionals, 0, 1);
+    if (positionals.size() > 1) params = Json{{"device", std::string(positionals[1])}};
+    render = imucal::ctl::render_save;
+  } else if (command == "version") {
+    expect_arguments(positionals, 0, 0);
+    render = imucal::ctl::render_version;
+  } else if (command == "watch") {
+    expect_arguments(positionals, 0, 1);
+    imucal::ctl::WatchOptions options;
+    if (positionals.size() > 1) options.device = std::string(positionals[1]);
+    options.rate_hz = args.get_double("--rate");
+    if (options.rate_hz && !(*options.rate_hz > 0.0))
+      throw ConfigError("--rate: must be positive (Hz)");
+    options.samples = args.has("--samples");
+    options.json = json;
+    RpcClient client(socket_path(args));
+    return imucal::ctl::run_watch(client, options);
+  } else {
+    throw ConfigError("unknown command '" + command + "'");
+  }
+
+  RpcClient client(socket_path(args));
+  const Json result = client.call(method, params);
+  print(json ? result.dump() + "\n" : render(result));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const imucal::cli::ParsedArgs args(argc, argv, kOptions);
+    if (args.has("--help")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (args.has("--version")) {
+      std::printf("imucalctl %s\n", IMUCAL_VERSION);
+      return 0;
+    }
+    return run(args);
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "imucalctl: %s\nRun 'imucalctl --help' for the commands.\n", e.what());
+    return 2;
+  } catch (const ClientError& e) {
+    std::fprintf(stderr, "imucalctl: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "imucalctl: %s\n", e.what());
+    return 1;
+  }
+}
