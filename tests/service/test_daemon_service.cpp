@@ -1,0 +1,143 @@
+// imucald under a stand-in service manager: started by systemd-socket-activate on the first
+// connection to its socket (named fd "unix", as imucald.socket passes it), with NOTIFY_SOCKET
+// and WATCHDOG_USEC pointing at a notify listener (as Type=notify and WatchdogSec= do).
+// The daemon must report READY=1 with a status line, serve the passed socket instead of binding
+// its configured path, feed the watchdog while its worker runs, and report STOPPING=1 and exit
+// 0 on SIGTERM.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "notify_listener.hpp"
+#include "support/temp_dir.hpp"
+
+extern char** environ;
+
+namespace {
+
+using imucal::test_support::NotifyListener;
+using imucal::test_support::TempDir;
+using namespace std::chrono_literals;
+
+// Two seconds of a device at rest, level, at 100 Hz (SPEC §2), looped by the replay transport.
+std::string resting_capture() {
+  std::string csv = "time_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2\n";
+  for (int k = 0; k < 200; ++k) {
+    csv += std::to_string(k * 0.01) + ",0.001,-0.002,0.0005,0,0,9.80665\n";
+  }
+  return csv;
+}
+
+int connect_with_retry(const std::string& path) {
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  std::strncpy(addr.sun_path, path.c_str(), sizeof(addr.sun_path) - 1);
+  // The activator needs a moment to listen; this bounds a failing test, it times nothing.
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) == 0) return fd;
+    ::close(fd);
+    ::usleep(10'000);
+  }
+  return -1;
+}
+
+// The first notification starting with `prefix`, skipping others (STATUS=, WATCHDOG=1, …).
+std::optional<std::string> await_notification(NotifyListener& manager, const std::string& prefix,
+                                              std::vector<std::string>& seen) {
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const auto message = manager.receive(1s);
+    if (!message) continue;
+    seen.push_back(*message);
+    if (message->rfind(prefix, 0) == 0) return message;
+  }
+  return std::nullopt;
+}
+
+std::string joined(const std::vector<std::string>& messages) {
+  std::string text;
+  for (const auto& m : messages) text += "[" + m + "] ";
+  return text;
+}
+
+std::string read_line(int fd) {
+  std::string line;
+  char c = 0;
+  while (line.size() < 65536 && ::read(fd, &c, 1) == 1 && c != '\n') line += c;
+  return line;
+}
+
+}  // namespace
+
+TEST(daemon_service, socket_activated_daemon_notifies_feeds_the_watchdog_and_stops_cleanly) {
+  const std::string activator = IMUCAL_SOCKET_ACTIVATE;
+  if (activator.empty()) GTEST_SKIP() << "systemd-socket-activate not installed";
+  TempDir dir;
+  NotifyListener manager(dir.file("notify"));
+  const std::string capture = dir.write("rest.csv", resting_capture());
+  std::filesystem::create_directory(dir.file("state"));
+  const std::string config = dir.write("imucald.json", R"({
+    "socket": {"path": ")" + dir.file("configured.sock") + R"(", "mode": "0660"},
+    "state_dir": ")" + dir.file("state") + R"(",
+    "rate_hz": 200,
+    "devices": [{"name": "sim", "transport": "replay", "path": ")" + capture + R"(",
+                 "protocol": "csv", "speed": 1.0, "loop": true}]})");
+  const std::string socket_path = dir.file("activated.sock");
+
+  // GIVEN the daemon behind socket activation, with a 2 s watchdog
+  std::vector<std::string> args = {activator, "-l", socket_path, "--fdname=unix",
+                                   "-E", "NOTIFY_SOCKET=" + dir.file("notify"),
+                                   "-E", "WATCHDOG_USEC=2000000",
+                                   IMUCAL_DAEMON, "--config", config};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+
+  // WHEN a client connects (the activator then execs the daemon in its own process)
+  const int client = connect_with_retry(socket_path);
+  ASSERT_GE(client, 0) << "the activator never listened";
+  std::vector<std::string> seen;
+  const auto ready = await_notification(manager, "READY=1", seen);
+
+  // THEN it is ready with a status line, serves the passed socket, and pings the watchdog
+  ASSERT_TRUE(ready.has_value()) << "no READY=1; got " << joined(seen);
+  EXPECT_NE(ready->find("\nSTATUS="), std::string::npos) << *ready;
+  const std::string request = "{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"version\"}\n";
+  ASSERT_EQ(::write(client, request.data(), request.size()),
+            static_cast<ssize_t>(request.size()));
+  const std::string reply = read_line(client);
+  EXPECT_NE(reply.find("\"name\":\"imucald\""), std::string::npos) << reply;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("configured.sock")))
+      << "the daemon bound its configured path although a socket was passed";
+  // The first healthy tick pings at once, the next one half the interval (1 s) later.
+  for (int ping = 0; ping < 2; ++ping) {
+    EXPECT_TRUE(await_notification(manager, "WATCHDOG=1", seen).has_value())
+        << "WATCHDOG=1 number " << ping + 1 << " missing; got " << joined(seen);
+  }
+
+  // WHEN the service manager stops it
+  ::kill(pid, SIGTERM);
+  const auto stopping = await_notification(manager, "STOPPING=1", seen);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ::close(client);
+  // THEN it said so and exited cleanly
+  EXPECT_TRUE(stopping.has_value()) << "no STOPPING=1; got " << joined(seen);
+  ASSERT_TRUE(WIFEXITED(status)) << "status " << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
