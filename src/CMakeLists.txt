@@ -17,3 +17,17 @@ add_subdirectory(reference)
 add_subdirectory(filter)
 add_subdirectory(pipeline)
 add_subdirectory(protocol)
+
+# imucal::daemon — transports, the JSON-RPC API, the worker and service-manager integration.
+# Separate from the core so that offline tools and the filter tests need none of the system
+# libraries below.
+add_library(imucal_daemon STATIC)
+add_library(imucal::daemon ALIAS imucal_daemon)
+target_link_libraries(imucal_daemon PUBLIC imucal::core PkgConfig::LIBSERIALPORT
+  PkgConfig::LIBSYSTEMD)
+imucal_apply_build_settings(imucal_daemon)
+add_subdirectory(transport)
+add_subdirectory(api)
+add_subdirectory(daemon)
+add_subdirectory(service)
+add_subdirectory(imucald)

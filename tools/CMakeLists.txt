@@ -1,4 +1,5 @@
 add_subdirectory(imucal)
+add_subdirectory(imucalctl)
 if(IMUCAL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

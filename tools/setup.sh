@@ -11,7 +11,8 @@ case "$mode" in demo|test) ;; *) echo "usage: tools/setup.sh demo|test" >&2; exi
 
 packages=(cmake ninja-build g++ ccache pkg-config libeigen3-dev libboost-dev libspdlog-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
-  clang libclang-rt-14-dev)
+  clang libclang-rt-14-dev libserialport-dev libsystemd-dev
+  dpkg-dev file systemd fakeroot)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,4 +1,5 @@
 target_sources(imucal_core PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/atomic_file.cpp
   ${CMAKE_CURRENT_LIST_DIR}/candump_log_writer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/capture_format.cpp
   ${CMAKE_CURRENT_LIST_DIR}/capture_header.cpp

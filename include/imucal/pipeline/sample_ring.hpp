@@ -22,6 +22,8 @@ class SampleRing {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
+  // producer side: how many samples fit now (a paced source pushes no more than this)
+  std::size_t free_space() const { return queue_.write_available(); }
   void push_wait(const ImuSample& sample) {
     while (!queue_.push(sample)) std::this_thread::yield();
   }

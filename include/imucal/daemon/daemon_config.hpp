@@ -1,0 +1,93 @@
+// The daemon's configuration (SPEC §5): what it reads at start and on SIGHUP, and what
+// `imucald --check-config` prints with every default filled in. Units are in the key names
+// or stated below; the README table lists each key.
+//
+// Failure behaviour: parse/load throw ConfigError with one line naming the file and key
+// ("devices[1].baud: expected an integer in [50, 4000000]"); main turns it into exit code 2.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "imucal/filter/filter_options.hpp"
+
+namespace imucal::daemon {
+
+enum class Transport { serial, hidraw, socketcan, replay };
+std::string_view to_string(Transport transport);
+
+// USB identity used to find a device whose node name changes between plugs. Empty fields match
+// anything; vid/pid are 4 lower-case hex digits.
+struct DeviceMatch {
+  std::string vid;
+  std::string pid;
+  std::string serial;       // USB serial number, exact
+  std::string description;  // substring of the product/description string
+  bool empty() const { return vid.empty() && pid.empty() && serial.empty() && description.empty(); }
+};
+
+struct SerialSettings {
+  unsigned baud = 115200;           // bit/s
+  unsigned data_bits = 8;           // 5..8
+  std::string parity = "none";      // none | odd | even
+  unsigned stop_bits = 1;           // 1 | 2
+  std::string flow_control = "none";  // none | hardware | software
+};
+
+struct DeviceConfig {
+  std::string name;  // [A-Za-z0-9_.-], unique; names the state file and the API's "device"
+  Transport transport = Transport::serial;
+  std::string path;     // device node (serial, hidraw) or capture file (replay)
+  DeviceMatch match;    // instead of path (serial, hidraw)
+  SerialSettings serial;
+  std::string interface;  // socketcan: network interface name
+  int fd = -1;            // socketcan, hidraw: an inherited, already-open descriptor instead
+  bool can_fd = false;    // socketcan: also receive CAN FD frames
+  std::string protocol;   // a name of the protocol table (protocol_descriptor.hpp)
+  std::string layout;     // hid, can, candump: layout name or file
+  nlohmann::json protocol_options = nlohmann::json::object();  // the decoder's own options
+  double speed = 1.0;     // replay: capture time × speed; 0 = as fast as possible
+  bool loop = false;      // replay: start again at the end
+  std::size_t ring_samples = 4096;  // capacity of the reader → worker ring
+  filter::FilterOptions filter;     // the daemon's filter with this device's overrides
+
+  // options for make_decoder / CapturePlayer: protocol_options plus "layout" when set
+  nlohmann::json decoder_options() const;
+};
+
+struct SocketConfig {
+  std::string path = "/run/imucald/imucald.sock";
+  unsigned mode = 0660;       // permission bits of the socket file
+  std::string tcp;            // "host:port"; empty = no TCP listener
+  bool tcp_any_address = false;  // must be true to listen on a non-loopback TCP address
+  std::size_t max_clients = 64;
+  std::size_t max_queued_messages = 256;  // per client
+  double stall_timeout_s = 10.0;  // a client that reads nothing this long is disconnected
+};
+
+struct DaemonConfig {
+  SocketConfig socket;
+  std::string state_dir = "/var/lib/imucald";
+  double state_save_interval_s = 60.0;  // periodic state-file writes; 0 = only on save/exit
+  double prior_inflation = 4.0;  // a loaded state's covariance is multiplied by this (≥ 1)
+  double rate_hz = 200.0;        // worker tick rate
+  std::string log_level = "info";  // trace | debug | info | warn | error | critical | off
+  filter::FilterOptions filter;    // defaults for every device
+  std::vector<DeviceConfig> devices;
+};
+
+// `source` names the file in messages ("" for none).
+DaemonConfig parse_daemon_config(const nlohmann::json& document, std::string_view source = "");
+DaemonConfig load_daemon_config(const std::filesystem::path& path);
+
+// The resolved configuration, every default written out (for --check-config and `devices`).
+nlohmann::json to_json(const DaemonConfig& config);
+nlohmann::json to_json(const DeviceConfig& device);
+// What `devices` reports: name, transport, path | match | interface | fd, protocol, layout.
+nlohmann::json device_summary(const DeviceConfig& device);
+
+}  // namespace imucal::daemon

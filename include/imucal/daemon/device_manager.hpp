@@ -1,0 +1,79 @@
+// The configured devices at run time: for each, its reader (io thread), its channel (shared
+// with the worker) and the newest snapshot the io thread has taken. Start-up loads state files
+// as priors; SIGHUP applies a new device list, touching only devices whose configuration
+// changed; save writes state files. Everything the API reports about devices comes from here.
+//
+// Threading: io thread only (the worker sees channels, never this object).
+// Failure behaviour: a device whose reader cannot be created (bad layout file, ...) throws
+// ConfigError from start()/apply() naming the device; I/O problems while running are states.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "imucal/asio.hpp"
+#include "imucal/daemon/daemon_config.hpp"
+#include "imucal/daemon/device_channel.hpp"
+#include "imucal/daemon/worker.hpp"
+#include "imucal/transport/reader.hpp"
+
+namespace imucal::daemon {
+
+class DeviceManager {
+ public:
+  using SnapshotObserver = std::function<void(const DeviceConfig&, const DeviceSnapshot&)>;
+
+  DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config);
+  ~DeviceManager();
+
+  void start();
+  // The device list of `config` replaces the current one; unchanged devices keep running
+  // undisturbed, removed ones are saved and stopped, added ones start (with their state).
+  void apply(const DaemonConfig& config);
+  // Readers stop; every device's state is saved. The worker must be stopped first or after.
+  void stop_readers();
+
+  // Takes the worker's newest snapshots (call at up to the worker rate); `observer` sees each
+  // new one. Also notices replays that ended.
+  void poll(const SnapshotObserver& observer);
+
+  bool has(std::string_view name) const;
+  // Throws std::out_of_range for an unknown name.
+  const DeviceSnapshot& snapshot(std::string_view name) const;
+  filter::Calibration calibration(std::string_view name) const;
+  std::vector<std::string> names() const;
+
+  void reset(std::string_view name);
+  // Writes the state file of one device (or all); returns the paths. Throws InputError.
+  std::vector<std::string> save(std::optional<std::string_view> name);
+
+  nlohmann::json status_json() const;   // the "devices" array of `status`
+  nlohmann::json devices_json() const;  // the result of `devices`
+
+ private:
+  struct Device {
+    DeviceConfig config;
+    std::shared_ptr<DeviceChannel> channel;
+    std::unique_ptr<transport::Reader> reader;
+    DeviceSnapshot latest;
+    bool end_signalled = false;
+  };
+
+  std::unique_ptr<Device> make_device(const DeviceConfig& config);
+  void stop_device(Device& device, bool save_state);
+  Device& find(std::string_view name);
+  const Device& find(std::string_view name) const;
+
+  asio::io_context& io_;
+  Worker& worker_;
+  DaemonConfig config_;
+  std::vector<std::unique_ptr<Device>> devices_;
+};
+
+}  // namespace imucal::daemon

@@ -1,0 +1,20 @@
+// The "filter" object of the configuration: method, model, reference, and the settings of
+// each method ("paper": {...}, "robust": {...}) under the field names of filter_options.hpp,
+// whose comments give each unit.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "imucal/filter/filter_options.hpp"
+
+namespace imucal::daemon {
+
+// Starts from `base` and applies what `object` sets (null: nothing). Throws ConfigError
+// naming `context`.key for an unknown key, a wrong type or an out-of-range value.
+filter::FilterOptions parse_filter_options(const nlohmann::json& object,
+                                           const filter::FilterOptions& base,
+                                           const std::string& context);
+nlohmann::json to_json(const filter::FilterOptions& options);
+
+}  // namespace imucal::daemon

@@ -1,0 +1,325 @@
+#include "imucal/daemon/daemon_config.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "imucal/daemon/filter_config.hpp"
+#include "imucal/error.hpp"
+#include "imucal/protocol/option_reader.hpp"
+#include "imucal/protocol/protocol_descriptor.hpp"
+
+namespace imucal::daemon {
+namespace {
+
+using protocol::OptionReader;
+
+constexpr std::string_view kTransportNames[] = {"serial", "hidraw", "socketcan", "replay"};
+
+bool valid_device_name(std::string_view name) {
+  if (name.empty() || name.size() > 64 || name.front() == '.') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+  });
+}
+
+std::string usb_id(OptionReader& reader, std::string_view key) {
+  std::string id = reader.get_string(key, "");
+  if (id.empty()) return id;
+  if (id.size() > 2 && id[0] == '0' && (id[1] == 'x' || id[1] == 'X')) id.erase(0, 2);
+  const bool hex = id.size() == 4 && std::all_of(id.begin(), id.end(), [](char c) {
+                     return std::isxdigit(static_cast<unsigned char>(c));
+                   });
+  if (!hex) reader.fail(key, "expected 4 hex digits, e.g. \"054c\"");
+  std::transform(id.begin(), id.end(), id.begin(),
+                 [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); });
+  return id;
+}
+
+DeviceMatch read_match(const nlohmann::json& object, const std::string& context) {
+  OptionReader reader(object, context);
+  DeviceMatch match;
+  match.vid = usb_id(reader, "vid");
+  match.pid = usb_id(reader, "pid");
+  match.serial = reader.get_string("serial", "");
+  match.description = reader.get_string("description", "");
+  reader.finish();
+  if (match.empty()) throw ConfigError(context + ": names nothing to match (vid, pid, serial, description)");
+  return match;
+}
+
+unsigned read_mode(OptionReader& reader, std::string_view key, unsigned fallback) {
+  const nlohmann::json* value = reader.raw(key);
+  if (value == nullptr) return fallback;
+  const auto fail = [&] { reader.fail(key, "expected an octal string such as \"0660\""); };
+  if (!value->is_string()) fail();
+  const std::string& text = value->get_ref<const std::string&>();
+  if (text.empty() || text.size() > 4) fail();
+  unsigned mode = 0;
+  for (char c : text) {
+    if (c < '0' || c > '7') fail();
+    mode = mode * 8 + static_cast<unsigned>(c - '0');
+  }
+  return mode;
+}
+
+void check_host_port(OptionReader& reader, std::string_view key, const std::string& text) {
+  const std::size_t colon = text.rfind(':');
+  const bool ok = colon != std::string::npos && colon > 0 && colon + 1 < text.size() &&
+                  std::all_of(text.begin() + static_cast<std::ptrdiff_t>(colon) + 1, text.end(),
+                              [](char c) { return c >= '0' && c <= '9'; }) &&
+                  std::stoul(text.substr(colon + 1)) <= 65535;
+  if (!ok) reader.fail(key, "expected \"host:port\", e.g. \"127.0.0.1:7878\"");
+}
+
+bool is_loopback(const std::string& host_port) {
+  const std::string host = host_port.substr(0, host_port.rfind(':'));
+  return host == "localhost" || host == "[::1]" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+SocketConfig read_socket(const nlohmann::json* object) {
+  SocketConfig socket;
+  if (object == nullptr) return socket;
+  OptionReader reader(*object, "socket");
+  socket.path = reader.get_string("path", socket.path);
+  if (socket.path.empty() || socket.path.size() > 107)
+    reader.fail("path", "expected a socket path of 1..107 bytes");
+  socket.mode = read_mode(reader, "mode", socket.mode);
+  socket.tcp = reader.get_string("tcp", "");
+  if (!socket.tcp.empty()) check_host_port(reader, "tcp", socket.tcp);
+  socket.tcp_any_address = reader.get_bool("tcp_any_address", false);
+  if (!socket.tcp.empty() && !is_loopback(socket.tcp) && !socket.tcp_any_address)
+    reader.fail("tcp", "is not a loopback address; set socket.tcp_any_address to true to allow it");
+  socket.max_clients = static_cast<std::size_t>(reader.get_integer("max_clients", 64, 1, 4096));
+  socket.max_queued_messages =
+      static_cast<std::size_t>(reader.get_integer("max_queued_messages", 256, 4, 1 << 20));
+  socket.stall_timeout_s = reader.get_number("stall_timeout_s", 10.0, 0.01, 3600.0);
+  reader.finish();
+  return socket;
+}
+
+SerialSettings read_serial(OptionReader& reader) {
+  SerialSettings s;
+  s.baud = static_cast<unsigned>(reader.get_integer("baud", s.baud, 50, 4000000));
+  s.data_bits = static_cast<unsigned>(reader.get_integer("data_bits", s.data_bits, 5, 8));
+  s.parity = reader.get_choice("parity", s.parity, {"none", "odd", "even"});
+  s.stop_bits = static_cast<unsigned>(reader.get_integer("stop_bits", s.stop_bits, 1, 2));
+  s.flow_control = reader.get_choice("flow_control", s.flow_control, {"none", "hardware", "software"});
+  return s;
+}
+
+DeviceConfig read_device(const nlohmann::json& object, const std::string& context,
+                         const filter::FilterOptions& filter_defaults) {
+  if (!object.is_object()) throw ConfigError(context + ": expected an object");
+  OptionReader reader(object, context);
+  DeviceConfig d;
+  d.name = reader.get_string("name", "");
+  if (!valid_device_name(d.name))
+    reader.fail("name", "required: 1..64 of A-Z a-z 0-9 _ - . (not starting with .)");
+  const std::string transport = reader.get_choice("transport", "", {"serial", "hidraw", "socketcan", "replay"});
+  d.transport = static_cast<Transport>(
+      std::find(std::begin(kTransportNames), std::end(kTransportNames), transport) -
+      std::begin(kTransportNames));
+
+  d.protocol = reader.get_string("protocol", d.transport == Transport::replay ? "auto" : "");
+  const bool auto_protocol = d.transport == Transport::replay && d.protocol == "auto";
+  const protocol::ProtocolDescriptor* descriptor =
+      auto_protocol ? nullptr : protocol::find_protocol(d.protocol);
+  if (!auto_protocol && descriptor == nullptr) {
+    std::string known;
+    for (const auto& p : protocol::protocol_table()) known += (known.empty() ? "" : ", ") + std::string(p.name);
+    reader.fail("protocol", d.protocol.empty() ? "required (one of " + known + ")"
+                                               : "unknown \"" + d.protocol + "\" (known: " + known + ")");
+  }
+  d.layout = reader.get_string("layout", "");
+  if (descriptor != nullptr && descriptor->needs_layout && d.layout.empty())
+    reader.fail("layout", "required by protocol \"" + d.protocol + "\"");
+  if (const nlohmann::json* options = reader.raw("options")) {
+    if (!options->is_object()) reader.fail("options", "expected an object");
+    d.protocol_options = *options;
+  }
+
+  d.path = reader.get_string("path", "");
+  if (const nlohmann::json* match = reader.raw("match")) d.match = read_match(*match, reader.key_path("match"));
+  d.fd = static_cast<int>(reader.get_integer("fd", -1, -1, 65535));
+  switch (d.transport) {
+    case Transport::serial:
+      if (d.path.empty() == d.match.empty()) reader.fail("path", "a serial device needs exactly one of path and match");
+      if (descriptor != nullptr && descriptor->framing != protocol::Framing::kStream)
+        reader.fail("protocol", "\"" + d.protocol + "\" is not a byte-stream protocol");
+      d.serial = read_serial(reader);
+      break;
+    case Transport::hidraw:
+      if ((d.path.empty() ? 0 : 1) + (d.match.empty() ? 0 : 1) + (d.fd >= 0 ? 1 : 0) != 1)
+        reader.fail("path", "a hidraw device needs exactly one of path, match and fd");
+      if (d.protocol != "hid") reader.fail("protocol", "a hidraw device speaks \"hid\"");
+      break;
+    case Transport::socketcan:
+      d.interface = reader.get_string("interface", "");
+      if (d.interface.empty() == (d.fd < 0))
+        reader.fail("interface", "a socketcan device needs exactly one of interface and fd");
+      if (d.interface.size() > 15) reader.fail("interface", "longer than 15 bytes");
+      if (d.protocol != "can") reader.fail("protocol", "a socketcan device speaks \"can\"");
+      d.can_fd = reader.get_bool("can_fd", false);
+      break;
+    case Transport::replay:
+      if (d.path.empty()) reader.fail("path", "required: the capture file to play");
+      d.speed = reader.get_number("speed", 1.0, 0.0, 1e6);
+      d.loop = reader.get_bool("loop", false);
+      break;
+  }
+  if (d.transport != Transport::serial && d.transport != Transport::hidraw && !d.match.empty())
+    reader.fail("match", "only serial and hidraw devices are matched by USB identity");
+  if (d.transport == Transport::serial || d.transport == Transport::replay) {
+    if (d.fd >= 0) reader.fail("fd", "only hidraw and socketcan devices take an open descriptor");
+  }
+  d.ring_samples = static_cast<std::size_t>(reader.get_integer("ring_samples", 4096, 64, 1 << 20));
+  d.filter = parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
+                                  filter_defaults, reader.key_path("filter"));
+  if (d.filter.method == filter::Method::paper && d.filter.model == filter::GyroModel::full)
+    reader.fail("filter.model", "the paper method estimates \"scale\" or \"scale_bias\" only");
+  reader.finish();
+  // The decoder checks its own options now, so that a typo fails at start, not at first plug.
+  if (descriptor != nullptr) (void)descriptor->make(d.decoder_options());
+  return d;
+}
+
+std::string with_source(std::string_view source, const std::string& message) {
+  return source.empty() ? message : std::string(source) + ": " + message;
+}
+
+}  // namespace
+
+std::string_view to_string(Transport transport) {
+  return kTransportNames[static_cast<std::size_t>(transport)];
+}
+
+nlohmann::json DeviceConfig::decoder_options() const {
+  nlohmann::json options = protocol_options;
+  if (!layout.empty()) options["layout"] = layout;
+  return options;
+}
+
+DaemonConfig parse_daemon_config(const nlohmann::json& document, std::string_view source) {
+  try {
+    if (!document.is_object()) throw ConfigError("expected a JSON object at the top level");
+    OptionReader reader(document, "");
+    DaemonConfig config;
+    config.socket = read_socket(reader.raw("socket"));
+    config.state_dir = reader.get_string("state_dir", config.state_dir);
+    if (config.state_dir.empty()) reader.fail("state_dir", "must not be empty");
+    config.state_save_interval_s = reader.get_number("state_save_interval_s", 60.0, 0.0, 86400.0);
+    config.prior_inflation = reader.get_number("prior_inflation", 4.0, 1.0, 1e6);
+    config.rate_hz = reader.get_number("rate_hz", 200.0, 10.0, 2000.0);
+    config.log_level = reader.get_choice("log_level", "info",
+                                         {"trace", "debug", "info", "warn", "error", "critical", "off"});
+    config.filter = parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
+                                         filter::FilterOptions{}, "filter");
+    const nlohmann::json* devices = reader.raw("devices");
+    if (devices != nullptr && !devices->is_array()) reader.fail("devices", "expected an array");
+    std::set<std::string, std::less<>> names;
+    if (devices != nullptr) {
+      for (std::size_t i = 0; i < devices->size(); ++i) {
+        const std::string context = "devices[" + std::to_string(i) + "]";
+        DeviceConfig device = read_device((*devices)[i], context, config.filter);
+        if (!names.insert(device.name).second)
+          throw ConfigError(context + ".name: \"" + device.name + "\" is used twice");
+        config.devices.push_back(std::move(device));
+      }
+    }
+    reader.finish();
+    return config;
+  } catch (const ConfigError& e) {
+    throw ConfigError(with_source(source, e.what()));
+  }
+}
+
+DaemonConfig load_daemon_config(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path.string() + ": cannot open");
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json document;
+  try {
+    document = nlohmann::json::parse(text.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    // e.byte is 1-based; the message already names line and column
+    throw ConfigError(path.string() + ": not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  }
+  return parse_daemon_config(document, path.string());
+}
+
+namespace {
+
+std::string mode_text(unsigned mode) {
+  char buffer[8];
+  std::snprintf(buffer, sizeof buffer, "%04o", mode & 07777u);
+  return buffer;
+}
+
+}  // namespace
+
+nlohmann::json device_summary(const DeviceConfig& d) {
+  nlohmann::json out = {{"name", d.name}, {"transport", to_string(d.transport)}};
+  if (!d.path.empty()) out["path"] = d.path;
+  if (!d.match.empty()) {
+    nlohmann::json match = nlohmann::json::object();
+    if (!d.match.vid.empty()) match["vid"] = d.match.vid;
+    if (!d.match.pid.empty()) match["pid"] = d.match.pid;
+    if (!d.match.serial.empty()) match["serial"] = d.match.serial;
+    if (!d.match.description.empty()) match["description"] = d.match.description;
+    out["match"] = match;
+  }
+  if (!d.interface.empty()) out["interface"] = d.interface;
+  if (d.fd >= 0) out["fd"] = d.fd;
+  out["protocol"] = d.protocol;
+  if (!d.layout.empty()) out["layout"] = d.layout;
+  return out;
+}
+
+nlohmann::json to_json(const DeviceConfig& d) {
+  nlohmann::json out = device_summary(d);
+  if (!d.protocol_options.empty()) out["options"] = d.protocol_options;
+  switch (d.transport) {
+    case Transport::serial:
+      out["baud"] = d.serial.baud;
+      out["data_bits"] = d.serial.data_bits;
+      out["parity"] = d.serial.parity;
+      out["stop_bits"] = d.serial.stop_bits;
+      out["flow_control"] = d.serial.flow_control;
+      break;
+    case Transport::socketcan: out["can_fd"] = d.can_fd; break;
+    case Transport::replay:
+      out["speed"] = d.speed;
+      out["loop"] = d.loop;
+      break;
+    case Transport::hidraw: break;
+  }
+  out["ring_samples"] = d.ring_samples;
+  out["filter"] = to_json(d.filter);
+  return out;
+}
+
+nlohmann::json to_json(const DaemonConfig& c) {
+  nlohmann::json socket = {{"path", c.socket.path},
+                           {"mode", mode_text(c.socket.mode)},
+                           {"max_clients", c.socket.max_clients},
+                           {"max_queued_messages", c.socket.max_queued_messages},
+                           {"stall_timeout_s", c.socket.stall_timeout_s},
+                           {"tcp_any_address", c.socket.tcp_any_address}};
+  if (!c.socket.tcp.empty()) socket["tcp"] = c.socket.tcp;
+  nlohmann::json devices = nlohmann::json::array();
+  for (const auto& d : c.devices) devices.push_back(to_json(d));
+  return {{"socket", socket},
+          {"state_dir", c.state_dir},
+          {"state_save_interval_s", c.state_save_interval_s},
+          {"prior_inflation", c.prior_inflation},
+          {"rate_hz", c.rate_hz},
+          {"log_level", c.log_level},
+          {"filter", to_json(c.filter)},
+          {"devices", devices}};
+}
+
+}  // namespace imucal::daemon

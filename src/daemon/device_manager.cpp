@@ -1,0 +1,219 @@
+#include "imucal/daemon/device_manager.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
+#include <system_error>
+
+#include "imucal/daemon/state_file.hpp"
+#include "imucal/error.hpp"
+#include "imucal/protocol/decoder_counters.hpp"
+
+namespace imucal::daemon {
+
+DeviceManager::DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config)
+    : io_(io), worker_(worker), config_(config) {}
+
+DeviceManager::~DeviceManager() {
+  for (auto& d : devices_) {
+    if (d->reader) d->reader->stop();
+    worker_.remove(d->config.name);
+  }
+}
+
+std::unique_ptr<DeviceManager::Device> DeviceManager::make_device(const DeviceConfig& config) {
+  auto device = std::make_unique<Device>();
+  device->config = config;
+  const LoadedState state = load_state_file(state_file_path(config_.state_dir, config.name), config,
+                                            config_.prior_inflation);
+  if (state.outcome == LoadedState::Outcome::loaded) spdlog::info("device {}: {}", config.name, state.message);
+  if (state.outcome == LoadedState::Outcome::set_aside) spdlog::warn("device {}: {}", config.name, state.message);
+  device->channel = std::make_shared<DeviceChannel>(config, worker_.rate_hz(), state.prior);
+  device->latest = device->channel->snapshot();
+  try {
+    device->reader = transport::make_reader(io_, config, device->channel->ring());
+  } catch (const ConfigError& e) {
+    throw ConfigError("devices." + config.name + ": " + e.what());
+  }
+  return device;
+}
+
+void DeviceManager::start() {
+  std::error_code ec;
+  std::filesystem::create_directories(config_.state_dir, ec);
+  if (ec) spdlog::warn("state_dir {}: {}; state files cannot be written", config_.state_dir, ec.message());
+  if (const std::size_t n = remove_interrupted_saves(config_.state_dir))
+    spdlog::info("state_dir {}: removed {} file(s) of interrupted saves", config_.state_dir, n);
+  for (const auto& config : config_.devices) devices_.push_back(make_device(config));
+  for (auto& d : devices_) {
+    worker_.add(d->channel);
+    d->reader->start();
+  }
+}
+
+void DeviceManager::stop_device(Device& device, bool save_state) {
+  device.reader->stop();
+  worker_.remove(device.config.name);
+  // The worker no longer runs it: this thread may finish what is in its ring and publish.
+  device.channel->process(std::chrono::steady_clock::now(), true);
+  if (device.channel->take_snapshot()) device.latest = device.channel->snapshot();
+  if (!save_state) return;
+  try {
+    save_state_file(state_file_path(config_.state_dir, device.config.name), device.config,
+                    device.latest.calibration);
+  } catch (const InputError& e) {
+    spdlog::error("device {}: {}", device.config.name, e.what());
+  }
+}
+
+void DeviceManager::apply(const DaemonConfig& config) {
+  // Build the new devices first: a bad one fails the reload before anything is disturbed.
+  std::vector<std::unique_ptr<Device>> added;
+  config_.state_dir = config.state_dir;
+  config_.prior_inflation = config.prior_inflation;
+  for (const auto& wanted : config.devices) {
+    const auto it = std::find_if(devices_.begin(), devices_.end(),
+                                 [&](const auto& d) { return d->config.name == wanted.name; });
+    if (it != devices_.end() && to_json((*it)->config) == to_json(wanted)) continue;
+    if (it != devices_.end()) stop_device(**it, true);  // changed: its state becomes the new prior
+    added.push_back(make_device(wanted));
+  }
+  std::vector<std::unique_ptr<Device>> kept;
+  for (auto& d : devices_) {
+    const bool wanted = std::any_of(config.devices.begin(), config.devices.end(), [&](const auto& w) {
+      return w.name == d->config.name && to_json(w) == to_json(d->config);
+    });
+    if (wanted) {
+      kept.push_back(std::move(d));
+    } else {
+      const bool changed = std::any_of(config.devices.begin(), config.devices.end(),
+                                       [&](const auto& w) { return w.name == d->config.name; });
+      if (!changed) {
+        spdlog::info("device {}: removed from the configuration", d->config.name);
+        stop_device(*d, true);
+      }
+    }
+  }
+  for (auto& d : added) {
+    spdlog::info("device {}: started", d->config.name);
+    worker_.add(d->channel);
+    d->reader->start();
+    kept.push_back(std::move(d));
+  }
+  // keep the configuration's order
+  std::vector<std::unique_ptr<Device>> ordered;
+  for (const auto& w : config.devices)
+    for (auto& d : kept)
+      if (d && d->config.name == w.name) ordered.push_back(std::move(d));
+  devices_ = std::move(ordered);
+  config_.devices = config.devices;
+}
+
+void DeviceManager::stop_readers() {
+  for (auto& d : devices_) d->reader->stop();
+}
+
+void DeviceManager::poll(const SnapshotObserver& observer) {
+  for (auto& d : devices_) {
+    if (!d->end_signalled && d->reader->ended()) {
+      d->channel->mark_input_ended();
+      d->end_signalled = true;
+    }
+    if (d->channel->take_snapshot()) {
+      d->latest = d->channel->snapshot();
+      if (observer) observer(d->config, d->latest);
+    }
+    d->channel->request_snapshot();
+  }
+}
+
+DeviceManager::Device& DeviceManager::find(std::string_view name) {
+  for (auto& d : devices_)
+    if (d->config.name == name) return *d;
+  throw std::out_of_range("unknown device \"" + std::string(name) + "\"");
+}
+
+const DeviceManager::Device& DeviceManager::find(std::string_view name) const {
+  for (const auto& d : devices_)
+    if (d->config.name == name) return *d;
+  throw std::out_of_range("unknown device \"" + std::string(name) + "\"");
+}
+
+bool DeviceManager::has(std::string_view name) const {
+  return std::any_of(devices_.begin(), devices_.end(), [&](const auto& d) { return d->config.name == name; });
+}
+
+const DeviceSnapshot& DeviceManager::snapshot(std::string_view name) const { return find(name).latest; }
+
+filter::Calibration DeviceManager::calibration(std::string_view name) const {
+  return find(name).latest.calibration;
+}
+
+std::vector<std::string> DeviceManager::names() const {
+  std::vector<std::string> out;
+  for (const auto& d : devices_) out.push_back(d->config.name);
+  return out;
+}
+
+void DeviceManager::reset(std::string_view name) {
+  Device& d = find(name);
+  d.channel->request_reset(d.channel->initial_prior());
+  spdlog::info("device {}: estimate reset to its prior", d.config.name);
+}
+
+std::vector<std::string> DeviceManager::save(std::optional<std::string_view> name) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  std::filesystem::create_directories(config_.state_dir, ec);
+  for (auto& d : devices_) {
+    if (name && d->config.name != *name) continue;
+    const auto path = state_file_path(config_.state_dir, d->config.name);
+    save_state_file(path, d->config, d->latest.calibration);
+    files.push_back(path.string());
+  }
+  if (name && files.empty()) throw std::out_of_range("unknown device \"" + std::string(*name) + "\"");
+  return files;
+}
+
+nlohmann::json DeviceManager::status_json() const {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& d : devices_) {
+    const auto& counters = d->reader->decoder_counters();
+    const auto& s = d->latest;
+    nlohmann::json entry = {
+        {"name", d->config.name},
+        {"transport", to_string(d->config.transport)},
+        {"protocol", d->config.protocol},
+        {"state", transport::to_string(d->reader->state())},
+        {"reconnects", d->reader->reconnects()},
+        {"counters",
+         {{"bytes", counters.bytes},
+          {"frames", counters.frames},
+          {"decode_errors", counters.checksum_errors + counters.oversize + counters.malformed +
+                                counters.sequence_errors},
+          {"resyncs", counters.resyncs},
+          {"unknown_messages", counters.unknown_messages},
+          {"samples", counters.samples},
+          {"dropped", d->channel->ring().dropped()},
+          {"gaps", s.resampler.gaps},
+          {"non_monotonic", s.resampler.non_monotonic}}},
+        {"decoder", protocol::to_json(counters)},
+        {"rates_hz", {{"gyro", s.rates_hz[0]}, {"accel", s.rates_hz[1]}, {"mag", s.rates_hz[2]}}},
+        {"samples", s.samples},
+        {"converged", s.calibration.converged}};
+    if (!d->reader->last_error().empty()) entry["last_error"] = d->reader->last_error();
+    const nlohmann::json details = d->reader->details();  // items() must not outlive it
+    for (const auto& [key, value] : details.items()) entry[key] = value;
+    if (d->reader->ended()) entry["input_ended"] = s.input_ended;
+    out.push_back(entry);
+  }
+  return out;
+}
+
+nlohmann::json DeviceManager::devices_json() const {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& d : devices_) out.push_back(device_summary(d->config));
+  return out;
+}
+
+}  // namespace imucal::daemon

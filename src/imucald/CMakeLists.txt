@@ -1,0 +1,5 @@
+# imucald: the daemon's lifecycle (main, start-up and shutdown order)
+add_executable(imucald ${CMAKE_CURRENT_LIST_DIR}/main.cpp ${CMAKE_CURRENT_LIST_DIR}/daemon.cpp)
+target_link_libraries(imucald PRIVATE imucal::daemon)
+imucal_apply_build_settings(imucald)
+install(TARGETS imucald RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,11 @@
+# transport sources of imucal::daemon: one reader per kind of device
+target_sources(imucal_daemon PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/reader.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/record_reader.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/make_reader.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/serial_port.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/serial_reader.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/hidraw_device.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/hidraw_reader.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/socketcan_reader.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/replay_reader.cpp)

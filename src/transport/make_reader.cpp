@@ -1,0 +1,20 @@
+#include "imucal/transport/hidraw_reader.hpp"
+#include "imucal/transport/reader.hpp"
+#include "imucal/transport/replay_reader.hpp"
+#include "imucal/transport/serial_reader.hpp"
+#include "imucal/transport/socketcan_reader.hpp"
+
+namespace imucal::transport {
+
+std::unique_ptr<Reader> make_reader(asio::io_context& io, const daemon::DeviceConfig& device,
+                                    SampleRing& ring) {
+  switch (device.transport) {
+    case daemon::Transport::serial: return std::make_unique<SerialReader>(io, device, ring);
+    case daemon::Transport::hidraw: return std::make_unique<HidrawReader>(io, device, ring);
+    case daemon::Transport::socketcan: return std::make_unique<SocketCanReader>(io, device, ring);
+    case daemon::Transport::replay: return std::make_unique<ReplayReader>(io, device, ring);
+  }
+  return nullptr;
+}
+
+}  // namespace imucal::transport

@@ -1,0 +1,141 @@
+// GIVEN configuration documents WHEN parsed THEN defaults fill every key, and every kind of
+// mistake is one ConfigError naming the key.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "imucal/daemon/daemon_config.hpp"
+#include "imucal/error.hpp"
+#include "support/temp_dir.hpp"
+
+namespace imucal::daemon {
+namespace {
+
+using nlohmann::json;
+
+json minimal() {
+  return json::parse(R"({"devices":[{"name":"imu0","transport":"serial","path":"/dev/ttyUSB0",
+                        "protocol":"witmotion"}]})");
+}
+
+std::string error_of(const json& document) {
+  try {
+    (void)parse_daemon_config(document);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DaemonConfig, DefaultsFillEveryKey) {
+  const DaemonConfig c = parse_daemon_config(minimal());
+  EXPECT_EQ(c.socket.path, "/run/imucald/imucald.sock");
+  EXPECT_EQ(c.socket.mode, 0660u);
+  EXPECT_TRUE(c.socket.tcp.empty());
+  EXPECT_EQ(c.state_dir, "/var/lib/imucald");
+  EXPECT_EQ(c.rate_hz, 200.0);
+  ASSERT_EQ(c.devices.size(), 1u);
+  EXPECT_EQ(c.devices[0].serial.baud, 115200u);
+  EXPECT_EQ(c.devices[0].filter.method, filter::Method::robust);
+  EXPECT_EQ(c.devices[0].filter.model, filter::GyroModel::scale_bias);
+
+  const json resolved = to_json(c);
+  EXPECT_EQ(resolved["socket"]["mode"], "0660");
+  EXPECT_EQ(resolved["devices"][0]["baud"], 115200);
+  EXPECT_EQ(resolved["devices"][0]["filter"]["robust"]["chi2_gate"], 25.0);
+  // the resolved form is itself a valid configuration that resolves to the same
+  EXPECT_EQ(to_json(parse_daemon_config(resolved)), resolved);
+}
+
+TEST(DaemonConfig, SpecExampleParses) {
+  const json spec = json::parse(R"({
+    "socket": {"path": "/run/imucald/imucald.sock", "mode": "0660", "tcp": "127.0.0.1:7878"},
+    "state_dir": "/var/lib/imucald",
+    "rate_hz": 200,
+    "filter": {"method": "robust", "model": "scale_bias", "reference": "attitude"},
+    "devices": [
+      {"name": "imu0", "transport": "serial", "path": "/dev/ttyUSB0", "baud": 115200, "protocol": "witmotion"},
+      {"name": "fc",   "transport": "serial", "match": {"vid": "26ac", "pid": "0011"}, "baud": 921600, "protocol": "mavlink"},
+      {"name": "pad",  "transport": "hidraw", "match": {"vid": "054c", "pid": "0ce6"}, "protocol": "hid", "layout": "dualsense"},
+      {"name": "car",  "transport": "socketcan", "interface": "can0", "protocol": "can", "layout": "bosch-mm7"},
+      {"name": "sim",  "transport": "replay", "path": "capture.csv", "protocol": "csv", "speed": 1.0, "loop": true}]})");
+  const DaemonConfig c = parse_daemon_config(spec);
+  ASSERT_EQ(c.devices.size(), 5u);
+  EXPECT_EQ(c.devices[1].match.vid, "26ac");
+  EXPECT_EQ(c.devices[2].transport, Transport::hidraw);
+  EXPECT_EQ(c.devices[3].interface, "can0");
+  EXPECT_TRUE(c.devices[4].loop);
+  EXPECT_EQ(c.socket.tcp, "127.0.0.1:7878");
+}
+
+TEST(DaemonConfig, DeviceFilterOverridesTheDaemonDefault) {
+  json doc = minimal();
+  doc["filter"] = {{"model", "full"}, {"robust", {{"chi2_gate", 16.0}}}};
+  doc["devices"][0]["filter"] = {{"reference", "accel"}};
+  const DaemonConfig c = parse_daemon_config(doc);
+  EXPECT_EQ(c.devices[0].filter.model, filter::GyroModel::full);
+  EXPECT_EQ(c.devices[0].filter.reference, filter::Reference::accel);
+  EXPECT_EQ(c.devices[0].filter.robust.chi2_gate, 16.0);
+}
+
+TEST(DaemonConfig, EachMistakeNamesItsKey) {
+  struct Case {
+    const char* patch;  // merged into the minimal document
+    const char* key;    // must appear in the message
+  };
+  const Case cases[] = {
+      {R"({"rate_hz": 5})", "rate_hz"},
+      {R"({"rate_hz": "fast"})", "rate_hz"},
+      {R"({"colour": 1})", "colour"},
+      {R"({"socket": {"mode": 660}})", "socket.mode"},
+      {R"({"socket": {"mode": "0999"}})", "socket.mode"},
+      {R"({"socket": {"tcp": "0.0.0.0:7878"}})", "socket.tcp"},
+      {R"({"socket": {"tcp": "localhost"}})", "socket.tcp"},
+      {R"({"socket": {"max_clients": 0}})", "socket.max_clients"},
+      {R"({"filter": {"method": "magic"}})", "filter.method"},
+      {R"({"filter": {"robust": {"chi2_gate": -1}}})", "filter.robust.chi2_gate"},
+      {R"({"filter": {"robust": {"chi_gate": 3}}})", "filter.robust.chi_gate"},
+      {R"({"devices": {}})", "devices"},
+      {R"({"devices": [{"name": "imu0", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "baud": 12}]})", "devices[0].baud"},
+      {R"({"devices": [{"name": "imu0", "transport": "serial", "path": "/dev/x", "protocol": "nmea"}]})", "devices[0].protocol"},
+      {R"({"devices": [{"name": "imu0", "transport": "serial", "protocol": "witmotion"}]})", "devices[0].path"},
+      {R"({"devices": [{"name": "imu0", "transport": "usb", "path": "/dev/x", "protocol": "witmotion"}]})", "devices[0].transport"},
+      {R"({"devices": [{"name": "a b", "transport": "serial", "path": "/dev/x", "protocol": "witmotion"}]})", "devices[0].name"},
+      {R"({"devices": [{"name": "pad", "transport": "hidraw", "path": "/dev/hidraw0", "protocol": "hid"}]})", "devices[0].layout"},
+      {R"({"devices": [{"name": "pad", "transport": "hidraw", "path": "/dev/hidraw0", "protocol": "hid", "layout": "nosuchpad"}]})", "layout"},
+      {R"({"devices": [{"name": "fc", "transport": "serial", "match": {"vid": "26ac0"}, "protocol": "mavlink"}]})", "devices[0].match.vid"},
+      {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "options": {"sysid": 300}}]})", "sysid"},
+      {R"({"devices": [{"name": "car", "transport": "socketcan", "protocol": "can", "layout": "bosch-mm7"}]})", "devices[0].interface"},
+      {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "speed": -1}]})", "devices[0].speed"},
+      {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "filter": {"method": "paper", "model": "full"}}]})", "devices[0].filter.model"},
+  };
+  for (const Case& c : cases) {
+    json doc = minimal();
+    doc.merge_patch(json::parse(c.patch));
+    const std::string message = error_of(doc);
+    EXPECT_NE(message.find(c.key), std::string::npos) << c.patch << " → \"" << message << "\"";
+  }
+}
+
+TEST(DaemonConfig, DuplicateDeviceNamesAreRejected) {
+  json doc = minimal();
+  doc["devices"].push_back(doc["devices"][0]);
+  EXPECT_NE(error_of(doc).find("devices[1].name"), std::string::npos);
+}
+
+TEST(DaemonConfig, FileErrorsNameTheFileAndByte) {
+  test_support::TempDir dir;
+  const std::string path = dir.write("bad.json", "{\"rate_hz\": 200,\n \"devices\": [}\n");
+  try {
+    (void)load_daemon_config(path);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("byte"), std::string::npos) << message;
+  }
+  EXPECT_THROW((void)load_daemon_config(dir.file("missing.json")), ConfigError);
+}
+
+}  // namespace
+}  // namespace imucal::daemon

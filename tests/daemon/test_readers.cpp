@@ -1,0 +1,227 @@
+// GIVEN a device behind each transport (a pty for serial; for hidraw and SocketCAN, records
+// through a socketpair, as the kernel here has neither uhid nor vcan) WHEN its reader runs
+// THEN every frame written arrives in the ring as a sample, and losing the device is a state,
+// not a failure: serial comes back on its own when the node reappears.
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+#include "imucal/asio.hpp"
+#include "imucal/protocol/can_encoder.hpp"
+#include "imucal/protocol/hid_encoder.hpp"
+#include "imucal/protocol/witmotion_encoder.hpp"
+#include "imucal/transport/reader.hpp"
+#include "imucal/units.hpp"
+#include "support/temp_dir.hpp"
+
+namespace imucal::transport {
+namespace {
+
+// Runs the io context until `done` holds. The bound only keeps a broken reader from hanging
+// the suite; nothing here depends on how fast the machine is.
+bool run_until(asio::io_context& io, const std::function<bool()>& done,
+               std::chrono::seconds bound = std::chrono::seconds(20)) {
+  const auto give_up = std::chrono::steady_clock::now() + bound;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > give_up) return false;
+    io.restart();
+    io.run_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+std::vector<ImuSample> drain(SampleRing& ring) {
+  std::vector<ImuSample> out;
+  ring.drain([&](const ImuSample& s) { out.push_back(s); });
+  return out;
+}
+
+ImuSample sample(int k) {
+  ImuSample s;
+  s.time_ns = k * 5'000'000LL;
+  s.gyro_radps = {0.1 + 0.001 * k, -0.2, 0.3};
+  s.accel_mps2 = {0.5, -0.25, 9.81};
+  s.present = ImuSample::kGyro | ImuSample::kAccel;
+  return s;
+}
+
+void write_all(int fd, const void* data, std::size_t n) {
+  ASSERT_EQ(::write(fd, data, n), static_cast<ssize_t>(n));
+}
+
+TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
+  daemon::DeviceConfig device;
+  device.name = "car";
+  device.transport = daemon::Transport::socketcan;
+  device.fd = sv[0];
+  device.protocol = "can";
+  device.layout = "bosch-mm7";
+  asio::io_context io;
+  SampleRing ring(1024);
+  auto reader = make_reader(io, device, ring);
+  reader->start();
+  ASSERT_EQ(reader->state(), ReaderState::connected);
+
+  const protocol::CanEncoder encoder(protocol::CanLayout::load("bosch-mm7"));
+  constexpr int kSamples = 50;
+  for (int k = 0; k < kSamples; ++k) {
+    std::vector<protocol::CanFdFrame> frames;
+    encoder.encode(sample(k), static_cast<std::uint32_t>(k % 16), frames);
+    for (const auto& f : frames) {
+      protocol::CanFrame classic;  // what a classic CAN_RAW socket delivers: 16 bytes
+      classic.can_id = f.can_id;
+      classic.len = f.len;
+      std::copy(f.data, f.data + 8, classic.data);
+      write_all(sv[1], &classic, sizeof classic);
+    }
+  }
+  std::vector<ImuSample> got;
+  ASSERT_TRUE(run_until(io, [&] {
+    for (const auto& s : drain(ring)) got.push_back(s);
+    return got.size() >= kSamples;
+  }));
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kSamples));
+  // quantisation of the MM7.10: 0.005 deg/s per count on rates, 0.000127465 g on accels
+  const double rate_step = units::deg_to_rad(0.005), accel_step = 0.000127465 * units::kStandardGravity_mps2;
+  for (int k = 0; k < kSamples; ++k)
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(got[k].gyro_radps[i], sample(k).gyro_radps[i], rate_step);
+      EXPECT_NEAR(got[k].accel_mps2[i], sample(k).accel_mps2[i], accel_step);
+    }
+  EXPECT_EQ(reader->decoder_counters().frames, 3u * kSamples);
+
+  // the far end goes away: an inherited descriptor cannot be reopened
+  ::close(sv[1]);
+  ASSERT_TRUE(run_until(io, [&] { return reader->state() != ReaderState::connected; }));
+  EXPECT_EQ(reader->state(), ReaderState::error);
+  reader->stop();
+}
+
+TEST(HidrawReader, OneReportPerReadBecomesOneSample) {
+  int sv[2];
+  ASSERT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
+  daemon::DeviceConfig device;
+  device.name = "pad";
+  device.transport = daemon::Transport::hidraw;
+  device.fd = sv[0];
+  device.protocol = "hid";
+  device.layout = "dualsense";
+  asio::io_context io;
+  SampleRing ring(1024);
+  auto reader = make_reader(io, device, ring);
+  reader->start();
+  ASSERT_EQ(reader->state(), ReaderState::connected);
+  // a socket has no HID feature reports: the reader carries on with the nominal scales
+  EXPECT_EQ(reader->details().value("calibration_report", true), false);
+
+  const protocol::HidEncoder encoder(protocol::HidLayout::load("dualsense"));
+  constexpr int kReports = 40;
+  for (int k = 0; k < kReports; ++k) {
+    const auto report = encoder.encode(sample(k), sample(k).time_ns);
+    write_all(sv[1], report.data(), report.size());
+  }
+  std::vector<ImuSample> got;
+  ASSERT_TRUE(run_until(io, [&] {
+    for (const auto& s : drain(ring)) got.push_back(s);
+    return got.size() >= kReports;
+  }));
+  EXPECT_EQ(got.size(), static_cast<std::size_t>(kReports));
+  EXPECT_EQ(reader->decoder_counters().malformed, 0u);
+  for (int k = 0; k < kReports; ++k) EXPECT_NEAR(got[k].gyro_radps[0], sample(k).gyro_radps[0], 2e-3);
+  ::close(sv[1]);
+  reader->stop();
+}
+
+struct Pty {
+  int master = -1;
+  std::string slave;
+  Pty() {
+    int slave_fd = -1;
+    char name[256];
+    if (::openpty(&master, &slave_fd, name, nullptr, nullptr) != 0) throw std::runtime_error("openpty");
+    slave = name;
+    ::close(slave_fd);
+  }
+  void close() {
+    if (master >= 0) ::close(master);
+    master = -1;
+  }
+  ~Pty() { close(); }
+};
+
+std::vector<std::uint8_t> witmotion_bytes(int first, int count) {
+  const protocol::WitmotionEncoder encoder;
+  std::vector<std::uint8_t> bytes;
+  for (int k = first; k < first + count; ++k) encoder.encode(sample(k), bytes);
+  return bytes;
+}
+
+TEST(SerialReader, PtyUnplugAndReplugResumes) {
+  test_support::TempDir dir;
+  const std::string link = dir.file("imu-tty");
+  auto pty = std::make_unique<Pty>();
+  std::filesystem::create_symlink(pty->slave, link);
+
+  daemon::DeviceConfig device;
+  device.name = "imu0";
+  device.transport = daemon::Transport::serial;
+  device.path = link;
+  device.protocol = "witmotion";
+  asio::io_context io;
+  SampleRing ring(4096);
+  auto reader = make_reader(io, device, ring);
+  reader->start();
+  ASSERT_EQ(reader->state(), ReaderState::connected) << reader->last_error();
+
+  // WitMotion sends accel and gyro in separate frames: one sample per frame
+  const auto first = witmotion_bytes(0, 100);
+  write_all(pty->master, first.data(), first.size());
+  std::size_t received = 0;
+  ASSERT_TRUE(run_until(io, [&] { return (received += drain(ring).size()) >= 200; }));
+  EXPECT_EQ(received, 200u);
+
+  // unplug: the node disappears and the master closes
+  std::filesystem::remove(link);
+  pty->close();
+  ASSERT_TRUE(run_until(io, [&] { return reader->state() == ReaderState::waiting; }));
+
+  // replug on a new pty behind the same name
+  pty = std::make_unique<Pty>();
+  std::filesystem::create_symlink(pty->slave, link);
+  ASSERT_TRUE(run_until(io, [&] { return reader->state() == ReaderState::connected; }));
+  EXPECT_EQ(reader->reconnects(), 1u);
+  const auto second = witmotion_bytes(100, 50);
+  write_all(pty->master, second.data(), second.size());
+  received = 0;
+  ASSERT_TRUE(run_until(io, [&] { return (received += drain(ring).size()) >= 100; }));
+  EXPECT_EQ(received, 100u);
+  EXPECT_EQ(reader->decoder_counters().checksum_errors, 0u);
+  reader->stop();
+}
+
+TEST(SerialReader, MissingDeviceWaitsWithAReason) {
+  daemon::DeviceConfig device;
+  device.name = "imu0";
+  device.transport = daemon::Transport::serial;
+  device.path = "/nonexistent/tty";
+  device.protocol = "witmotion";
+  asio::io_context io;
+  SampleRing ring(64);
+  auto reader = make_reader(io, device, ring);
+  reader->start();
+  EXPECT_EQ(reader->state(), ReaderState::waiting);
+  EXPECT_NE(reader->last_error().find("/nonexistent/tty"), std::string::npos) << reader->last_error();
+  reader->stop();
+}
+
+}  // namespace
+}  // namespace imucal::transport
