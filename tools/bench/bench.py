@@ -1,0 +1,464 @@
+#!/usr/bin/env python3
+"""imucald's benchmark harness: one command, the same table every time, baselines in the same run.
+
+usage: tools/bench/bench.py BUILD_DIR --json OUT.json [--quick] [--live-s S]
+
+Sections (each figure is measured here, now, next to its baseline; ratios hold across machines,
+absolute times drift):
+  micro     Google Benchmark: filter step per method x model, SO(3) preintegration, decoders
+            (MB/s), SPSC ring push+pop, calibration JSON serialisation
+  replay    `imucal replay --speed max` samples/s on the 400 s paper experiment as CSV, MAVLink
+            and WitMotion captures, next to `awk` summing one CSV column and `cat` of the capture
+  live      imucald at 200 Hz over a pty (`imucal emulate`) with 1 device and 4 watching clients:
+            CPU % of a core, RSS, context switches, worker tick rate, overruns, tick jitter
+  socket    p50/p99 latency of `calibration` with 1, 10 and 50 watching clients; notifications/s
+            delivered to 50 clients watching at 50 Hz
+  startup   exec to READY=1 (a notify listener, as systemd) and to the first answered request
+  scaling   1, 4 and 16 replay devices at 1 kHz (worker CPU per device); RSS after replaying
+            10 h of samples (must not grow with capture length)
+--quick runs every section briefly (under a minute) so CI can check that the harness works.
+Standard library only (no numpy), so it runs with any python3.
+"""
+import argparse
+import json
+import os
+import shutil
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+CLK_TCK = os.sysconf("SC_CLK_TCK")
+PAGE = os.sysconf("SC_PAGE_SIZE")
+
+
+# ---------------------------------------------------------------- helpers
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, check=True, **kw)
+
+
+def best_time(cmd, repeats, stdout=subprocess.DEVNULL):
+    """Shortest wall time of `repeats` runs of cmd (the least disturbed run)."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=stdout, stderr=subprocess.DEVNULL)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def proc_cpu_s(pid):
+    fields = open("/proc/%d/stat" % pid).read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLK_TCK  # utime + stime
+
+
+def proc_status(pid):
+    out = {}
+    for line in open("/proc/%d/status" % pid):
+        key, _, value = line.partition(":")
+        out[key] = value.strip()
+    return out
+
+
+def rss_mb(pid):
+    return int(proc_status(pid)["VmRSS"].split()[0]) / 1024.0
+
+
+def percentile(values, p):
+    if not values:
+        return float("nan")
+    ordered = sorted(values)
+    k = min(len(ordered) - 1, max(0, int(round(p / 100.0 * (len(ordered) - 1)))))
+    return ordered[k]
+
+
+class RpcClient:
+    def __init__(self, path, timeout=30.0):
+        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self.sock.settimeout(timeout)
+        self.sock.connect(path)
+        self.buffer = b""
+        self.next_id = 1
+        self.notifications = 0
+
+    def read_message(self):
+        while b"\n" not in self.buffer:
+            chunk = self.sock.recv(262144)
+            if not chunk:
+                raise ConnectionError("closed")
+            self.buffer += chunk
+        line, self.buffer = self.buffer.split(b"\n", 1)
+        return json.loads(line)
+
+    def call(self, method, params=None):
+        request = {"jsonrpc": "2.0", "id": self.next_id, "method": method}
+        self.next_id += 1
+        if params is not None:
+            request["params"] = params
+        self.sock.sendall((json.dumps(request) + "\n").encode())
+        while True:
+            message = self.read_message()
+            if "id" in message:
+                if "error" in message:
+                    raise RuntimeError(message["error"])
+                return message["result"]
+            self.notifications += 1
+
+    def drain(self):
+        """Reads whatever notifications are waiting, without blocking."""
+        self.sock.setblocking(False)
+        try:
+            while True:
+                chunk = self.sock.recv(262144)
+                if not chunk:
+                    break
+                self.notifications += chunk.count(b"\n")
+        except (BlockingIOError, InterruptedError):
+            pass
+        finally:
+            self.sock.setblocking(True)
+            self.sock.settimeout(30.0)
+
+    def close(self):
+        self.sock.close()
+
+
+class Daemon:
+    """imucald in a scratch directory with the given devices."""
+
+    def __init__(self, build, workdir, devices, rate_hz=200, notify=None):
+        self.sock_path = os.path.join(workdir, "imucald.sock")
+        config = {"socket": {"path": self.sock_path, "mode": "0600", "max_clients": 128},
+                  "state_dir": os.path.join(workdir, "state"), "state_save_interval_s": 0,
+                  "rate_hz": rate_hz, "log_level": "warn", "devices": devices}
+        self.config_path = os.path.join(workdir, "imucald.json")
+        json.dump(config, open(self.config_path, "w"))
+        env = dict(os.environ)
+        if notify:
+            env["NOTIFY_SOCKET"] = notify
+        self.started = time.perf_counter()
+        self.proc = subprocess.Popen([os.path.join(build, "src", "imucald", "imucald"), "--config",
+                                      self.config_path], env=env, stderr=open(
+                                          os.path.join(workdir, "imucald.log"), "ab"))
+        self.pid = self.proc.pid
+
+    def connect(self, bound_s=30.0):
+        deadline = time.monotonic() + bound_s
+        while True:
+            try:
+                return RpcClient(self.sock_path)
+            except OSError:
+                if time.monotonic() > deadline or self.proc.poll() is not None:
+                    raise
+                time.sleep(0.002)
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+
+# ---------------------------------------------------------------- sections
+
+def micro(build, quick):
+    benches = {
+        "bench_filter": None, "bench_decoders": None, "bench_pipeline": None,
+        "bench_sample_csv": None,
+    }
+    results = []
+    for name in benches:
+        exe = os.path.join(build, "tools", "bench", name)
+        if not os.path.exists(exe):
+            continue
+        args = [exe, "--benchmark_format=json"]
+        args.append("--benchmark_min_time=%s" % ("0.05" if quick else "0.5"))
+        out = json.loads(run(args, capture_output=True, text=True).stdout)
+        for b in out["benchmarks"]:
+            if b.get("run_type") == "aggregate":
+                continue
+            entry = {"program": name, "name": b["name"],
+                     "ns_per_iter": b["real_time"] * {"ns": 1, "us": 1e3, "ms": 1e6}[b["time_unit"]]}
+            if "bytes_per_second" in b:
+                entry["MB_per_s"] = b["bytes_per_second"] / 1e6
+            if "items_per_second" in b:
+                entry["items_per_s"] = b["items_per_second"]
+            results.append(entry)
+    return results
+
+
+def make_captures(build, workdir, quick):
+    imucal = os.path.join(build, "tools", "imucal", "imucal")
+    duration = "180" if quick else "400"
+    paths = {"csv": os.path.join(workdir, "paper.csv")}
+    run([imucal, "sim", "paper", "--duration-s", duration, "-o", paths["csv"]],
+        stdout=subprocess.DEVNULL)
+    for protocol in ("mavlink", "witmotion"):
+        path = os.path.join(workdir, "paper." + protocol)
+        try:
+            run([imucal, "sim", "paper", "--duration-s", duration, "--protocol", protocol, "-o", path],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            paths[protocol] = path
+        except subprocess.CalledProcessError:
+            pass
+    return paths
+
+
+def replay(build, captures, quick):
+    imucal = os.path.join(build, "tools", "imucal", "imucal")
+    repeats = 3 if quick else 7
+    rows = sum(1 for _ in open(captures["csv"])) - 1
+    results = []
+    awk = best_time(["awk", "-F,", "{s+=$2} END {print s}", captures["csv"]], repeats)
+    for protocol, path in captures.items():
+        t = best_time([imucal, "replay", path, "--protocol", protocol, "--speed", "max", "--json",
+                       "--quiet"], repeats)
+        baseline_name = "awk" if protocol == "csv" else "cat"
+        baseline = awk if protocol == "csv" else best_time(["cat", path], repeats)
+        results.append({"input": protocol, "bytes": os.path.getsize(path), "samples": rows,
+                        "replay_s": t, "samples_per_s": rows / t, "baseline": baseline_name,
+                        "baseline_s": baseline, "ratio_to_baseline": t / baseline})
+    return results
+
+
+def live(build, workdir, captures, seconds, clients=4):
+    imucal = os.path.join(build, "tools", "imucal", "imucal")
+    capture = captures.get("witmotion")
+    if capture is None:
+        return {"skipped": "no WitMotion capture (imucal sim --protocol)"}
+    link = os.path.join(workdir, "tty-imu")
+    emulate = subprocess.Popen([imucal, "emulate", capture, "--pty", link, "--loop"],
+                               stderr=subprocess.PIPE, stdout=subprocess.DEVNULL)
+    emulate.stderr.readline()  # "imucal emulate: LINK -> /dev/pts/N"
+    daemon = Daemon(build, workdir, [{"name": "imu0", "transport": "serial", "path": link,
+                                      "baud": 921600, "protocol": "witmotion"}])
+    try:
+        control = daemon.connect()
+        watchers = [daemon.connect() for _ in range(clients)]
+        for w in watchers:
+            w.call("watch", {"device": "imu0", "rate_hz": 10, "streams": ["calibration", "sample"]})
+        time.sleep(1.0)  # settle: the device connected, the first ticks ran
+        s0 = control.call("status")
+        cpu0, t0, st0 = proc_cpu_s(daemon.pid), time.perf_counter(), proc_status(daemon.pid)
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            for w in watchers:
+                w.drain()
+            time.sleep(0.05)
+        cpu1, t1, st1 = proc_cpu_s(daemon.pid), time.perf_counter(), proc_status(daemon.pid)
+        s1 = control.call("status")
+        wall = t1 - t0
+        w0, w1 = s0["worker"], s1["worker"]
+        device = s1["devices"][0]
+        result = {
+            "seconds": wall, "clients": clients,
+            "cpu_percent_of_core": 100.0 * (cpu1 - cpu0) / wall,
+            "rss_mb": rss_mb(daemon.pid),
+            "voluntary_ctxt_switches_per_s": (int(st1["voluntary_ctxt_switches"]) -
+                                              int(st0["voluntary_ctxt_switches"])) / wall,
+            "involuntary_ctxt_switches_per_s": (int(st1["nonvoluntary_ctxt_switches"]) -
+                                                int(st0["nonvoluntary_ctxt_switches"])) / wall,
+            "worker_tick_rate_hz": (w1["ticks"] - w0["ticks"]) / wall,
+            "worker_overruns": w1["overruns"] - w0["overruns"],
+            "jitter_p50_us": w1["jitter_p50_us"], "jitter_p99_us": w1["jitter_p99_us"],
+            "device_state": device["state"], "gyro_rate_hz": device["rates_hz"]["gyro"],
+            "notifications_received": sum(w.notifications for w in watchers),
+        }
+        for c in watchers + [control]:
+            c.close()
+        return result
+    finally:
+        daemon.stop()
+        emulate.send_signal(signal.SIGTERM)
+        emulate.wait()
+
+
+def socket_latency(build, workdir, captures, quick):
+    out = {}
+    n = 100 if quick else 1000
+    daemon = Daemon(build, workdir, [{"name": "imu0", "transport": "replay", "path": captures["csv"],
+                                      "protocol": "csv", "speed": 1.0, "loop": True}])
+    try:
+        control = daemon.connect()
+        watchers = []
+        for count in (1, 10, 50):
+            while len(watchers) < count:
+                w = daemon.connect()
+                w.call("watch", {"device": "imu0", "rate_hz": 50, "streams": ["calibration"]})
+                watchers.append(w)
+            time.sleep(0.3)
+            latencies = []
+            for i in range(n):
+                t0 = time.perf_counter()
+                control.call("calibration", {"device": "imu0"})
+                latencies.append((time.perf_counter() - t0) * 1e6)
+                if i % 20 == 0:
+                    for w in watchers:
+                        w.drain()
+            out["calibration_us_%d_watchers" % count] = {"p50": percentile(latencies, 50),
+                                                         "p99": percentile(latencies, 99)}
+        # notifications delivered to 50 clients watching at 50 Hz
+        for w in watchers:
+            w.drain()
+            w.notifications = 0
+        seconds = 2.0 if quick else 10.0
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            for w in watchers:
+                w.drain()
+            time.sleep(0.01)
+        total = sum(w.notifications for w in watchers)
+        out["notifications_per_s_50_clients_at_50_hz"] = total / seconds
+        out["notifications_expected_per_s"] = 50 * 50
+        for w in watchers + [control]:
+            w.close()
+    finally:
+        daemon.stop()
+    return out
+
+
+def startup(build, workdir, captures, quick):
+    ready, answered = [], []
+    for i in range(3 if quick else 10):
+        notify_path = os.path.join(workdir, "notify-%d.sock" % i)
+        listener = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        listener.bind(notify_path)
+        listener.settimeout(30.0)
+        run_dir = os.path.join(workdir, "start-%d" % i)
+        os.makedirs(run_dir)
+        daemon = Daemon(build, run_dir, [{"name": "imu0", "transport": "replay",
+                                          "path": captures["csv"], "protocol": "csv"}],
+                        notify=notify_path)
+        try:
+            while True:
+                message = listener.recv(4096).decode()
+                if "READY=1" in message:
+                    ready.append((time.perf_counter() - daemon.started) * 1e3)
+                    break
+            client = daemon.connect()
+            client.call("version")
+            answered.append((time.perf_counter() - daemon.started) * 1e3)
+            client.close()
+        finally:
+            daemon.stop()
+            listener.close()
+    return {"exec_to_ready_ms": {"p50": statistics.median(ready), "max": max(ready)},
+            "exec_to_first_answer_ms": {"p50": statistics.median(answered), "max": max(answered)}}
+
+
+def scaling(build, workdir, quick):
+    imucal = os.path.join(build, "tools", "imucal", "imucal")
+    capture = os.path.join(workdir, "paper-1khz.csv")
+    run([imucal, "sim", "paper", "--rate-hz", "1000", "--duration-s", "60", "-o", capture],
+        stdout=subprocess.DEVNULL)
+    seconds = 3.0 if quick else 20.0
+    out = {}
+    for count in (1, 4, 16):
+        run_dir = os.path.join(workdir, "scale-%d" % count)
+        os.makedirs(run_dir)
+        devices = [{"name": "imu%d" % i, "transport": "replay", "path": capture, "protocol": "csv",
+                    "speed": 1.0, "loop": True} for i in range(count)]
+        daemon = Daemon(build, run_dir, devices)
+        try:
+            daemon.connect().close()
+            time.sleep(1.0)
+            cpu0, t0 = proc_cpu_s(daemon.pid), time.perf_counter()
+            time.sleep(seconds)
+            cpu = 100.0 * (proc_cpu_s(daemon.pid) - cpu0) / (time.perf_counter() - t0)
+            out["%d_devices_1khz" % count] = {"cpu_percent_of_core": cpu,
+                                              "cpu_percent_per_device": cpu / count,
+                                              "rss_mb": rss_mb(daemon.pid)}
+        finally:
+            daemon.stop()
+    # RSS after 1 h and after 10 h of samples, replayed as fast as the worker drains
+    run_dir = os.path.join(workdir, "long")
+    os.makedirs(run_dir)
+    short = os.path.join(workdir, "paper.csv")
+    daemon = Daemon(build, run_dir, [{"name": "imu0", "transport": "replay", "path": short,
+                                      "protocol": "csv", "speed": 0, "loop": True}])
+    try:
+        client = daemon.connect()
+        marks = {}
+        hours = (0.1, 1.0) if quick else (1.0, 10.0)
+        for h in hours:
+            target = h * 3600 * 200
+            deadline = time.monotonic() + (120 if quick else 1200)
+            while time.monotonic() < deadline:
+                samples = client.call("status")["devices"][0]["samples"]
+                if samples >= target:
+                    break
+                time.sleep(0.2)
+            marks["rss_mb_after_%gh" % h] = rss_mb(daemon.pid)
+            marks["samples_at_%gh" % h] = samples
+        client.close()
+        out["long_replay"] = marks
+    finally:
+        daemon.stop()
+    return out
+
+
+# ---------------------------------------------------------------- report
+
+def print_table(results):
+    print("\n== micro (Google Benchmark)")
+    for b in results.get("micro", []):
+        extra = ""
+        if "MB_per_s" in b:
+            extra = "%9.1f MB/s" % b["MB_per_s"]
+        print("  %-58s %12.1f ns %s" % (b["program"] + " " + b["name"], b["ns_per_iter"], extra))
+    print("\n== replay --speed max (best of runs)")
+    for r in results.get("replay", []):
+        print("  %-10s %8.3f s  %10.0f samples/s   %s %.3f s   ratio %.2f" % (
+            r["input"], r["replay_s"], r["samples_per_s"], r["baseline"], r["baseline_s"],
+            r["ratio_to_baseline"]))
+    for section in ("live", "socket", "startup", "scaling"):
+        if section in results:
+            print("\n== " + section)
+            print("  " + json.dumps(results[section], indent=2).replace("\n", "\n  "))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("build")
+    parser.add_argument("--json", required=True, help="where to write the results")
+    parser.add_argument("--quick", action="store_true", help="every section briefly (< 1 min)")
+    parser.add_argument("--live-s", type=float, default=None, help="live section length [60; quick 5]")
+    parser.add_argument("--only", default="", help="comma-separated sections to run")
+    args = parser.parse_args()
+    build = os.path.abspath(args.build)
+    only = set(filter(None, args.only.split(",")))
+    want = lambda s: not only or s in only
+    workdir = tempfile.mkdtemp(prefix="imucal_bench_")
+    results = {"quick": args.quick, "machine": os.uname().nodename, "cores": os.cpu_count()}
+    try:
+        captures = make_captures(build, workdir, args.quick)
+        if want("micro"):
+            results["micro"] = micro(build, args.quick)
+        if want("replay"):
+            results["replay"] = replay(build, captures, args.quick)
+        if want("live"):
+            results["live"] = live(build, workdir, captures,
+                                   args.live_s if args.live_s else (5.0 if args.quick else 60.0))
+        if want("socket"):
+            results["socket"] = socket_latency(build, os.path.join(workdir), captures, args.quick)
+        if want("startup"):
+            results["startup"] = startup(build, workdir, captures, args.quick)
+        if want("scaling"):
+            results["scaling"] = scaling(build, workdir, args.quick)
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+    with open(args.json, "w") as f:
+        json.dump(results, f, indent=2)
+    print_table(results)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
