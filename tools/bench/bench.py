@@ -356,7 +356,7 @@ def startup(build, workdir, captures, quick):
 def scaling(build, workdir, quick):
     imucal = os.path.join(build, "tools", "imucal", "imucal")
     capture = os.path.join(workdir, "paper-1khz.csv")
-    run([imucal, "sim", "paper", "--rate-hz", "1000", "--duration-s", "60", "-o", capture],
+    run([imucal, "sim", "tumble", "--rate-hz", "1000", "--duration-s", "60", "-o", capture],
         stdout=subprocess.DEVNULL)
     seconds = 3.0 if quick else 20.0
     out = {}
