@@ -19,23 +19,13 @@
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/transport/reader.hpp"
 #include "imucal/units.hpp"
+#include "support/run_io_until.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::transport {
 namespace {
 
-// Runs the io context until `done` holds. The bound only keeps a broken reader from hanging
-// the suite; nothing here depends on how fast the machine is.
-bool run_until(asio::io_context& io, const std::function<bool()>& done,
-               std::chrono::seconds bound = std::chrono::seconds(20)) {
-  const auto give_up = std::chrono::steady_clock::now() + bound;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > give_up) return false;
-    io.restart();
-    io.run_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
+using test_support::run_io_until;
 
 std::vector<ImuSample> drain(SampleRing& ring) {
   std::vector<ImuSample> out;
@@ -85,7 +75,7 @@ TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
     }
   }
   std::vector<ImuSample> got;
-  ASSERT_TRUE(run_until(io, [&] {
+  ASSERT_TRUE(run_io_until(io, [&] {
     for (const auto& s : drain(ring)) got.push_back(s);
     return got.size() >= kSamples;
   }));
@@ -101,7 +91,7 @@ TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
 
   // the far end goes away: an inherited descriptor cannot be reopened
   ::close(sv[1]);
-  ASSERT_TRUE(run_until(io, [&] { return reader->state() != ReaderState::connected; }));
+  ASSERT_TRUE(run_io_until(io, [&] { return reader->state() != ReaderState::connected; }));
   EXPECT_EQ(reader->state(), ReaderState::error);
   reader->stop();
 }
@@ -130,7 +120,7 @@ TEST(HidrawReader, OneReportPerReadBecomesOneSample) {
     write_all(sv[1], report.data(), report.size());
   }
   std::vector<ImuSample> got;
-  ASSERT_TRUE(run_until(io, [&] {
+  ASSERT_TRUE(run_io_until(io, [&] {
     for (const auto& s : drain(ring)) got.push_back(s);
     return got.size() >= kReports;
   }));
@@ -186,23 +176,23 @@ TEST(SerialReader, PtyUnplugAndReplugResumes) {
   const auto first = witmotion_bytes(0, 100);
   write_all(pty->master, first.data(), first.size());
   std::size_t received = 0;
-  ASSERT_TRUE(run_until(io, [&] { return (received += drain(ring).size()) >= 200; }));
+  ASSERT_TRUE(run_io_until(io, [&] { return (received += drain(ring).size()) >= 200; }));
   EXPECT_EQ(received, 200u);
 
   // unplug: the node disappears and the master closes
   std::filesystem::remove(link);
   pty->close();
-  ASSERT_TRUE(run_until(io, [&] { return reader->state() == ReaderState::waiting; }));
+  ASSERT_TRUE(run_io_until(io, [&] { return reader->state() == ReaderState::waiting; }));
 
   // replug on a new pty behind the same name
   pty = std::make_unique<Pty>();
   std::filesystem::create_symlink(pty->slave, link);
-  ASSERT_TRUE(run_until(io, [&] { return reader->state() == ReaderState::connected; }));
+  ASSERT_TRUE(run_io_until(io, [&] { return reader->state() == ReaderState::connected; }));
   EXPECT_EQ(reader->reconnects(), 1u);
   const auto second = witmotion_bytes(100, 50);
   write_all(pty->master, second.data(), second.size());
   received = 0;
-  ASSERT_TRUE(run_until(io, [&] { return (received += drain(ring).size()) >= 100; }));
+  ASSERT_TRUE(run_io_until(io, [&] { return (received += drain(ring).size()) >= 100; }));
   EXPECT_EQ(received, 100u);
   EXPECT_EQ(reader->decoder_counters().checksum_errors, 0u);
   reader->stop();

@@ -14,6 +14,7 @@
 #include "imucal/asio.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/transport/reader.hpp"
+#include "support/run_io_until.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::transport {
@@ -25,15 +26,7 @@ std::size_t entries(const char* dir) {
   return n;
 }
 
-bool run_until(asio::io_context& io, const std::function<bool()>& done, std::chrono::seconds bound) {
-  const auto give_up = std::chrono::steady_clock::now() + bound;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > give_up) return false;
-    io.restart();
-    io.run_for(std::chrono::milliseconds(2));
-  }
-  return true;
-}
+using test_support::run_io_until;
 
 TEST(Reliability, HundredUnplugReplugCycles) {
   test_support::TempDir dir;
@@ -72,12 +65,12 @@ TEST(Reliability, HundredUnplugReplugCycles) {
     // the device delivers a frame, so the reader is really reading
     ASSERT_EQ(::write(master, frames.data(), frames.size()), static_cast<ssize_t>(frames.size()));
     std::size_t got = 0;
-    ASSERT_TRUE(run_until(io, [&] { return (got += ring.drain([](const ImuSample&) {})) >= 1; },
+    ASSERT_TRUE(run_io_until(io, [&] { return (got += ring.drain([](const ImuSample&) {})) >= 1; },
                           std::chrono::seconds(10)));
     // unplug
     std::filesystem::remove(link);
     ::close(master);
-    ASSERT_TRUE(run_until(io, [&] { return reader->state() == ReaderState::waiting; },
+    ASSERT_TRUE(run_io_until(io, [&] { return reader->state() == ReaderState::waiting; },
                           std::chrono::seconds(10)));
     if (cycle == 0) {  // the baseline: device unplugged, reader waiting
       fds_before = entries("/proc/self/fd");
@@ -86,7 +79,7 @@ TEST(Reliability, HundredUnplugReplugCycles) {
     // re-plug and time the recovery
     const auto plugged = std::chrono::steady_clock::now();
     plug(master);
-    ASSERT_TRUE(run_until(io, [&] { return reader->state() == ReaderState::connected; },
+    ASSERT_TRUE(run_io_until(io, [&] { return reader->state() == ReaderState::connected; },
                           std::chrono::seconds(10)));
     worst_recovery_s = std::max(
         worst_recovery_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - plugged).count());
@@ -97,7 +90,7 @@ TEST(Reliability, HundredUnplugReplugCycles) {
   std::printf("worst recovery over %d cycles: %.3f s\n", kCycles, worst_recovery_s);
   ::close(master);
   std::filesystem::remove(link);
-  ASSERT_TRUE(run_until(io, [&] { return reader->state() == ReaderState::waiting; },
+  ASSERT_TRUE(run_io_until(io, [&] { return reader->state() == ReaderState::waiting; },
                         std::chrono::seconds(10)));
   // in the same phase as the baseline: nothing leaked over the cycles
   EXPECT_EQ(entries("/proc/self/fd"), fds_before);
