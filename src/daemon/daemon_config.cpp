@@ -302,17 +302,21 @@ nlohmann::json to_json(const DeviceConfig& d) {
   return out;
 }
 
+nlohmann::json to_json(const SocketConfig& socket) {
+  nlohmann::json out = {{"path", socket.path},
+                        {"mode", mode_text(socket.mode)},
+                        {"max_clients", socket.max_clients},
+                        {"max_queued_messages", socket.max_queued_messages},
+                        {"stall_timeout_s", socket.stall_timeout_s},
+                        {"tcp_any_address", socket.tcp_any_address}};
+  if (!socket.tcp.empty()) out["tcp"] = socket.tcp;
+  return out;
+}
+
 nlohmann::json to_json(const DaemonConfig& c) {
-  nlohmann::json socket = {{"path", c.socket.path},
-                           {"mode", mode_text(c.socket.mode)},
-                           {"max_clients", c.socket.max_clients},
-                           {"max_queued_messages", c.socket.max_queued_messages},
-                           {"stall_timeout_s", c.socket.stall_timeout_s},
-                           {"tcp_any_address", c.socket.tcp_any_address}};
-  if (!c.socket.tcp.empty()) socket["tcp"] = c.socket.tcp;
   nlohmann::json devices = nlohmann::json::array();
   for (const auto& d : c.devices) devices.push_back(to_json(d));
-  return {{"socket", socket},
+  return {{"socket", to_json(c.socket)},
           {"state_dir", c.state_dir},
           {"state_save_interval_s", c.state_save_interval_s},
           {"prior_inflation", c.prior_inflation},

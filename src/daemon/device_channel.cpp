@@ -57,7 +57,7 @@ void DeviceChannel::process(std::chrono::steady_clock::time_point now, bool forc
   measure_rates(now);
   if (changed_since_publish_ && (force_publish || snapshot_wanted_.load(std::memory_order_relaxed))) {
     snapshot_wanted_.store(false, std::memory_order_relaxed);
-    publish(now);
+    publish();
   }
 }
 
@@ -77,7 +77,7 @@ void DeviceChannel::measure_rates(std::chrono::steady_clock::time_point now) {
   changed_since_publish_ = true;
 }
 
-void DeviceChannel::publish(std::chrono::steady_clock::time_point) {
+void DeviceChannel::publish() {
   DeviceSnapshot& s = snapshots_.write_slot();
   s.calibration = pipeline_.calibration();
   s.calibration.device = device_.name;

@@ -113,7 +113,7 @@ class Daemon::Impl {
     spdlog::info("SIGHUP: reloading {}", config_path_.string());
     try {
       daemon::DaemonConfig fresh = daemon::load_daemon_config(config_path_);
-      if (to_json(fresh.socket) != to_json(config_.socket) || fresh.rate_hz != config_.rate_hz)
+      if (daemon::to_json(fresh.socket) != daemon::to_json(config_.socket) || fresh.rate_hz != config_.rate_hz)
         spdlog::warn("socket and rate_hz changes take effect at the next start");
       devices_.apply(fresh);
       config_.devices = fresh.devices;
@@ -123,12 +123,6 @@ class Daemon::Impl {
     } catch (const std::exception& e) {
       spdlog::error("reload failed, the running configuration stays: {}", e.what());
     }
-  }
-
-  static nlohmann::json to_json(const daemon::SocketConfig& socket) {
-    daemon::DaemonConfig c;
-    c.socket = socket;
-    return daemon::to_json(c)["socket"];
   }
 
   void shut_down() {

@@ -87,6 +87,7 @@ DaemonConfig load_daemon_config(const std::filesystem::path& path);
 // The resolved configuration, every default written out (for --check-config and `devices`).
 nlohmann::json to_json(const DaemonConfig& config);
 nlohmann::json to_json(const DeviceConfig& device);
+nlohmann::json to_json(const SocketConfig& socket);
 // What `devices` reports: name, transport, path | match | interface | fd, protocol, layout.
 nlohmann::json device_summary(const DeviceConfig& device);
 

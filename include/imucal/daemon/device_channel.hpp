@@ -62,7 +62,7 @@ class DeviceChannel {
   void process(std::chrono::steady_clock::time_point now, bool force_publish = false);
 
  private:
-  void publish(std::chrono::steady_clock::time_point now);
+  void publish();
   void measure_rates(std::chrono::steady_clock::time_point now);
 
   DeviceConfig device_;
