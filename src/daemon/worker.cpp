@@ -1,5 +1,6 @@
 #include "imucal/daemon/worker.hpp"
 
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -71,6 +72,8 @@ void Worker::record_jitter(std::chrono::nanoseconds late) {
 }
 
 void Worker::loop() {
+  // Named for ps -L, top -H and debuggers (at most 15 characters).
+  ::pthread_setname_np(::pthread_self(), kThreadName);
   auto next = std::chrono::steady_clock::now() + period_;
   while (!stop_requested_.load(std::memory_order_relaxed)) {
     std::this_thread::sleep_until(next);

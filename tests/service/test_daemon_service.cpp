@@ -3,10 +3,12 @@
 // and WATCHDOG_USEC pointing at a notify listener (as Type=notify and WatchdogSec= do).
 // The daemon must report READY=1 with a status line, serve the passed socket instead of binding
 // its configured path, feed the watchdog while its worker runs, and report STOPPING=1 and exit
-// 0 on SIGTERM.
+// 0 on SIGTERM. When its worker thread alone stalls (stopped through ptrace while the io thread
+// keeps serving), the watchdog pings stop, and they resume when the worker runs again.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/ptrace.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -16,6 +18,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -80,6 +83,29 @@ std::string read_line(int fd) {
   return line;
 }
 
+// The id of the thread of process `pid` whose name is `name` (0 when there is none).
+pid_t find_thread(pid_t pid, const std::string& name) {
+  for (const auto& task :
+       std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task")) {
+    std::ifstream comm(task.path() / "comm");
+    std::string thread_name;
+    std::getline(comm, thread_name);
+    if (thread_name == name) return static_cast<pid_t>(std::stol(task.path().filename()));
+  }
+  return 0;
+}
+
+bool answers_version(const std::string& socket_path) {
+  const int fd = connect_with_retry(socket_path);
+  if (fd < 0) return false;
+  const std::string request = "{\"jsonrpc\":\"2.0\",\"id\":7,\"method\":\"version\"}\n";
+  const bool sent = ::write(fd, request.data(), request.size()) ==
+                    static_cast<ssize_t>(request.size());
+  const bool answered = sent && read_line(fd).find("\"name\":\"imucald\"") != std::string::npos;
+  ::close(fd);
+  return answered;
+}
+
 }  // namespace
 
 TEST(daemon_service, socket_activated_daemon_notifies_feeds_the_watchdog_and_stops_cleanly) {
@@ -138,6 +164,66 @@ TEST(daemon_service, socket_activated_daemon_notifies_feeds_the_watchdog_and_sto
   ::close(client);
   // THEN it said so and exited cleanly
   EXPECT_TRUE(stopping.has_value()) << "no STOPPING=1; got " << joined(seen);
+  ASSERT_TRUE(WIFEXITED(status)) << "status " << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+TEST(daemon_service, a_stalled_worker_stops_the_watchdog_and_a_resumed_one_feeds_it_again) {
+  TempDir dir;
+  NotifyListener manager(dir.file("notify"));
+  const std::string capture = dir.write("rest.csv", resting_capture());
+  std::filesystem::create_directory(dir.file("state"));
+  const std::string socket_path = dir.file("imucald.sock");
+  const std::string config = dir.write("imucald.json", R"({
+    "socket": {"path": ")" + socket_path + R"(", "mode": "0660"},
+    "state_dir": ")" + dir.file("state") + R"(",
+    "rate_hz": 200,
+    "devices": [{"name": "sim", "transport": "replay", "path": ")" + capture + R"(",
+                 "protocol": "csv", "speed": 1.0, "loop": true}]})");
+
+  // GIVEN the daemon with a 1 s watchdog (pings every 0.5 s while healthy), feeding it
+  ::setenv("WATCHDOG_USEC", "1000000", 1);
+  ::unsetenv("WATCHDOG_PID");
+  std::vector<std::string> args = {IMUCAL_DAEMON, "--config", config};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+  ::unsetenv("WATCHDOG_USEC");
+  std::vector<std::string> seen;
+  ASSERT_TRUE(await_notification(manager, "READY=1", seen).has_value()) << joined(seen);
+  ASSERT_TRUE(await_notification(manager, "WATCHDOG=1", seen).has_value()) << joined(seen);
+  const pid_t worker = find_thread(pid, "imucal-worker");
+  ASSERT_NE(worker, 0) << "no thread named imucal-worker in imucald";
+
+  // WHEN the worker thread alone is stopped (a tracer interrupts just that thread)
+  ASSERT_EQ(::ptrace(PTRACE_SEIZE, worker, nullptr, nullptr), 0) << std::strerror(errno);
+  ASSERT_EQ(::ptrace(PTRACE_INTERRUPT, worker, nullptr, nullptr), 0) << std::strerror(errno);
+  int stop_status = 0;
+  ASSERT_EQ(::waitpid(worker, &stop_status, __WALL), worker);
+  ASSERT_TRUE(WIFSTOPPED(stop_status));
+  manager.drain();  // pings sent before the stop took effect
+
+  // THEN for six half-intervals no ping arrives, while the daemon still answers requests
+  EXPECT_TRUE(answers_version(socket_path)) << "the io thread stalled with the worker";
+  const auto stalled_until = std::chrono::steady_clock::now() + 3s;
+  int pings_while_stalled = 0;
+  while (std::chrono::steady_clock::now() < stalled_until) {
+    const auto message = manager.receive(100ms);
+    if (message && message->rfind("WATCHDOG=1", 0) == 0) ++pings_while_stalled;
+  }
+  EXPECT_EQ(pings_while_stalled, 0);
+  EXPECT_TRUE(answers_version(socket_path)) << "the io thread stalled with the worker";
+
+  // WHEN the worker runs again THEN the pings resume
+  ASSERT_EQ(::ptrace(PTRACE_DETACH, worker, nullptr, nullptr), 0) << std::strerror(errno);
+  seen.clear();
+  EXPECT_TRUE(await_notification(manager, "WATCHDOG=1", seen).has_value()) << joined(seen);
+
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status)) << "status " << status;
   EXPECT_EQ(WEXITSTATUS(status), 0);
 }

@@ -35,6 +35,9 @@ struct WorkerStats {
 
 class Worker {
  public:
+  // The worker thread's name, as /proc/PID/task/TID/comm shows it.
+  static constexpr const char* kThreadName = "imucal-worker";
+
   explicit Worker(double rate_hz);
   ~Worker();
   Worker(const Worker&) = delete;
