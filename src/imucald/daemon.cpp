@@ -17,6 +17,7 @@
 #include "imucal/service/listen_fds.hpp"
 #include "imucal/service/service_notifier.hpp"
 #include "imucal/service/watchdog_feeder.hpp"
+#include "imucal/transport/wake_grid.hpp"
 
 namespace imucal::imucald {
 
@@ -158,8 +159,14 @@ class Daemon::Impl {
   void schedule_poll() {
     const double rate_hz = watched_rate_hz();
     const std::chrono::steady_clock::duration idle = kIdlePollPeriod;
-    poll_timer_.expires_after(rate_hz > 0.0 ? std::min(period_of(rate_hz), idle)
-                                            : idle);
+    const auto period = rate_hz > 0.0 ? std::min(period_of(rate_hz), idle) : idle;
+    // On an absolute schedule; periods of a grid period or more wait for the io thread's wake
+    // grid (transport/wake_grid.hpp), which the readers' wake-ups fall on too.
+    const auto now = std::chrono::steady_clock::now();
+    next_poll_ = std::max(next_poll_ + period, now);
+    poll_timer_.expires_at(period >= transport::kWakeGridPeriod
+                               ? transport::wake_point_at_or_after(next_poll_)
+                               : next_poll_);
     poll_timer_.async_wait([this](const asio_error_code& ec) {
       if (ec) return;
       publish_snapshots();
@@ -224,6 +231,7 @@ class Daemon::Impl {
   daemon::DaemonApi api_;
   std::unique_ptr<api::RpcServer> server_;
   asio::steady_timer poll_timer_;
+  std::chrono::steady_clock::time_point next_poll_{};
   asio::steady_timer save_timer_;
   asio::steady_timer status_timer_;
   daemon::RateLimitedLog save_log_;

@@ -2,6 +2,7 @@
 
 #include "imucal/error.hpp"
 #include "imucal/io/capture_player.hpp"
+#include "imucal/transport/wake_grid.hpp"
 
 namespace imucal::transport {
 
@@ -74,12 +75,14 @@ void ReplayReader::play_due() {
       return;
     }
   }
-  // Ring full, or more already due: come back shortly; otherwise sleep until the next sample.
+  // Ring full, or more already due: come back shortly; otherwise at the first point of the wake
+  // grid when the next sample is due (so replay devices share their wake-ups).
   const bool behind = !next || *next <= elapsed;
   if (behind)
     timer_.expires_after(kRingFullRetry);
   else
-    timer_.expires_at(started_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(*next));
+    timer_.expires_at(wake_point_at_or_after(
+        started_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(*next)));
   timer_.async_wait([this](const asio_error_code& ec) {
     if (!ec) play_due();
   });

@@ -6,6 +6,7 @@
 
 #include "imucal/protocol/protocol_descriptor.hpp"
 #include "imucal/transport/serial_port.hpp"
+#include "imucal/transport/wake_grid.hpp"
 
 namespace imucal::transport {
 
@@ -54,7 +55,7 @@ void SerialReader::read_more() {
 }
 
 void SerialReader::read_on_timer() {
-  coalescing_timer_.expires_after(kReadCoalescing);
+  coalescing_timer_.expires_at(wake_point_after(std::chrono::steady_clock::now()));
   coalescing_timer_.async_wait([this](const asio_error_code& wait_error) {
     if (wait_error || stopping() || !port_.is_open()) return;
     // Everything the kernel gathered since, without blocking.

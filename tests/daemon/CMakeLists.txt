@@ -6,10 +6,12 @@ endfunction()
 
 imucal_add_daemon_test(test_daemon_config ${CMAKE_CURRENT_LIST_DIR}/test_daemon_config.cpp)
 imucal_add_daemon_test(test_state_file ${CMAKE_CURRENT_LIST_DIR}/test_state_file.cpp)
+imucal_add_daemon_test(test_worker ${CMAKE_CURRENT_LIST_DIR}/test_worker.cpp)
+imucal_add_daemon_test(test_wake_grid ${CMAKE_CURRENT_LIST_DIR}/test_wake_grid.cpp)
 imucal_add_daemon_test(test_readers ${CMAKE_CURRENT_LIST_DIR}/test_readers.cpp)
 target_link_libraries(test_readers PRIVATE util)
 
 # imucald end to end through an independent client (Python's socket and json modules only)
 find_program(IMUCAL_PYTHON3 NAMES python3 REQUIRED)
 add_test(NAME daemon_e2e COMMAND ${IMUCAL_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/daemon_e2e.py ${PROJECT_BINARY_DIR})
-set_tests_properties(daemon_e2e PROPERTIES TIMEOUT 300)
+set_tests_properties(daemon_e2e PROPERTIES TIMEOUT 300 LABELS daemon)

@@ -14,3 +14,7 @@ imucal_add_bench(bench_sample_csv ${CMAKE_CURRENT_LIST_DIR}/bench_sample_csv.cpp
 imucal_add_bench(bench_decoders ${CMAKE_CURRENT_LIST_DIR}/bench_decoders.cpp)
 imucal_add_bench(bench_filter ${CMAKE_CURRENT_LIST_DIR}/bench_filter.cpp)
 imucal_add_bench(bench_pipeline ${CMAKE_CURRENT_LIST_DIR}/bench_pipeline.cpp)
+
+# The floor for the live figures: a thread that only wakes at the worker's rate.
+add_executable(wakeup_floor ${CMAKE_CURRENT_LIST_DIR}/wakeup_floor.cpp)
+imucal_apply_build_settings(wakeup_floor)

@@ -10,7 +10,8 @@ absolute times drift):
   replay    `imucal replay --speed max` samples/s on the 400 s paper experiment as CSV, MAVLink
             and WitMotion captures, next to `awk` summing one CSV column and `cat` of the capture
   live      imucald at 200 Hz over a pty (`imucal emulate`) with 1 device and 4 watching clients:
-            CPU % of a core, RSS, context switches, worker tick rate, overruns, tick jitter
+            CPU % of a core (per thread), RSS, context switches, worker tick rate, overruns, tick
+            jitter, next to a thread that does nothing but wake at 200 Hz (tools/bench/wakeup_floor)
   socket    p50/p99 latency of `calibration` with 1, 10 and 50 watching clients; notifications/s
             delivered to 50 clients watching at 50 Hz
   startup   exec to READY=1 (a notify listener, as systemd) and to the first answered request
@@ -54,6 +55,27 @@ def best_time(cmd, repeats, stdout=subprocess.DEVNULL):
 def proc_cpu_s(pid):
     fields = open("/proc/%d/stat" % pid).read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / CLK_TCK  # utime + stime
+
+
+def thread_cpu_s(pid):
+    """On-CPU seconds per thread name (/proc/PID/task/*/schedstat: nanosecond resolution)."""
+    out = {}
+    task_dir = "/proc/%d/task" % pid
+    for tid in os.listdir(task_dir):
+        try:
+            name = open(os.path.join(task_dir, tid, "comm")).read().strip()
+            ns = int(open(os.path.join(task_dir, tid, "schedstat")).read().split()[0])
+        except OSError:
+            continue  # the thread ended meanwhile
+        out[name] = out.get(name, 0.0) + ns * 1e-9
+    return out
+
+
+def wakeup_floor(build, rate_hz, seconds):
+    """CPU % of a core that a thread doing nothing but waking at rate_hz costs here, now."""
+    program = os.path.join(build, "tools", "bench", "wakeup_floor")
+    out = json.loads(run([program, str(rate_hz), str(seconds)], stdout=subprocess.PIPE).stdout)
+    return 100.0 * out["cpu_s"] / out["seconds"]
 
 
 def proc_status(pid):
@@ -247,19 +269,26 @@ def live(build, workdir, captures, seconds, clients=4):
         time.sleep(1.0)  # settle: the device connected, the first ticks ran
         s0 = control.call("status")
         cpu0, t0, st0 = proc_cpu_s(daemon.pid), time.perf_counter(), proc_status(daemon.pid)
+        threads0 = thread_cpu_s(daemon.pid)
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             for w in watchers:
                 w.drain()
             time.sleep(0.05)
         cpu1, t1, st1 = proc_cpu_s(daemon.pid), time.perf_counter(), proc_status(daemon.pid)
+        threads1 = thread_cpu_s(daemon.pid)
         s1 = control.call("status")
         wall = t1 - t0
+        by_thread = {name: 100.0 * (threads1[name] - threads0.get(name, 0.0)) / wall
+                     for name in threads1}
+        total = sum(by_thread.values())
         w0, w1 = s0["worker"], s1["worker"]
         device = s1["devices"][0]
         result = {
             "seconds": wall, "clients": clients,
-            "cpu_percent_of_core": 100.0 * (cpu1 - cpu0) / wall,
+            "cpu_percent_of_core": total,
+            "cpu_percent_of_core_clock_ticks": 100.0 * (cpu1 - cpu0) / wall,
+            "cpu_percent_by_thread": by_thread,
             "rss_mb": rss_mb(daemon.pid),
             "voluntary_ctxt_switches_per_s": (int(st1["voluntary_ctxt_switches"]) -
                                               int(st0["voluntary_ctxt_switches"])) / wall,
@@ -273,6 +302,10 @@ def live(build, workdir, captures, seconds, clients=4):
         }
         for c in watchers + [control]:
             c.close()
+        # Baseline in the same run: the cheapest thread that only wakes at the worker's rate.
+        floor = wakeup_floor(build, 200, min(seconds, 10.0))
+        result["baseline_200hz_sleeper_cpu_percent"] = floor
+        result["cpu_ratio_to_baseline"] = total / floor if floor > 0 else None
         return result
     finally:
         daemon.stop()
@@ -369,11 +402,16 @@ def scaling(build, workdir, quick):
         try:
             daemon.connect().close()
             time.sleep(1.0)
-            cpu0, t0 = proc_cpu_s(daemon.pid), time.perf_counter()
+            threads0, t0 = thread_cpu_s(daemon.pid), time.perf_counter()
             time.sleep(seconds)
-            cpu = 100.0 * (proc_cpu_s(daemon.pid) - cpu0) / (time.perf_counter() - t0)
+            threads1 = thread_cpu_s(daemon.pid)
+            wall = time.perf_counter() - t0
+            by_thread = {name: 100.0 * (threads1[name] - threads0.get(name, 0.0)) / wall
+                         for name in threads1}
+            cpu = sum(by_thread.values())
             out["%d_devices_1khz" % count] = {"cpu_percent_of_core": cpu,
                                               "cpu_percent_per_device": cpu / count,
+                                              "cpu_percent_by_thread": by_thread,
                                               "rss_mb": rss_mb(daemon.pid)}
         finally:
             daemon.stop()

@@ -1,10 +1,9 @@
 // Reads a serial device (by path, or by USB identity re-found at every open) into its stream
-// decoder. See reader.hpp for the lifecycle. Once bytes flow it reads on a kReadCoalescing timer
-// (non-blocking reads of whatever the kernel gathered), and goes back to waiting for readiness
-// when the line falls idle: a device that writes every frame on its own costs at most
-// 1/kReadCoalescing wake-ups a second, not one per frame. The worker drains rings
-// once per tick and the filter runs on sample time, so this costs at most 10 ms of latency
-// (two ticks at 200 Hz) and nothing in accuracy.
+// decoder. See reader.hpp for the lifecycle. Once bytes flow it reads at the points of the io
+// thread's wake grid (wake_grid.hpp: non-blocking reads of whatever the kernel gathered), and
+// goes back to waiting for readiness when the line falls idle: a device that writes every frame
+// on its own costs no wake-up of its own, not one per frame. This costs at most one grid period
+// (10 ms, two ticks at 200 Hz) of latency and nothing in accuracy.
 #pragma once
 
 #include <array>
@@ -28,8 +27,7 @@ class SerialReader final : public Reader {
   void read_on_timer();
   void on_read_error(const asio_error_code& ec);
 
-  static constexpr std::chrono::milliseconds kReadCoalescing{10};
-  static constexpr int kIdlePeriodsBeforeWaiting = 10;  // 100 ms without a byte
+  static constexpr int kIdlePeriodsBeforeWaiting = 10;  // 10 grid periods (100 ms) without a byte
   int idle_periods_ = 0;
 
   asio::serial_port port_;
