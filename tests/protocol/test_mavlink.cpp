@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -52,6 +54,18 @@ TEST(proto_mavlink_crc, check_value_and_reference_step) {
   std::uint16_t crc = mv::kCrcInit;
   for (int i = 0; i < 9; ++i) crc = mv::crc_accumulate(static_cast<std::uint8_t>(text[i]), crc);
   EXPECT_EQ(crc, 0x6F91);
+}
+
+TEST(proto_mavlink_crc, sliced_crc_equals_the_reference_step_at_every_length_and_start) {
+  std::mt19937 rng(3);
+  std::vector<std::uint8_t> bytes(300);
+  for (auto& b : bytes) b = static_cast<std::uint8_t>(rng());
+  for (std::size_t size = 0; size <= bytes.size(); ++size) {
+    const auto init = static_cast<std::uint16_t>(rng());
+    std::uint16_t reference = init;
+    for (std::size_t i = 0; i < size; ++i) reference = mv::crc_accumulate(bytes[i], reference);
+    ASSERT_EQ(mv::crc16(bytes.data(), size, init), reference) << "size " << size;
+  }
 }
 
 TEST(proto_mavlink, worked_vector_raw_imu_v1) {
