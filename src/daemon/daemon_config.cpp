@@ -241,12 +241,21 @@ DaemonConfig load_daemon_config(const std::filesystem::path& path) {
   if (!in) throw ConfigError(path.string() + ": cannot open");
   std::stringstream text;
   text << in.rdbuf();
+  const std::string content = text.str();
+  // The parser takes a NUL byte for the end of the text and would ignore what follows it.
+  if (const std::size_t nul = content.find('\0'); nul != std::string::npos) {
+    throw ConfigError(path.string() + ": not valid JSON at byte " + std::to_string(nul + 1) +
+                      ": a NUL byte");
+  }
   nlohmann::json document;
   try {
-    document = nlohmann::json::parse(text.str());
+    document = nlohmann::json::parse(content);
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte is 1-based; the message already names line and column
     throw ConfigError(path.string() + ": not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    // Valid JSON text the parser cannot represent: a number beyond a double (1e400).
+    throw ConfigError(path.string() + ": not valid JSON: " + e.what());
   }
   return parse_daemon_config(document, path.string());
 }

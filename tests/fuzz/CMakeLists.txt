@@ -1,5 +1,6 @@
-# libFuzzer targets, one per decoder, plus the layout-file parser and the capture reader and
-# replay transport (IMUCAL_BUILD_FUZZ=ON, clang).
+# libFuzzer targets, one per decoder, plus the layout-file parser, the capture reader and
+# replay transport, the daemon's configuration loader and the socket API's request path
+# (IMUCAL_BUILD_FUZZ=ON, clang).
 # Each is built with -fsanitize=fuzzer,address,undefined over an instrumented copy of the
 # protocol sources, seeded by make_fuzz_seeds (real-looking frames from our encoders and the
 # worked vectors), and registered as a ctest test "fuzz.<name>" that runs for
@@ -25,8 +26,22 @@ target_compile_definitions(imucal_fuzz_protocol PRIVATE
 target_compile_options(imucal_fuzz_protocol PUBLIC ${_fuzz_sanitize} -fsanitize=fuzzer-no-link)
 target_link_options(imucal_fuzz_protocol PUBLIC -fsanitize=address,undefined)
 
+# The configuration loader and the API's request path (line framing, dispatcher, watch
+# parameters), instrumented likewise; only these few daemon sources, to keep the build short.
+add_library(imucal_fuzz_daemon STATIC
+  ${PROJECT_SOURCE_DIR}/src/daemon/daemon_config.cpp
+  ${PROJECT_SOURCE_DIR}/src/daemon/filter_config.cpp
+  ${PROJECT_SOURCE_DIR}/src/filter/filter_options.cpp
+  ${PROJECT_SOURCE_DIR}/src/api/line_reassembler.cpp
+  ${PROJECT_SOURCE_DIR}/src/api/request_dispatcher.cpp
+  ${PROJECT_SOURCE_DIR}/src/api/watch_subscription.cpp)
+target_include_directories(imucal_fuzz_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src/api)
+target_link_libraries(imucal_fuzz_daemon PUBLIC imucal_fuzz_protocol Boost::headers)
+target_compile_options(imucal_fuzz_daemon PUBLIC ${_fuzz_sanitize} -fsanitize=fuzzer-no-link)
+
 add_executable(make_fuzz_seeds ${CMAKE_CURRENT_LIST_DIR}/make_fuzz_seeds.cpp)
 target_link_libraries(make_fuzz_seeds PRIVATE imucal_fuzz_protocol)
+target_compile_definitions(make_fuzz_seeds PRIVATE IMUCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set(_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 add_custom_command(OUTPUT ${_seeds}/stamp
   COMMAND make_fuzz_seeds ${_seeds}
@@ -35,9 +50,13 @@ add_custom_command(OUTPUT ${_seeds}/stamp
   COMMENT "Writing fuzz seed corpora")
 add_custom_target(fuzz_seeds ALL DEPENDS ${_seeds}/stamp)
 
-foreach(_name witmotion mavlink tlog csv_lines candump hid can layouts capture)
+foreach(_name witmotion mavlink tlog csv_lines candump hid can layouts capture rpc_request config)
   add_executable(fuzz_${_name} ${CMAKE_CURRENT_LIST_DIR}/fuzz_${_name}.cpp)
-  target_link_libraries(fuzz_${_name} PRIVATE imucal_fuzz_protocol)
+  if(_name STREQUAL "rpc_request" OR _name STREQUAL "config")
+    target_link_libraries(fuzz_${_name} PRIVATE imucal_fuzz_daemon)
+  else()
+    target_link_libraries(fuzz_${_name} PRIVATE imucal_fuzz_protocol)
+  endif()
   target_compile_options(fuzz_${_name} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${_name} PRIVATE -fsanitize=fuzzer)
   imucal_apply_build_settings(fuzz_${_name})

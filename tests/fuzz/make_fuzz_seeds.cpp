@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -274,6 +275,58 @@ int main(int argc, char** argv) {
       write("capture", k++, b);
     }
     std::filesystem::remove(tmp);
+  }
+
+  // The API's request path: SPEC section 4 requests, one per line (the first byte sets the read
+  // size), a batch, notifications and a few classic mistakes.
+  {
+    const char* const requests[] = {
+        R"({"jsonrpc":"2.0","id":1,"method":"version"})",
+        R"({"jsonrpc":"2.0","id":"s","method":"status"})",
+        R"({"jsonrpc":"2.0","id":3,"method":"devices","params":{}})",
+        R"({"jsonrpc":"2.0","id":4,"method":"calibration","params":{"device":"imu0"}})",
+        R"({"jsonrpc":"2.0","id":5,"method":"watch","params":{"device":"imu0","rate_hz":5,"streams":["calibration","sample"]}})",
+        R"({"jsonrpc":"2.0","id":6,"method":"unwatch"})",
+        R"({"jsonrpc":"2.0","id":7,"method":"reset","params":{"device":"imu1"}})",
+        R"({"jsonrpc":"2.0","id":null,"method":"save","params":{"device":"imu1"}})",
+        R"({"jsonrpc":"2.0","method":"status"})",
+        R"([{"jsonrpc":"2.0","id":1,"method":"version"},{"jsonrpc":"2.0","method":"save"},{"id":2}])",
+        R"({"jsonrpc":"1.0","id":1,"method":"version"})",
+        R"({"jsonrpc":"2.0","id":{},"method":"version","params":[1]})",
+        R"({"jsonrpc":"2.0","id":9,"method":"internal"})",
+        R"({"jsonrpc":"2.0","id":1e400,"method":"version"})",
+        "[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]",
+    };
+    int k = 0;
+    for (const char* r : requests) {
+      const std::string line = std::string(r) + "\n";
+      const auto split = static_cast<std::uint8_t>(k * 7);
+      write("rpc_request", k++, with_split_byte(split, Bytes(line.begin(), line.end())));
+    }
+    std::string all;
+    for (const char* r : requests) all += std::string(r) + "\r\n";
+    write("rpc_request", k++, with_split_byte(3, Bytes(all.begin(), all.end())));
+  }
+
+  // The configuration loader: the SPEC section 5 example and the packaged example file.
+  {
+    const std::string spec_example = R"({"socket": {"path": "/run/imucald/imucald.sock", "mode": "0660", "tcp": "127.0.0.1:7878"},
+ "state_dir": "/var/lib/imucald",
+ "rate_hz": 200,
+ "filter": {"method": "robust", "model": "scale_bias", "reference": "attitude"},
+ "devices": [
+   {"name": "imu0", "transport": "serial", "path": "/dev/ttyUSB0", "baud": 115200, "protocol": "witmotion"},
+   {"name": "fc",   "transport": "serial", "match": {"vid": "26ac", "pid": "0011"}, "baud": 921600, "protocol": "mavlink"},
+   {"name": "pad",  "transport": "hidraw", "match": {"vid": "054c", "pid": "0ce6"}, "protocol": "hid", "layout": "dualsense"},
+   {"name": "car",  "transport": "socketcan", "interface": "can0", "protocol": "can", "layout": "bosch-mm7"},
+   {"name": "sim",  "transport": "replay", "path": "capture.csv", "protocol": "csv", "speed": 1.0, "loop": true}]}
+)";
+    write("config", 0, Bytes(spec_example.begin(), spec_example.end()));
+    std::ifstream in(std::string(IMUCAL_SOURCE_DIR) + "/systemd/imucald.json", std::ios::binary);
+    const std::string packaged((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    write("config", 1, Bytes(packaged.begin(), packaged.end()));
+    const std::string minimal = R"({"devices": [{"name": "a", "transport": "replay", "path": "x.imucap", "protocol": "mavlink", "options": {"sysid": 1}, "filter": {"method": "robust"}}]})";
+    write("config", 2, Bytes(minimal.begin(), minimal.end()));
   }
   return 0;
 }
