@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (tests/fuzz: one per decoder, the layout parser, the capture
-# reader and replay transport) with clang, ASan and UBSan, in a build directory of their own,
+# reader and replay transport, the daemon's config loader, the API's request path) with clang,
+# ASan and UBSan, in the ASan build directory of tools/sanitize.sh (tools/sanitizer_build.sh),
 # and runs each for a bounded time from its seed corpus (findings: BUILD/tests/fuzz/artifacts/).
 #   tools/fuzz.sh            60 s per target
 #   tools/fuzz.sh --quick    15 s per target (CI)
 #   tools/fuzz.sh --seconds N [TARGET...]
-# Environment: IMUCAL_FUZZ_BUILD_DIR (default build-fuzz). Exit code 1 if a target found a crash.
+# Environment: IMUCAL_ASAN_BUILD_DIR (default build-asan). Exit code 1 if a target found a crash.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,18 +16,17 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --quick) seconds=15 ;;
     --seconds) seconds="$2"; shift ;;
-    -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "tools/fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1") ;;
   esac
   shift
 done
-all=(witmotion mavlink tlog csv_lines candump hid can layouts capture)
+all=(witmotion mavlink tlog csv_lines candump hid can layouts capture rpc_request config)
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 
-build_dir="${IMUCAL_FUZZ_BUILD_DIR:-build-fuzz}"
-CC=clang CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DIMUCAL_BUILD_FUZZ=ON -DIMUCAL_BUILD_BENCH=OFF -DIMUCAL_FUZZ_SECONDS="$seconds" >/dev/null
+. tools/sanitizer_build.sh
+sanitizer_build asan -DIMUCAL_FUZZ_SECONDS="$seconds"
 cmake --build "$build_dir" -j2 --target "${targets[@]/#/fuzz_}"
 
 fuzz_dir="$build_dir/tests/fuzz"

@@ -28,7 +28,7 @@ add_test(NAME service.deb_package
   COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/check_deb_package.sh ${CMAKE_CPACK_COMMAND}
     ${PROJECT_BINARY_DIR} ${IMUCAL_SYSTEMD_UNITDIR} ${IMUCAL_SYSUSERSDIR} ${IMUCAL_UDEVRULESDIR})
 set_tests_properties(service.installed_units service.deb_package PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS service)
+  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS package)
 
 # The example configuration is one the daemon accepts.
 if(TARGET imucald)

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Runs the integration, daemon, API, service and reliability tests (ctest labels; the set is
+# IMUCAL_SANITIZED_LABELS in tests/CMakeLists.txt) under sanitizers, each kind in a build
+# directory of its own that builds only those tests and the programs they start:
+#   asan  clang, AddressSanitizer + UndefinedBehaviorSanitizer (leaks included); the same
+#         configure as tools/fuzz.sh, so the fuzz targets share its build directory
+#   tsan  clang, ThreadSanitizer: the rings, the worker, the server and the readers under
+#         their real threads
+#   tools/sanitize.sh            both
+#   tools/sanitize.sh asan|tsan  one
+# Environment: IMUCAL_ASAN_BUILD_DIR (default build-asan), IMUCAL_TSAN_BUILD_DIR (build-tsan).
+# Exit code: non-zero when a build fails or a test fails or reports a sanitizer finding.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+kinds=("$@")
+[ ${#kinds[@]} -gt 0 ] || kinds=(asan tsan)
+labels="^($(sed -n 's/^set(IMUCAL_SANITIZED_LABELS \(.*\))$/\1/p' tests/CMakeLists.txt | tr ' ' '|'))\$"
+
+. tools/sanitizer_build.sh
+for kind in "${kinds[@]}"; do
+  case "$kind" in
+    asan)
+      # Findings end the test with a report; leaks count as findings.
+      export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1
+      export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+      ;;
+    tsan)
+      export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp"
+      ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "tools/sanitize.sh: unknown kind $kind (asan, tsan)" >&2; exit 2 ;;
+  esac
+  sanitizer_build "$kind"
+  echo "== $kind: $build_dir"
+  cmake --build "$build_dir" -j2 --target sanitized_tests
+  ctest --test-dir "$build_dir" -j2 -L "$labels" -LE package --output-on-failure --timeout 900
+done
