@@ -29,6 +29,12 @@ Json RequestDispatcher::error(const Json& id, int code, const std::string& messa
 
 std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscription& subscription) {
   if (line.find_first_not_of(" \t\r") == std::string_view::npos) return {};
+  // The parser takes a NUL byte for the end of the text and would ignore what follows it.
+  if (const std::size_t nul = line.find('\0'); nul != std::string_view::npos) {
+    count(counters_.requests);
+    return to_line(error(nullptr, rpc_code::kParseError,
+                         "parse error at byte " + std::to_string(nul + 1) + " of the request"));
+  }
   bool too_deep = false;
   Json message;
   try {
@@ -40,6 +46,11 @@ std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscript
     count(counters_.requests);
     return to_line(error(nullptr, rpc_code::kParseError,
                          "parse error at byte " + std::to_string(e.byte) + " of the request"));
+  } catch (const Json::exception&) {
+    // Valid JSON text the parser cannot represent: a number beyond a double (1e400).
+    count(counters_.requests);
+    return to_line(error(nullptr, rpc_code::kParseError,
+                         "parse error: a number in the request is out of range"));
   }
   if (too_deep) {
     count(counters_.requests);

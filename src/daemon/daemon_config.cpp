@@ -68,6 +68,7 @@ unsigned read_mode(OptionReader& reader, std::string_view key, unsigned fallback
 void check_host_port(OptionReader& reader, std::string_view key, const std::string& text) {
   const std::size_t colon = text.rfind(':');
   const bool ok = colon != std::string::npos && colon > 0 && colon + 1 < text.size() &&
+                  text.size() - colon - 1 <= 5 &&
                   std::all_of(text.begin() + static_cast<std::ptrdiff_t>(colon) + 1, text.end(),
                               [](char c) { return c >= '0' && c <= '9'; }) &&
                   std::stoul(text.substr(colon + 1)) <= 65535;
@@ -157,6 +158,7 @@ DeviceConfig read_device(const nlohmann::json& object, const std::string& contex
       if (d.protocol != "hid") reader.fail("protocol", "a hidraw device speaks \"hid\"");
       break;
     case Transport::socketcan:
+      if (!d.path.empty()) reader.fail("path", "a socketcan device is named by interface or fd");
       d.interface = reader.get_string("interface", "");
       if (d.interface.empty() == (d.fd < 0))
         reader.fail("interface", "a socketcan device needs exactly one of interface and fd");
@@ -178,11 +180,22 @@ DeviceConfig read_device(const nlohmann::json& object, const std::string& contex
   d.ring_samples = static_cast<std::size_t>(reader.get_integer("ring_samples", 4096, 64, 1 << 20));
   d.filter = parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
                                   filter_defaults, reader.key_path("filter"));
-  if (d.filter.method == filter::Method::paper && d.filter.model == filter::GyroModel::full)
-    reader.fail("filter.model", "the paper method estimates \"scale\" or \"scale_bias\" only");
   reader.finish();
   // The decoder checks its own options now, so that a typo fails at start, not at first plug.
-  if (descriptor != nullptr) (void)descriptor->make(d.decoder_options());
+  if (descriptor != nullptr) {
+    try {
+      (void)descriptor->make(d.decoder_options());
+    } catch (const ConfigError& e) {
+      // The decoder names its options "<protocol>.<key>"; here they are this device's.
+      const std::string what = e.what();
+      const std::string own = d.protocol + ".";
+      if (what.rfind(own + "layout", 0) == 0)
+        throw ConfigError(context + "." + what.substr(own.size()));
+      if (what.rfind(own, 0) == 0)
+        throw ConfigError(reader.key_path("options") + "." + what.substr(own.size()));
+      throw ConfigError(reader.key_path(d.layout.empty() ? "options" : "layout") + ": " + what);
+    }
+  }
   return d;
 }
 

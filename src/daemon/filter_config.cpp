@@ -84,6 +84,8 @@ filter::FilterOptions parse_filter_options(const nlohmann::json& object,
       "model", std::string(filter::to_string(options.model)), {"scale", "scale_bias", "full"}));
   options.reference = *filter::parse_reference(reader.get_choice(
       "reference", std::string(filter::to_string(options.reference)), {"attitude", "accel"}));
+  if (options.method == filter::Method::paper && options.model == filter::GyroModel::full)
+    reader.fail("model", "the paper method estimates \"scale\" or \"scale_bias\" only");
   read_fields<filter::PaperSettings>(reader.raw("paper"), reader.key_path("paper"), kPaperFields,
                                      options.paper);
   read_fields<filter::RobustSettings>(reader.raw("robust"), reader.key_path("robust"),

@@ -83,6 +83,9 @@ int main(int argc, char** argv) {
     } catch (const imucal::ConfigError& e) {
       std::fprintf(stderr, "imucald: %s\n", e.what());
       return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "imucald: %s: %s\n", args.check_config.c_str(), e.what());
+      return 1;
     }
   }
 

@@ -52,6 +52,9 @@ double OptionReader::get_number(std::string_view key, double fallback, double mi
 }
 
 std::optional<std::int64_t> parse_json_integer(const nlohmann::json& value) {
+  if (value.is_number_unsigned() &&
+      value.get<std::uint64_t>() > static_cast<std::uint64_t>(INT64_MAX))
+    return std::nullopt;
   if (value.is_number_integer()) return value.get<std::int64_t>();
   if (value.is_number_float()) {
     const double x = value.get<double>();
