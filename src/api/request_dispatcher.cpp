@@ -2,6 +2,8 @@
 
 #include <exception>
 
+#include "imucal/io/json_text.hpp"
+
 namespace imucal::api {
 namespace {
 
@@ -29,34 +31,19 @@ Json RequestDispatcher::error(const Json& id, int code, const std::string& messa
 
 std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscription& subscription) {
   if (line.find_first_not_of(" \t\r") == std::string_view::npos) return {};
-  // The parser takes a NUL byte for the end of the text and would ignore what follows it.
-  if (const std::size_t nul = line.find('\0'); nul != std::string_view::npos) {
-    count(counters_.requests);
-    return to_line(error(nullptr, rpc_code::kParseError,
-                         "parse error at byte " + std::to_string(nul + 1) + " of the request"));
-  }
-  bool too_deep = false;
   Json message;
   try {
-    message = Json::parse(line, [&too_deep](int depth, Json::parse_event_t, Json&) {
-      if (depth > kMaxNestingDepth) too_deep = true;
-      return !too_deep;
-    });
-  } catch (const Json::parse_error& e) {
+    message = io::parse_json_text(line, kMaxNestingDepth);
+  } catch (const io::JsonTextError& e) {
     count(counters_.requests);
+    if (e.kind() == io::JsonTextError::Kind::too_deep)
+      return to_line(error(nullptr, rpc_code::kInvalidRequest,
+                           "request nested deeper than " + std::to_string(kMaxNestingDepth) +
+                               " levels"));
     return to_line(error(nullptr, rpc_code::kParseError,
-                         "parse error at byte " + std::to_string(e.byte) + " of the request"));
-  } catch (const Json::exception&) {
-    // Valid JSON text the parser cannot represent: a number beyond a double (1e400).
-    count(counters_.requests);
-    return to_line(error(nullptr, rpc_code::kParseError,
-                         "parse error: a number in the request is out of range"));
-  }
-  if (too_deep) {
-    count(counters_.requests);
-    return to_line(error(nullptr, rpc_code::kInvalidRequest,
-                         "request nested deeper than " + std::to_string(kMaxNestingDepth) +
-                             " levels"));
+                         e.byte() != 0 ? "parse error at byte " + std::to_string(e.byte()) +
+                                             " of the request"
+                                       : "parse error: a number in the request is out of range"));
   }
   if (!message.is_array()) {
     const auto reply = handle_request(message, subscription);

@@ -8,6 +8,7 @@
 
 #include "imucal/daemon/filter_config.hpp"
 #include "imucal/error.hpp"
+#include "imucal/io/json_text.hpp"
 #include "imucal/protocol/option_reader.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
 
@@ -16,6 +17,8 @@ namespace {
 
 using protocol::OptionReader;
 
+// Deeper than any configuration needs (decoder options nest about five levels).
+constexpr int kMaxConfigDepth = 32;
 constexpr std::string_view kTransportNames[] = {"serial", "hidraw", "socketcan", "replay"};
 
 bool valid_device_name(std::string_view name) {
@@ -254,21 +257,11 @@ DaemonConfig load_daemon_config(const std::filesystem::path& path) {
   if (!in) throw ConfigError(path.string() + ": cannot open");
   std::stringstream text;
   text << in.rdbuf();
-  const std::string content = text.str();
-  // The parser takes a NUL byte for the end of the text and would ignore what follows it.
-  if (const std::size_t nul = content.find('\0'); nul != std::string::npos) {
-    throw ConfigError(path.string() + ": not valid JSON at byte " + std::to_string(nul + 1) +
-                      ": a NUL byte");
-  }
   nlohmann::json document;
   try {
-    document = nlohmann::json::parse(content);
-  } catch (const nlohmann::json::parse_error& e) {
-    // e.byte is 1-based; the message already names line and column
-    throw ConfigError(path.string() + ": not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
-  } catch (const nlohmann::json::exception& e) {
-    // Valid JSON text the parser cannot represent: a number beyond a double (1e400).
-    throw ConfigError(path.string() + ": not valid JSON: " + e.what());
+    document = io::parse_json_text(text.str(), kMaxConfigDepth);
+  } catch (const io::JsonTextError& e) {
+    throw ConfigError(path.string() + ": " + e.what());
   }
   return parse_daemon_config(document, path.string());
 }

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/error.hpp"
+#include "imucal/io/json_text.hpp"
 
 #ifndef IMUCAL_PROTOCOLS_INSTALL_DIR
 #define IMUCAL_PROTOCOLS_INSTALL_DIR "/usr/share/imucal/protocols"
@@ -20,6 +21,9 @@
 namespace imucal::protocol {
 
 namespace fs = std::filesystem;
+
+// Deeper than any layout needs.
+constexpr int kMaxLayoutDepth = 32;
 
 fs::path find_layout_file(std::string_view kind, std::string_view name_or_path) {
   if (name_or_path.empty()) throw ConfigError("layout: empty name");
@@ -55,8 +59,8 @@ nlohmann::json read_json_file(const fs::path& path) {
   std::stringstream text;
   text << in.rdbuf();
   try {
-    return nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
+    return io::parse_json_text(text.str(), kMaxLayoutDepth);
+  } catch (const io::JsonTextError& e) {
     throw ConfigError(path.string() + ": " + e.what());
   }
 }

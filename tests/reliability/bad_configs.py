@@ -30,6 +30,13 @@ NOT_JSON = "not valid JSON at byte"
 NUMBER_OVERFLOW = "not valid JSON"
 
 
+class Within:
+    """Expected: the line names this key or a path inside its value (a too-deep value is named
+    by where the nesting limit was crossed, e.g. socket[0][0][0]…)."""
+
+    def __init__(self, key):
+        self.key = key
+
 def base_config(tmp):
     """Valid: device 0 replay, 1 serial, 2 hidraw, 3 socketcan (none is opened by these runs)."""
     return {
@@ -304,14 +311,15 @@ CORPUS = [
     ("socketcan with a match", edit(S("devices", 3, "match", {"vid": "054c"})), "devices[3].match"),
     ("socketcan with a path", edit(S("devices", 3, "path", "/dev/can0")), "devices[3].path"),
     # deep nesting
-    ("socket 10000 arrays deep", text('{"socket": ' + nested(10000) + "}"), "socket"),
+    ("socket 10000 arrays deep", text('{"socket": ' + nested(10000) + "}"), Within("socket")),
     ("top level 100000 arrays deep", text(nested(100000)), "top level"),
-    ("unknown key holding 100000 arrays", text('{"x":' + nested(100000) + "}"), "x"),
+    ("unknown key holding 100000 arrays", text('{"x":' + nested(100000) + "}"), Within("x")),
     ("device option 10000 objects deep",
      base_text(lambda d: d.replace(b'"protocol": "hid"', b'"options": {"gain": %s}, "protocol": "hid"'
                                    % nested_objects(10000).encode(), 1)),
-     "devices[2].options.gain"),
-    ("devices 100000 arrays deep", text('{"devices": [' + nested(100000) + "]}"), "devices[0]"),
+     Within("devices[2].options.gain")),
+    ("devices 100000 arrays deep", text('{"devices": [' + nested(100000) + "]}"),
+     Within("devices[0]")),
 ]
 
 
@@ -347,6 +355,12 @@ def judge(check, description, mode, file_path, expected, code, stderr):
     if expected == NOT_JSON:
         check(expected in line and any(c.isdigit() for c in line.split("byte", 1)[-1][:12]),
               "%s (%s): the line names the byte offset: %s" % (description, mode, shown))
+    elif isinstance(expected, Within):
+        at = line.find(": %s" % expected.key)
+        follows = line[at + 2 + len(expected.key):][:1] if at >= 0 else ""
+        check(at >= 0 and follows in ("[", ".", "…", ":"),
+              "%s (%s): the line names %s or a path within it: %s"
+              % (description, mode, expected.key, shown))
     elif expected in (NUMBER_OVERFLOW, "top level"):
         check(expected in line, "%s (%s): the line says %s: %s" % (description, mode, expected, shown))
     else:

@@ -1,3 +1,4 @@
 imucal_add_test(test_sample_csv ${CMAKE_CURRENT_LIST_DIR}/test_sample_csv.cpp)
+imucal_add_test(test_json_text ${CMAKE_CURRENT_LIST_DIR}/test_json_text.cpp)
 imucal_add_test(test_capture ${CMAKE_CURRENT_LIST_DIR}/test_capture.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_capture_player.cpp)
