@@ -64,10 +64,14 @@ struct GyroErrorModel {
     if constexpr (kParams == 12) {
       for (int row = 0; row < 3; ++row)
         ad.template middleCols<3>(3 * row) = a.col(row) * centred.transpose();
+      ad.template middleCols<3>(kBiasIndex) = -(a * inverse_scale(theta));
     } else {
-      ad.template leftCols<3>() = a * centred.asDiagonal();
+      // W is diagonal: A·diag(·) scales A's columns
+      for (int col = 0; col < 3; ++col) {
+        ad.col(col) = a.col(col) * centred[col];
+        if constexpr (kHasBias) ad.col(kBiasIndex + col) = a.col(col) * -theta[col];
+      }
     }
-    if constexpr (kHasBias) ad.template middleCols<3>(kBiasIndex) = -(a * inverse_scale(theta));
     return ad;
   }
 

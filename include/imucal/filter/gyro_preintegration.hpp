@@ -6,9 +6,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "imucal/filter/gyro_error_model.hpp"
 #include "imucal/math/so3.hpp"
+
+// Complete unrolling of a loop of N iterations (GCC and clang).
+#define IMUCAL_UNROLL_PRAGMA(x) _Pragma(#x)
+#define IMUCAL_UNROLL(n) IMUCAL_UNROLL_PRAGMA(GCC unroll n)
 
 namespace imucal::filter {
 
@@ -23,24 +28,88 @@ struct GyroPreintegration {
 
   void reset() { *this = GyroPreintegration{}; }
 
+  // One gyro tick: ΔR_{k+1} = ΔR_k·Exp(φ), J_{k+1} = Exp(φ)ᵀ·J_k + Jr(φ)·D(m)·dt with
+  // φ = ω(θ, m)·dt. Spelt out over plain arrays with fully unrolled loops: it runs once per
+  // tick and again for every re-integration of a stretch, and at -O2 neither Eigen's small
+  // product kernels nor rolled loops keep the 3×3 and 3×kParams matrices in registers.
   void integrate(const typename Model::Params& theta, const Eigen::Vector3d& measured_radps,
                  double dt_s, double gyro_noise_var_radps2) {
+    const Eigen::Vector3d centred = measured_radps - Model::bias(theta);
     const Eigen::Vector3d phi = Model::rate(theta, measured_radps) * dt_s;
-    Eigen::Matrix3d step;
-    Eigen::Matrix3d jr;
-    so3::exp_and_right_jacobian(phi, step, jr);
-    // J_{k+1} = Exp(φ)ᵀ J_k + Jr(φ)·D(m)·dt
-    // small fixed-size products: coefficient-based (lazyProduct), not Eigen's blocked GEMM
-    // (through temporaries: a lazy product must not write the matrix it reads)
-    const Eigen::Matrix<double, 3, kParams> next_jacobian =
-        step.transpose().lazyProduct(jacobian) +
-        Model::times_rate_jacobian(jr * dt_s, theta, measured_radps);
-    const Eigen::Matrix3d next_delta_R = delta_R.lazyProduct(step);
-    jacobian = next_jacobian;
-    delta_R = next_delta_R;
+    const double theta2 = phi.squaredNorm();
+    const so3::RodriguesCoefficients k = so3::rodrigues_coefficients(theta2);
+    double step[3][3];  // Exp(φ) = (1 − bθ²)·I + b·φφᵀ + a·[φ]x, [row][col]
+    double jr_dt[3][3];  // Jr(φ)·dt = ((1 − cθ²)·I + c·φφᵀ − b·[φ]x)·dt
+    IMUCAL_UNROLL(3)
+    for (int r = 0; r < 3; ++r) {
+      IMUCAL_UNROLL(3)
+      for (int c = 0; c < 3; ++c) {
+        step[r][c] = k.b * phi[r] * phi[c];
+        jr_dt[r][c] = k.c * phi[r] * phi[c];
+      }
+      step[r][r] += 1.0 - k.b * theta2;
+      jr_dt[r][r] += 1.0 - k.c * theta2;
+    }
+    const double skew[3][3] = {{0.0, -phi[2], phi[1]}, {phi[2], 0.0, -phi[0]},
+                               {-phi[1], phi[0], 0.0}};
+    IMUCAL_UNROLL(3)
+    for (int r = 0; r < 3; ++r) {
+      IMUCAL_UNROLL(3)
+      for (int c = 0; c < 3; ++c) {
+        step[r][c] += k.a * skew[r][c];
+        jr_dt[r][c] = (jr_dt[r][c] - k.b * skew[r][c]) * dt_s;
+      }
+    }
+    // Jr·D·dt, D = ∂ω/∂θ (gyro_error_model.hpp)
+    double next_jacobian[3][kParams];
+    IMUCAL_UNROLL(3)
+    for (int r = 0; r < 3; ++r) {
+      if constexpr (kParams == 12) {
+        IMUCAL_UNROLL(3)
+        for (int i = 0; i < 3; ++i) {
+          IMUCAL_UNROLL(3)
+          for (int j = 0; j < 3; ++j) {
+            next_jacobian[r][3 * i + j] = jr_dt[r][i] * centred[j];
+            next_jacobian[r][Model::kBiasIndex + j] =
+                (i == 0 ? 0.0 : next_jacobian[r][Model::kBiasIndex + j]) -
+                jr_dt[r][i] * theta[3 * i + j];
+          }
+        }
+      } else {
+        IMUCAL_UNROLL(3)
+        for (int j = 0; j < 3; ++j) {
+          next_jacobian[r][j] = jr_dt[r][j] * centred[j];
+          if constexpr (Model::kHasBias)
+            next_jacobian[r][Model::kBiasIndex + j] = -jr_dt[r][j] * theta[j];
+        }
+      }
+    }
+    // + Exp(φ)ᵀ·J_k
+    IMUCAL_UNROLL(12)
+    for (int c = 0; c < kParams; ++c) {
+      IMUCAL_UNROLL(3)
+      for (int r = 0; r < 3; ++r)
+        next_jacobian[r][c] += step[0][r] * jacobian(0, c) + step[1][r] * jacobian(1, c) +
+                               step[2][r] * jacobian(2, c);
+    }
+    double next_delta_R[3][3];
+    IMUCAL_UNROLL(3)
+    for (int r = 0; r < 3; ++r) {
+      IMUCAL_UNROLL(3)
+      for (int c = 0; c < 3; ++c)
+        next_delta_R[r][c] = delta_R(r, 0) * step[0][c] + delta_R(r, 1) * step[1][c] +
+                             delta_R(r, 2) * step[2][c];
+    }
+    IMUCAL_UNROLL(3)
+    for (int r = 0; r < 3; ++r) {
+      IMUCAL_UNROLL(12)
+      for (int c = 0; c < kParams; ++c) jacobian(r, c) = next_jacobian[r][c];
+      IMUCAL_UNROLL(3)
+      for (int c = 0; c < 3; ++c) delta_R(r, c) = next_delta_R[r][c];
+    }
     noise_var_rad2 += gyro_noise_var_radps2 * dt_s * dt_s;
     duration_s += dt_s;
-    rotation_rad += phi.norm();
+    rotation_rad += std::sqrt(theta2);
   }
 
   // Only noise, duration and angle turned; delta_R and jacobian are left for a later

@@ -20,21 +20,54 @@ inline Matrix3 skew(const Vector3& v) {
   return m;
 }
 
-// Rodrigues: Exp(phi) for a rotation vector phi (rad).
+// The coefficients of Rodrigues' formula and of the right Jacobian at θ² = |φ|²:
+//   a = sin θ/θ,   b = (1 − cos θ)/θ²,   c = (θ − sin θ)/θ³.
+// Below θ = 0.1 rad (a gyro tick's rotation, nearly always) by their Taylor series to θ⁸, whose
+// first omitted term is under 3e-18 there: no trigonometry, and no cancellation in c.
+struct RodriguesCoefficients {
+  double a;
+  double b;
+  double c;
+};
+
+inline RodriguesCoefficients rodrigues_coefficients(double theta2) {
+  constexpr double kSeriesLimit_rad2 = 1e-2;
+  if (theta2 < kSeriesLimit_rad2) {
+    const double t = theta2;
+    // (multiplications by constant reciprocals: a division costs several multiplications)
+    constexpr auto inv = [](double n) { return 1.0 / n; };
+    return {1.0 - t * inv(6) * (1.0 - t * inv(20) * (1.0 - t * inv(42) * (1.0 - t * inv(72)))),
+            0.5 * (1.0 - t * inv(12) * (1.0 - t * inv(30) * (1.0 - t * inv(56) *
+                                                                  (1.0 - t * inv(90))))),
+            inv(6) * (1.0 - t * inv(20) * (1.0 - t * inv(42) * (1.0 - t * inv(72) *
+                                                                  (1.0 - t * inv(110)))))};
+  }
+  const double theta = std::sqrt(theta2);
+  const double s = std::sin(theta);
+  return {s / theta, (1.0 - std::cos(theta)) / theta2, (theta - s) / (theta2 * theta)};
+}
+
+// α·I + β·φφᵀ + γ·[φ]x (with [φ]x² = φφᵀ − θ²·I, every polynomial in [φ]x has this form).
+inline Matrix3 identity_outer_skew(const Vector3& phi, double alpha, double beta, double gamma) {
+  Matrix3 m;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) m(r, c) = beta * phi[r] * phi[c];
+  m.diagonal().array() += alpha;
+  const Vector3 g = gamma * phi;
+  m(0, 1) -= g.z();
+  m(0, 2) += g.y();
+  m(1, 0) += g.z();
+  m(1, 2) -= g.x();
+  m(2, 0) -= g.y();
+  m(2, 1) += g.x();
+  return m;
+}
+
+// Rodrigues: Exp(phi) = I + a·[φ]x + b·[φ]x² for a rotation vector phi (rad).
 inline Matrix3 exp(const Vector3& phi) {
   const double theta2 = phi.squaredNorm();
-  double a;  // sin(theta)/theta
-  double b;  // (1 - cos(theta))/theta^2
-  if (theta2 < 1e-8) {
-    a = 1.0 - theta2 / 6.0;
-    b = 0.5 - theta2 / 24.0;
-  } else {
-    const double theta = std::sqrt(theta2);
-    a = std::sin(theta) / theta;
-    b = (1.0 - std::cos(theta)) / theta2;
-  }
-  const Matrix3 k = skew(phi);
-  return Matrix3::Identity() + a * k + b * k * k;
+  const RodriguesCoefficients k = rodrigues_coefficients(theta2);
+  return identity_outer_skew(phi, 1.0 - k.b * theta2, k.b, k.a);
 }
 
 // Log(R) as a rotation vector with angle in [0, pi].
@@ -60,42 +93,19 @@ inline Vector3 log(const Matrix3& r) {
   return (theta / (2.0 * std::sin(theta))) * w;
 }
 
-// Right Jacobian Jr(phi): Exp(phi + d) ~ Exp(phi) Exp(Jr(phi) d).
+// Right Jacobian Jr(phi) = I − b·[φ]x + c·[φ]x²: Exp(phi + d) ~ Exp(phi) Exp(Jr(phi) d).
 inline Matrix3 right_jacobian(const Vector3& phi) {
   const double theta2 = phi.squaredNorm();
-  double a;  // (1 - cos)/theta^2
-  double b;  // (theta - sin)/theta^3
-  if (theta2 < 1e-8) {
-    a = 0.5 - theta2 / 24.0;
-    b = 1.0 / 6.0 - theta2 / 120.0;
-  } else {
-    const double theta = std::sqrt(theta2);
-    a = (1.0 - std::cos(theta)) / theta2;
-    b = (theta - std::sin(theta)) / (theta2 * theta);
-  }
-  const Matrix3 k = skew(phi);
-  return Matrix3::Identity() - a * k + b * k * k;
+  const RodriguesCoefficients k = rodrigues_coefficients(theta2);
+  return identity_outer_skew(phi, 1.0 - k.c * theta2, k.c, -k.b);
 }
 
-// Exp(phi) and Jr(phi) together, sharing the trigonometry (the preintegration's hot path).
+// Exp(phi) and Jr(phi) together, sharing the coefficients (the preintegration's hot path).
 inline void exp_and_right_jacobian(const Vector3& phi, Matrix3& rotation, Matrix3& jr) {
   const double theta2 = phi.squaredNorm();
-  double a, b, c;  // sin/θ, (1 − cos)/θ², (θ − sin)/θ³
-  if (theta2 < 1e-8) {
-    a = 1.0 - theta2 / 6.0;
-    b = 0.5 - theta2 / 24.0;
-    c = 1.0 / 6.0 - theta2 / 120.0;
-  } else {
-    const double theta = std::sqrt(theta2);
-    const double s = std::sin(theta);
-    a = s / theta;
-    b = (1.0 - std::cos(theta)) / theta2;
-    c = (theta - s) / (theta2 * theta);
-  }
-  const Matrix3 k = skew(phi);
-  const Matrix3 k2 = k * k;
-  rotation = Matrix3::Identity() + a * k + b * k2;
-  jr = Matrix3::Identity() - b * k + c * k2;
+  const RodriguesCoefficients k = rodrigues_coefficients(theta2);
+  rotation = identity_outer_skew(phi, 1.0 - k.b * theta2, k.b, k.a);
+  jr = identity_outer_skew(phi, 1.0 - k.c * theta2, k.c, -k.b);
 }
 
 // Re-orthonormalise a rotation matrix that has accumulated rounding error.
