@@ -53,6 +53,8 @@ nlohmann::json DaemonApi::status() const {
            {{"rate_hz", w.rate_hz},
             {"target_rate_hz", w.target_rate_hz},
             {"ticks", w.ticks},
+            {"wake_rate_hz", w.wake_rate_hz},
+            {"wakes", w.wakes},
             {"overruns", w.overruns},
             {"jitter_p50_us", w.jitter_p50_us},
             {"jitter_p99_us", w.jitter_p99_us},

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 
+#include "imucal/transport/wake_grid.hpp"
+
 namespace imucal::daemon {
 
 Worker::Worker(double rate_hz)
@@ -71,23 +73,33 @@ void Worker::record_jitter(std::chrono::nanoseconds late) {
   (*jitter_us_)[static_cast<std::size_t>(us)].fetch_add(1, std::memory_order_relaxed);
 }
 
+std::chrono::steady_clock::time_point Worker::deadline_after(
+    std::chrono::steady_clock::time_point previous) const {
+  if (!follow_wake_grid_) return previous + period_;
+  return transport::wake_point_after(previous - transport::kWorkerPhase) + transport::kWorkerPhase;
+}
+
 void Worker::loop() {
   // Named for ps -L, top -H and debuggers (at most 15 characters).
   ::pthread_setname_np(::pthread_self(), kThreadName);
-  auto next = std::chrono::steady_clock::now() + period_;
+  auto next = deadline_after(started_);
   while (!stop_requested_.load(std::memory_order_relaxed)) {
     std::this_thread::sleep_until(next);
     const auto woke = std::chrono::steady_clock::now();
     record_jitter(std::chrono::duration_cast<std::chrono::nanoseconds>(woke - next));
     run_once();
-    ticks_.fetch_add(1, std::memory_order_relaxed);
-    next += period_;
+    // every tick that ended by now has been served
+    ticks_.store(static_cast<std::uint64_t>((woke - started_) / period_),
+                 std::memory_order_relaxed);
+    wakes_.fetch_add(1, std::memory_order_relaxed);
+    next = deadline_after(next);
     const auto done = std::chrono::steady_clock::now();
     const bool met = done <= next;
     if (!met) {
       overruns_.fetch_add(1, std::memory_order_relaxed);
-      // Far behind (e.g. the machine was suspended): start a fresh grid instead of racing.
-      if (done - next > 10 * period_) next = done + period_;
+      // Far behind (e.g. the machine was suspended): a fresh schedule instead of racing.
+      const auto wake_period = follow_wake_grid_ ? transport::wake_grid_period() : period_;
+      if (done - next > 10 * wake_period) next = deadline_after(done);
     }
     if (tick_observer_) tick_observer_(met);
   }
@@ -98,11 +110,15 @@ WorkerStats Worker::stats() const {
   WorkerStats s;
   s.target_rate_hz = rate_hz_;
   s.ticks = ticks_.load(std::memory_order_relaxed);
+  s.wakes = wakes_.load(std::memory_order_relaxed);
   s.overruns = overruns_.load(std::memory_order_relaxed);
   if (started_ != std::chrono::steady_clock::time_point{}) {
     const double elapsed_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-    if (elapsed_s > 0.0) s.rate_hz = static_cast<double>(s.ticks) / elapsed_s;
+    if (elapsed_s > 0.0) {
+      s.rate_hz = static_cast<double>(s.ticks) / elapsed_s;
+      s.wake_rate_hz = static_cast<double>(s.wakes) / elapsed_s;
+    }
   }
   std::uint64_t total = 0;
   for (const auto& bucket : *jitter_us_) total += bucket.load(std::memory_order_relaxed);

@@ -49,6 +49,8 @@ class Daemon::Impl {
     set_up_server();
     watchdog_.emplace(notifier_);
     worker_.set_tick_observer([this](bool met) { watchdog_->tick(met); });
+    follow_watchers();
+    worker_.follow_wake_grid();
     worker_.start();
     devices_.start();
     wait_for_signal();
@@ -156,15 +158,24 @@ class Daemon::Impl {
     return std::min(rate, config_.rate_hz);
   }
 
+  // The wake grid's period (transport/wake_grid.hpp) is the period of the fastest watched
+  // stream: serial reads, replay pacing and the worker then wake no more often than some
+  // client needs fresh data (clamped to [one tick, kMaxWakeGridPeriod]).
+  void follow_watchers() {
+    const double rate_hz = watched_rate_hz();
+    transport::set_wake_grid_period(rate_hz > 0.0 ? std::chrono::nanoseconds(period_of(rate_hz))
+                                                  : transport::kMaxWakeGridPeriod);
+  }
+
   void schedule_poll() {
+    follow_watchers();
     const double rate_hz = watched_rate_hz();
     const std::chrono::steady_clock::duration idle = kIdlePollPeriod;
     const auto period = rate_hz > 0.0 ? std::min(period_of(rate_hz), idle) : idle;
-    // On an absolute schedule; periods of a grid period or more wait for the io thread's wake
-    // grid (transport/wake_grid.hpp), which the readers' wake-ups fall on too.
+    // On an absolute schedule, and on the wake grid, which the readers' wake-ups fall on too.
     const auto now = std::chrono::steady_clock::now();
     next_poll_ = std::max(next_poll_ + period, now);
-    poll_timer_.expires_at(period >= transport::kWakeGridPeriod
+    poll_timer_.expires_at(period >= transport::wake_grid_period()
                                ? transport::wake_point_at_or_after(next_poll_)
                                : next_poll_);
     poll_timer_.async_wait([this](const asio_error_code& ec) {

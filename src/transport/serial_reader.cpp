@@ -13,7 +13,8 @@ namespace imucal::transport {
 SerialReader::SerialReader(asio::io_context& io, const daemon::DeviceConfig& device,
                            SampleRing& ring)
     : Reader(io, device, ring, protocol::make_decoder(device.protocol, device.decoder_options())),
-      port_(io),
+      port_(configuration_io_),
+      readiness_(io),
       coalescing_timer_(io) {}
 
 SerialReader::~SerialReader() { close(); }
@@ -42,41 +43,59 @@ std::error_code SerialReader::open(std::string& what) {
   return ec;
 }
 
-void SerialReader::start_reading() { read_more(); }
+void SerialReader::start_reading() { wait_for_bytes(); }
 
-void SerialReader::read_more() {
-  // Wait for the first bytes asynchronously; then read on the coalescing timer only.
-  port_.async_read_some(asio::buffer(buffer_), [this](const asio_error_code& ec, std::size_t n) {
-    if (ec == asio::error::operation_aborted || stopping()) return;
-    if (ec) return on_read_error(ec);
-    deliver(std::span<const std::uint8_t>(buffer_.data(), n));
-    read_on_timer();
-  });
+void SerialReader::wait_for_bytes() {
+  const int duplicate = ::dup(port_.native_handle());
+  if (duplicate < 0)
+    return on_read_error(asio_error_code(errno, boost::system::generic_category()));
+  asio_error_code ec;
+  readiness_.assign(duplicate, ec);
+  if (ec) {
+    ::close(duplicate);
+    return on_read_error(ec);
+  }
+  readiness_.async_wait(asio::posix::stream_descriptor::wait_read,
+                        [this](const asio_error_code& wait_error) {
+                          if (wait_error == asio::error::operation_aborted || stopping()) return;
+                          stop_waiting();
+                          if (wait_error) return on_read_error(wait_error);
+                          idle_periods_ = 0;
+                          read_available();
+                        });
+}
+
+void SerialReader::stop_waiting() {
+  if (!readiness_.is_open()) return;
+  ::close(readiness_.release());  // release() takes it out of the reactor (EPOLL_CTL_DEL)
 }
 
 void SerialReader::read_on_timer() {
   coalescing_timer_.expires_at(wake_point_after(std::chrono::steady_clock::now()));
   coalescing_timer_.async_wait([this](const asio_error_code& wait_error) {
     if (wait_error || stopping() || !port_.is_open()) return;
-    // Everything the kernel gathered since, without blocking.
-    for (;;) {
-      const ssize_t n = ::read(port_.native_handle(), buffer_.data(), buffer_.size());
-      if (n > 0) {
-        idle_periods_ = 0;
-        deliver(std::span<const std::uint8_t>(buffer_.data(), static_cast<std::size_t>(n)));
-        if (static_cast<std::size_t>(n) == buffer_.size()) continue;
-        return read_on_timer();
-      }
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
-        // a device between frames: keep the timer; a line silent for long: wait for readiness
-        if (++idle_periods_ < kIdlePeriodsBeforeWaiting) return read_on_timer();
-        return read_more();
-      }
-      return on_read_error(n == 0 ? asio::error::eof
-                                  : asio_error_code(errno, boost::system::generic_category()));
-    }
+    read_available();
   });
+}
+
+void SerialReader::read_available() {
+  for (;;) {
+    const ssize_t n = ::read(port_.native_handle(), buffer_.data(), buffer_.size());
+    if (n > 0) {
+      idle_periods_ = 0;
+      deliver(std::span<const std::uint8_t>(buffer_.data(), static_cast<std::size_t>(n)));
+      if (static_cast<std::size_t>(n) == buffer_.size()) continue;
+      return read_on_timer();
+    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      // a device between frames: keep the timer; a line silent for long: wait for readiness
+      if (++idle_periods_ < kIdlePeriodsBeforeWaiting) return read_on_timer();
+      return wait_for_bytes();
+    }
+    return on_read_error(n == 0 ? asio::error::eof
+                                : asio_error_code(errno, boost::system::generic_category()));
+  }
 }
 
 void SerialReader::on_read_error(const asio_error_code& ec) {
@@ -86,6 +105,7 @@ void SerialReader::on_read_error(const asio_error_code& ec) {
 
 void SerialReader::close() {
   coalescing_timer_.cancel();
+  stop_waiting();
   asio_error_code ignored;
   if (port_.is_open()) port_.close(ignored);
 }

@@ -12,6 +12,7 @@
 
 #include "imucal/daemon/device_channel.hpp"
 #include "imucal/daemon/worker.hpp"
+#include "imucal/transport/wake_grid.hpp"
 
 namespace {
 
@@ -52,8 +53,8 @@ TEST(worker, every_sample_pushed_by_concurrent_readers_is_processed_and_publishe
   std::vector<std::shared_ptr<DeviceChannel>> channels = {make_channel("a", 64),
                                                           make_channel("b", 64)};
   for (auto& c : channels) worker.add(c);
-  std::atomic<std::uint64_t> observed_ticks{0};
-  worker.set_tick_observer([&](bool) { observed_ticks.fetch_add(1, std::memory_order_relaxed); });
+  std::atomic<std::uint64_t> observed_wakes{0};
+  worker.set_tick_observer([&](bool) { observed_wakes.fetch_add(1, std::memory_order_relaxed); });
   worker.start();
 
   // GIVEN one producer thread per ring (as each device's reader is its ring's only producer)
@@ -87,15 +88,50 @@ TEST(worker, every_sample_pushed_by_concurrent_readers_is_processed_and_publishe
   for (auto& p : producers) p.join();
   worker.stop();
 
-  // THEN every sample went through its device's pipeline, and the observer saw every tick
+  // THEN every sample went through its device's pipeline, and the observer saw every wake-up
   EXPECT_TRUE(all_seen) << "a: " << last_samples[0] << ", b: " << last_samples[1];
   for (auto& c : channels) {
     c->take_snapshot();
     EXPECT_EQ(c->snapshot().samples, static_cast<std::uint64_t>(kSamples)) << c->device().name;
     EXPECT_EQ(c->snapshot().last_sample.time_ns, (kSamples - 1) * kSamplePeriodNs);
   }
-  EXPECT_EQ(observed_ticks.load(), worker.stats().ticks);
+  EXPECT_EQ(observed_wakes.load(), worker.stats().wakes);
   EXPECT_GT(worker.stats().ticks, 0u);
+}
+
+TEST(worker, following_the_wake_grid_it_serves_every_tick_waking_once_per_grid_period) {
+  // GIVEN a worker at 500 Hz on a 20 ms wake grid (ten ticks per grid period), and one device
+  constexpr std::int64_t kSamples = 2'000;
+  imucal::transport::set_wake_grid_period(20ms);
+  Worker worker(kWorkerRateHz);
+  worker.follow_wake_grid();
+  auto channel = make_channel("a", 4096);
+  worker.add(channel);
+  worker.start();
+
+  // WHEN a producer pushes its samples and this thread waits until all were processed
+  std::thread producer([&] {
+    for (std::int64_t k = 0; k < kSamples; ++k) channel->ring().push_wait(resting_sample(k));
+  });
+  const auto give_up = std::chrono::steady_clock::now() + kLiveness;
+  std::uint64_t processed = 0;
+  while (processed < static_cast<std::uint64_t>(kSamples) &&
+         std::chrono::steady_clock::now() < give_up) {
+    channel->request_snapshot();
+    if (channel->take_snapshot()) processed = channel->snapshot().samples;
+    std::this_thread::sleep_for(1ms);
+  }
+  producer.join();
+  worker.stop();
+  imucal::transport::set_wake_grid_period(imucal::transport::kWakeGridPeriod);
+
+  // THEN every sample went through, and the worker woke at most once per grid point passed
+  // (wall-clock bounds on both sides: ticks count every 2 ms that ended, wake-ups one per
+  // 20 ms grid point at most, however late each came)
+  EXPECT_EQ(processed, static_cast<std::uint64_t>(kSamples));
+  const auto stats = worker.stats();
+  EXPECT_GT(stats.wakes, 0u);
+  EXPECT_LE(stats.wakes, stats.ticks / 10 + 2) << stats.ticks << " ticks";
 }
 
 TEST(worker, a_removed_device_is_not_touched_once_remove_returns) {

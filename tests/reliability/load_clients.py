@@ -10,7 +10,7 @@ the tick rate is within 1 % of 200 Hz (the worker catches up on absolute deadlin
 device's ring never drops (readers never block), every reading client keeps receiving
 (a notification within the last 2 s, and at every 1 s check), and the non-reading clients,
 and only they, are disconnected as stalled (the client count falls to 100 plus the test's own).
-Worker overruns (ticks that ended past the next deadline; the target is at most 0.1 %) are
+Worker overruns (wake-ups that ended past the next deadline; the target is at most 0.1 %) are
 printed next to those of the idle seconds before the load, not asserted: on a shared machine
 they measure how late the kernel wakes the worker, which no test here controls.
 
@@ -182,12 +182,14 @@ def main():
           % (CLIENTS, READERS, load_s, "%.1f" % stalled_at if stalled_at is not None else "never"))
     print("RSS: %d KiB settled, %d KiB at the end (growth %+d KiB); fds %d before the load"
           % (rss_start, rss_end, rss_end - rss_start, fds_start))
-    print("worker: %d ticks, %d overruns (%.3f %%, target <= %.1f %%); during the load %d ticks, %d overruns; "
-          "rate %.2f Hz; jitter p50 %.0f us, p99 %.0f us, max %.0f us"
-          % (ticks, overruns, 100.0 * overruns / max(ticks, 1), 100.0 * MAX_OVERRUN_FRACTION,
-             load_ticks, load_overruns,
-             worker1["rate_hz"], worker1["jitter_p50_us"], worker1["jitter_p99_us"],
-             worker1["jitter_max_us"]))
+    wakes = worker1["wakes"]
+    print("worker: %d ticks in %d wake-ups, %d overruns (%.3f %% of wake-ups, target <= %.1f %%); "
+          "during the load %d ticks, %d wake-ups, %d overruns; tick rate %.2f Hz, %.1f wake-ups/s; "
+          "jitter p50 %.0f us, p99 %.0f us, max %.0f us"
+          % (ticks, wakes, overruns, 100.0 * overruns / max(wakes, 1),
+             100.0 * MAX_OVERRUN_FRACTION, load_ticks, wakes - worker0["wakes"], load_overruns,
+             worker1["rate_hz"], worker1["wake_rate_hz"], worker1["jitter_p50_us"],
+             worker1["jitter_p99_us"], worker1["jitter_max_us"]))
     print("idle (no clients, %.0f s before the load): %d ticks, %d overruns; daemon CPU during "
           "the load %.0f %% of one core" % (IDLE_S, idle1["ticks"] - idle0["ticks"],
                                             idle1["overruns"] - idle0["overruns"],

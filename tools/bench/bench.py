@@ -295,6 +295,7 @@ def live(build, workdir, captures, seconds, clients=4):
             "involuntary_ctxt_switches_per_s": (int(st1["nonvoluntary_ctxt_switches"]) -
                                                 int(st0["nonvoluntary_ctxt_switches"])) / wall,
             "worker_tick_rate_hz": (w1["ticks"] - w0["ticks"]) / wall,
+            "worker_wakeups_per_s": (w1["wakes"] - w0["wakes"]) / wall,
             "worker_overruns": w1["overruns"] - w0["overruns"],
             "jitter_p50_us": w1["jitter_p50_us"], "jitter_p99_us": w1["jitter_p99_us"],
             "device_state": device["state"], "gyro_rate_hz": device["rates_hz"]["gyro"],

@@ -1,6 +1,10 @@
-// The worker thread: ticks at rate_hz on absolute deadlines (sleep_until(next += period)),
-// drains every device's ring into its pipeline and publishes snapshots; counts overruns (ticks
-// whose work ended past the next deadline) and tick jitter (wake-up lateness).
+// The worker thread: serves the ticks of rate_hz on absolute deadlines, draining every device's
+// ring into its pipeline and publishing snapshots. It wakes once per tick, or — in the daemon
+// (follow_wake_grid) — kWorkerPhase after each point of the io thread's wake grid
+// (transport/wake_grid.hpp), serving every tick that ended since: the pipelines align the
+// sensors on sample time, so which wake-up serves a tick changes nothing in what they compute.
+// Counts overruns (wake-ups whose work ended past the next deadline) and jitter (wake-up
+// lateness).
 //
 // Threading: start/stop/add/remove/stats are called from the io thread; the worker thread only
 // takes the device list under a mutex it try-locks, so the io thread never delays a tick by
@@ -24,10 +28,12 @@
 namespace imucal::daemon {
 
 struct WorkerStats {
-  double rate_hz = 0.0;         // measured tick rate since start
+  double rate_hz = 0.0;         // measured tick rate since start (ticks served per second)
   double target_rate_hz = 0.0;
   std::uint64_t ticks = 0;
-  std::uint64_t overruns = 0;
+  double wake_rate_hz = 0.0;    // measured wake-ups per second since start
+  std::uint64_t wakes = 0;
+  std::uint64_t overruns = 0;   // wake-ups that ended past the next deadline
   double jitter_p50_us = 0.0;   // wake-up lateness percentiles since start
   double jitter_p99_us = 0.0;
   double jitter_max_us = 0.0;
@@ -46,6 +52,8 @@ class Worker {
   // Called on the worker thread after every tick with whether it met its deadline (the
   // service watchdog is fed from here). Set before start().
   void set_tick_observer(std::function<void(bool deadline_met)> observer);
+  // Wake on the io thread's wake grid instead of once per tick. Set before start().
+  void follow_wake_grid() { follow_wake_grid_ = true; }
 
   void start();
   void stop();  // joins; devices stay attached
@@ -66,10 +74,13 @@ class Worker {
   void loop();
   void take_device_changes();
   void record_jitter(std::chrono::nanoseconds late);
+  std::chrono::steady_clock::time_point deadline_after(
+      std::chrono::steady_clock::time_point previous) const;
 
   const double rate_hz_;
   const std::chrono::nanoseconds period_;
   std::function<void(bool)> tick_observer_;
+  bool follow_wake_grid_ = false;
 
   std::mutex changes_mutex_;
   std::vector<std::shared_ptr<DeviceChannel>> wanted_;  // io thread's view
@@ -81,6 +92,7 @@ class Worker {
   std::atomic<bool> stop_requested_{false};
   std::chrono::steady_clock::time_point started_{};
   std::atomic<std::uint64_t> ticks_{0};
+  std::atomic<std::uint64_t> wakes_{0};
   std::atomic<std::uint64_t> overruns_{0};
   static constexpr std::size_t kJitterBuckets = 20000;  // 1 µs each; the last is "or more"
   std::unique_ptr<std::array<std::atomic<std::uint32_t>, kJitterBuckets>> jitter_us_;

@@ -3,7 +3,13 @@
 // thread's wake grid (wake_grid.hpp: non-blocking reads of whatever the kernel gathered), and
 // goes back to waiting for readiness when the line falls idle: a device that writes every frame
 // on its own costs no wake-up of its own, not one per frame. This costs at most one grid period
-// (10 ms, two ticks at 200 Hz) of latency and nothing in accuracy.
+// of latency and nothing in accuracy.
+//
+// While it reads on the grid the port is not in the io thread's reactor: Asio registers a
+// descriptor edge-triggered for as long as it is open, so a registered port wakes the io thread
+// at every burst of bytes even with no read pending. The port is opened and configured through
+// asio::serial_port on a context of its own that never runs; readiness is awaited through a
+// duplicate of its descriptor on the io thread's context, released once bytes arrive.
 #pragma once
 
 #include <array>
@@ -23,14 +29,18 @@ class SerialReader final : public Reader {
   std::error_code open(std::string& what) override;
   void start_reading() override;
   void close() override;
-  void read_more();
-  void read_on_timer();
+  void wait_for_bytes();     // readiness, through the io thread's reactor
+  void read_on_timer();      // at the next grid point
+  void read_available();     // everything the kernel holds, without blocking
+  void stop_waiting();       // the duplicate leaves the reactor and is closed
   void on_read_error(const asio_error_code& ec);
 
-  static constexpr int kIdlePeriodsBeforeWaiting = 10;  // 10 grid periods (100 ms) without a byte
+  static constexpr int kIdlePeriodsBeforeWaiting = 10;  // grid periods without a byte
   int idle_periods_ = 0;
 
+  asio::io_context configuration_io_;  // never runs: the port's own registration sleeps here
   asio::serial_port port_;
+  asio::posix::stream_descriptor readiness_;
   asio::steady_timer coalescing_timer_;
   std::string opened_path_;
   std::array<std::uint8_t, 4096> buffer_{};

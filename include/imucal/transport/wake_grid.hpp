@@ -1,23 +1,57 @@
-// The io thread's shared wake-up grid. Timers that need not fire at an exact instant — serial
-// reads while bytes flow, replay pacing, the snapshot poll — expire on multiples of
-// kWakeGridPeriod of the steady clock. Timers that expire together are served by one wake-up
-// of the io thread, so the io thread wakes at most 1/kWakeGridPeriod times a second however
-// many devices it reads. The worker drains the rings once per tick and the filter runs on
-// sample time, so waiting for a grid point costs at most one period of latency and nothing in
-// accuracy.
+// The daemon's shared wake-up grid. Timers that need not fire at an exact instant — serial
+// reads while bytes flow, replay pacing, the snapshot poll — expire on multiples of the grid
+// period of the steady clock, and the worker wakes kWorkerPhase after each grid point, once
+// the io thread has pushed what it read there. Timers that expire together are served by one
+// wake-up of the io thread, so each thread wakes once per period however many devices it
+// serves.
+//
+// The period follows what the clients need: the daemon sets it to the period of the fastest
+// watched stream, between one worker tick and kMaxWakeGridPeriod (nobody watching, or slower
+// watchers). The filter runs on sample time, so a longer period costs latency only, never
+// accuracy; kMaxWakeGridPeriod keeps what waits in the kernel's buffers (a tty holds 64 KiB:
+// 0.7 s at 921,600 baud) and in the rings (4,096 samples by default: 4 s at 1 kHz) small.
+//
+// Threading: the period is set on the io thread and read by the io thread and the worker.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdint>
 
 namespace imucal::transport {
 
+// The period outside a daemon (tools, tests) and the longest one the daemon sets.
 inline constexpr std::chrono::milliseconds kWakeGridPeriod{10};
+inline constexpr std::chrono::milliseconds kMaxWakeGridPeriod{50};
+// How long after a grid point the worker wakes.
+inline constexpr std::chrono::microseconds kWorkerPhase{1000};
+
+namespace detail {
+inline std::atomic<std::int64_t>& wake_grid_period_ns() {
+  static std::atomic<std::int64_t> period{
+      std::chrono::duration_cast<std::chrono::nanoseconds>(kWakeGridPeriod).count()};
+  return period;
+}
+}  // namespace detail
+
+inline std::chrono::steady_clock::duration wake_grid_period() {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::nanoseconds(detail::wake_grid_period_ns().load(std::memory_order_relaxed)));
+}
+
+// Clamped to [1 ms, kMaxWakeGridPeriod].
+inline void set_wake_grid_period(std::chrono::nanoseconds period) {
+  const auto clamped = std::clamp<std::chrono::nanoseconds>(
+      period, std::chrono::milliseconds(1), kMaxWakeGridPeriod);
+  detail::wake_grid_period_ns().store(clamped.count(), std::memory_order_relaxed);
+}
 
 // The first grid point at or after `t`.
 inline std::chrono::steady_clock::time_point wake_point_at_or_after(
     std::chrono::steady_clock::time_point t) {
   using Duration = std::chrono::steady_clock::duration;
-  constexpr Duration period = std::chrono::duration_cast<Duration>(kWakeGridPeriod);
+  const Duration period = wake_grid_period();
   const Duration since_epoch = t.time_since_epoch();
   const auto periods = (since_epoch + period - Duration(1)) / period;
   return std::chrono::steady_clock::time_point(periods * period);
