@@ -38,6 +38,10 @@ function(imucal_apply_build_settings target)
   if(IMUCAL_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  # In a unity batch, GCC warns when a header's type uses one source's anonymous namespace.
+  if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+  endif()
   if(IMUCAL_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
       -fno-sanitize-recover=undefined)

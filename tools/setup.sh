@@ -28,7 +28,11 @@ fi
 build_dir="${IMUCAL_BUILD_DIR:-build}"
 werror=OFF
 [ "$mode" = test ] && werror=ON
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIMUCAL_WERROR="$werror" >/dev/null
+# Unity batches of 8 sources: Asio, Eigen and JSON are parsed once per batch instead of once per
+# file. -g1 (line tables: backtraces and profiles) instead of -g: a fifth less compile time.
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIMUCAL_WERROR="$werror" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_UNITY_BUILD=ON \
+  -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 >/dev/null
 cmake --build "$build_dir" -j2
 
 if [ "$mode" = demo ]; then
