@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <boost/lockfree/spsc_queue.hpp>
 #include <cstdint>
 #include <thread>
@@ -24,9 +25,12 @@ class SampleRing {
   }
   // producer side: how many samples fit now (a paced source pushes no more than this)
   std::size_t free_space() const { return queue_.write_available(); }
+  // A full ring means the consumer is behind: a short sleep lets it drain a batch, where
+  // yielding at every sample would keep both threads fighting over the ring's indices.
   void push_wait(const ImuSample& sample) {
-    while (!queue_.push(sample)) std::this_thread::yield();
+    while (!queue_.push(sample)) std::this_thread::sleep_for(kFullRingWait);
   }
+  static constexpr std::chrono::microseconds kFullRingWait{100};
 
   // consumer side: calls f(sample) for every queued sample; returns how many
   template <typename F>
