@@ -19,6 +19,7 @@
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/transport/reader.hpp"
 #include "imucal/units.hpp"
+#include "support/device_configs.hpp"
 #include "support/run_io_until.hpp"
 #include "support/temp_dir.hpp"
 
@@ -46,15 +47,33 @@ void write_all(int fd, const void* data, std::size_t n) {
   ASSERT_EQ(::write(fd, data, n), static_cast<ssize_t>(n));
 }
 
+// A device whose records come through `fd`: a socketpair's end standing in for the kernel's.
+daemon::DeviceConfig descriptor_device(const char* name, daemon::Transport transport, int fd,
+                                       const char* protocol, const char* layout) {
+  daemon::DeviceConfig device;
+  device.name = name;
+  device.transport = transport;
+  device.fd = fd;
+  device.protocol = protocol;
+  device.layout = layout;
+  return device;
+}
+
+// Runs `io` until at least `count` samples came through `ring` (or run_io_until gives up).
+std::vector<ImuSample> collect(asio::io_context& io, SampleRing& ring, std::size_t count) {
+  std::vector<ImuSample> got;
+  run_io_until(io, [&] {
+    for (const auto& s : drain(ring)) got.push_back(s);
+    return got.size() >= count;
+  });
+  return got;
+}
+
 TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
   int sv[2];
   ASSERT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
-  daemon::DeviceConfig device;
-  device.name = "car";
-  device.transport = daemon::Transport::socketcan;
-  device.fd = sv[0];
-  device.protocol = "can";
-  device.layout = "bosch-mm7";
+  const daemon::DeviceConfig device =
+      descriptor_device("car", daemon::Transport::socketcan, sv[0], "can", "bosch-mm7");
   asio::io_context io;
   SampleRing ring(1024);
   auto reader = make_reader(io, device, ring);
@@ -74,11 +93,7 @@ TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
       write_all(sv[1], &classic, sizeof classic);
     }
   }
-  std::vector<ImuSample> got;
-  ASSERT_TRUE(run_io_until(io, [&] {
-    for (const auto& s : drain(ring)) got.push_back(s);
-    return got.size() >= kSamples;
-  }));
+  const std::vector<ImuSample> got = collect(io, ring, kSamples);
   ASSERT_EQ(got.size(), static_cast<std::size_t>(kSamples));
   // quantisation of the MM7.10: 0.005 deg/s per count on rates, 0.000127465 g on accels
   const double rate_step = units::deg_to_rad(0.005), accel_step = 0.000127465 * units::kStandardGravity_mps2;
@@ -99,12 +114,8 @@ TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
 TEST(HidrawReader, OneReportPerReadBecomesOneSample) {
   int sv[2];
   ASSERT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
-  daemon::DeviceConfig device;
-  device.name = "pad";
-  device.transport = daemon::Transport::hidraw;
-  device.fd = sv[0];
-  device.protocol = "hid";
-  device.layout = "dualsense";
+  const daemon::DeviceConfig device =
+      descriptor_device("pad", daemon::Transport::hidraw, sv[0], "hid", "dualsense");
   asio::io_context io;
   SampleRing ring(1024);
   auto reader = make_reader(io, device, ring);
@@ -119,12 +130,8 @@ TEST(HidrawReader, OneReportPerReadBecomesOneSample) {
     const auto report = encoder.encode(sample(k), sample(k).time_ns);
     write_all(sv[1], report.data(), report.size());
   }
-  std::vector<ImuSample> got;
-  ASSERT_TRUE(run_io_until(io, [&] {
-    for (const auto& s : drain(ring)) got.push_back(s);
-    return got.size() >= kReports;
-  }));
-  EXPECT_EQ(got.size(), static_cast<std::size_t>(kReports));
+  const std::vector<ImuSample> got = collect(io, ring, kReports);
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kReports));
   EXPECT_EQ(reader->decoder_counters().malformed, 0u);
   for (int k = 0; k < kReports; ++k) EXPECT_NEAR(got[k].gyro_radps[0], sample(k).gyro_radps[0], 2e-3);
   ::close(sv[1]);
@@ -161,11 +168,7 @@ TEST(SerialReader, PtyUnplugAndReplugResumes) {
   auto pty = std::make_unique<Pty>();
   std::filesystem::create_symlink(pty->slave, link);
 
-  daemon::DeviceConfig device;
-  device.name = "imu0";
-  device.transport = daemon::Transport::serial;
-  device.path = link;
-  device.protocol = "witmotion";
+  const daemon::DeviceConfig device = test_support::serial_witmotion_device(link);
   asio::io_context io;
   SampleRing ring(4096);
   auto reader = make_reader(io, device, ring);
@@ -199,11 +202,7 @@ TEST(SerialReader, PtyUnplugAndReplugResumes) {
 }
 
 TEST(SerialReader, MissingDeviceWaitsWithAReason) {
-  daemon::DeviceConfig device;
-  device.name = "imu0";
-  device.transport = daemon::Transport::serial;
-  device.path = "/nonexistent/tty";
-  device.protocol = "witmotion";
+  const daemon::DeviceConfig device = test_support::serial_witmotion_device("/nonexistent/tty");
   asio::io_context io;
   SampleRing ring(64);
   auto reader = make_reader(io, device, ring);

@@ -8,19 +8,13 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/daemon/state_file.hpp"
+#include "support/device_configs.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::daemon {
 namespace {
 
-DeviceConfig device() {
-  DeviceConfig d;
-  d.name = "imu0";
-  d.transport = Transport::serial;
-  d.path = "/dev/ttyUSB0";
-  d.protocol = "witmotion";
-  return d;
-}
+DeviceConfig device() { return test_support::serial_witmotion_device(); }
 
 filter::Calibration calibration() {
   filter::Calibration c;

@@ -520,33 +520,27 @@ Tolerance mavlink_tolerance() {
   return tol;
 }
 
-TEST(garbage_streams, mavlink) {
-  Rng rng(0x3A71'0002);
-  const MavlinkStream m = build_mavlink(rng, false);
+// MAVLink frames, raw (mavlink) or in tlog records (tlog), through `Decoder`.
+template <typename Decoder>
+void run_mavlink_garbage(const char* name, std::uint64_t seed, bool tlog) {
+  Rng rng(seed);
+  const MavlinkStream m = build_mavlink(rng, tlog);
   ASSERT_GT(m.truncated, m.expected.size() / 20);
   ASSERT_GT(m.oversize, m.expected.size() / 40);
-  p::MavlinkDecoder clean_decoder;
+  Decoder clean_decoder;
   const std::vector<ImuSample> clean = decode_clean(clean_decoder, m.clean);
-  p::MavlinkDecoder decoder;
+  Decoder decoder;
   const Outcome run = feed_stream(decoder, m.stream, rng);
-  report("mavlink", m.stream.size(), m.expected.size(), m.garbage, run);
+  report(name, m.stream.size(), m.expected.size(), m.garbage, run);
   expect_samples(run, m.expected, clean, mavlink_tolerance(), true);
   expect_mavlink_counters(m, run);
 }
 
-TEST(garbage_streams, tlog) {
-  Rng rng(0x7106'0003);
-  const MavlinkStream m = build_mavlink(rng, true);
-  ASSERT_GT(m.truncated, m.expected.size() / 20);
-  ASSERT_GT(m.oversize, m.expected.size() / 40);
-  p::TlogDecoder clean_decoder;
-  const std::vector<ImuSample> clean = decode_clean(clean_decoder, m.clean);
-  p::TlogDecoder decoder;
-  const Outcome run = feed_stream(decoder, m.stream, rng);
-  report("tlog", m.stream.size(), m.expected.size(), m.garbage, run);
-  expect_samples(run, m.expected, clean, mavlink_tolerance(), true);
-  expect_mavlink_counters(m, run);
+TEST(garbage_streams, mavlink) {
+  run_mavlink_garbage<p::MavlinkDecoder>("mavlink", 0x3A71'0002, false);
 }
+
+TEST(garbage_streams, tlog) { run_mavlink_garbage<p::TlogDecoder>("tlog", 0x7106'0003, true); }
 
 // ---- Text lines: CSV and candump --------------------------------------------------------------
 

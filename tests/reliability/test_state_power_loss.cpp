@@ -15,19 +15,13 @@
 #include <thread>
 
 #include "imucal/daemon/state_file.hpp"
+#include "support/device_configs.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::daemon {
 namespace {
 
-DeviceConfig device() {
-  DeviceConfig d;
-  d.name = "imu0";
-  d.transport = Transport::serial;
-  d.path = "/dev/ttyUSB0";
-  d.protocol = "witmotion";
-  return d;
-}
+DeviceConfig device() { return test_support::serial_witmotion_device(); }
 
 // Save number k carries k in its sample count, so any file tells which save wrote it.
 filter::Calibration calibration(std::uint64_t k) {

@@ -14,6 +14,7 @@
 #include "imucal/asio.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/transport/reader.hpp"
+#include "support/device_configs.hpp"
 #include "support/run_io_until.hpp"
 #include "support/temp_dir.hpp"
 
@@ -31,11 +32,7 @@ using test_support::run_io_until;
 TEST(Reliability, HundredUnplugReplugCycles) {
   test_support::TempDir dir;
   const std::string link = dir.file("tty");
-  daemon::DeviceConfig device;
-  device.name = "imu0";
-  device.transport = daemon::Transport::serial;
-  device.path = link;
-  device.protocol = "witmotion";
+  const daemon::DeviceConfig device = test_support::serial_witmotion_device(link);
   asio::io_context io;
   SampleRing ring(4096);
   auto reader = make_reader(io, device, ring);

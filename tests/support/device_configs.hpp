@@ -1,0 +1,20 @@
+// Device configurations that many tests share.
+#pragma once
+
+#include <string>
+
+#include "imucal/daemon/daemon_config.hpp"
+
+namespace imucal::test_support {
+
+// A WitMotion IMU named imu0 on the serial port at `path`.
+inline daemon::DeviceConfig serial_witmotion_device(const std::string& path = "/dev/ttyUSB0") {
+  daemon::DeviceConfig device;
+  device.name = "imu0";
+  device.transport = daemon::Transport::serial;
+  device.path = path;
+  device.protocol = "witmotion";
+  return device;
+}
+
+}  // namespace imucal::test_support
