@@ -18,3 +18,7 @@ imucal_add_bench(bench_pipeline ${CMAKE_CURRENT_LIST_DIR}/bench_pipeline.cpp)
 # The floor for the live figures: a thread that only wakes at the worker's rate.
 add_executable(wakeup_floor ${CMAKE_CURRENT_LIST_DIR}/wakeup_floor.cpp)
 imucal_apply_build_settings(wakeup_floor)
+
+# The floor for the socket figures: a Unix-socket server that answers every line at once.
+add_executable(echo_floor ${CMAKE_CURRENT_LIST_DIR}/echo_floor.cpp)
+imucal_apply_build_settings(echo_floor)

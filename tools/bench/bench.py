@@ -12,8 +12,9 @@ absolute times drift):
   live      imucald at 200 Hz over a pty (`imucal emulate`) with 1 device and 4 watching clients:
             CPU % of a core (per thread), RSS, context switches, worker tick rate, overruns, tick
             jitter, next to a thread that does nothing but wake at 200 Hz (tools/bench/wakeup_floor)
-  socket    p50/p99 latency of `calibration` with 1, 10 and 50 watching clients; notifications/s
-            delivered to 50 clients watching at 50 Hz
+  socket    p50/p99 latency of `calibration` with 1, 10 and 50 watching clients, next to the same
+            client against a server that answers every line at once (tools/bench/echo_floor);
+            notifications/s delivered to 50 clients watching at 50 Hz
   startup   exec to READY=1 (a notify listener, as systemd) and to the first answered request
   scaling   1, 4 and 16 replay devices at 1 kHz (worker CPU per device); RSS after replaying
             10 h of samples (must not grow with capture length)
@@ -314,6 +315,29 @@ def live(build, workdir, captures, seconds, clients=4):
         emulate.wait()
 
 
+def echo_floor(build, workdir, reply_bytes, calls):
+    """p50/p99 of the bench's client against tools/bench/echo_floor (no work per request)."""
+    path = os.path.join(workdir, "echo.sock")
+    server = subprocess.Popen([os.path.join(build, "tools", "bench", "echo_floor"), path,
+                               str(reply_bytes)])
+    try:
+        deadline = time.monotonic() + 10.0
+        while not os.path.exists(path) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        client = RpcClient(path)
+        latencies = []
+        for _ in range(calls):
+            t0 = time.perf_counter()
+            client.call("calibration", {"device": "imu0"})
+            latencies.append((time.perf_counter() - t0) * 1e6)
+        client.close()
+        return {"p50": percentile(latencies, 50), "p99": percentile(latencies, 99),
+                "reply_bytes": reply_bytes}
+    finally:
+        server.kill()
+        server.wait()
+
+
 def socket_latency(build, workdir, captures, quick):
     out = {}
     n = 100 if quick else 1000
@@ -338,6 +362,9 @@ def socket_latency(build, workdir, captures, quick):
                         w.drain()
             out["calibration_us_%d_watchers" % count] = {"p50": percentile(latencies, 50),
                                                          "p99": percentile(latencies, 99)}
+        # Baseline in the same run: the same client against a server that answers at once.
+        reply = {"jsonrpc": "2.0", "id": 1, "result": control.call("calibration", {"device": "imu0"})}
+        out["echo_floor_us"] = echo_floor(build, workdir, len(json.dumps(reply)) + 1, n)
         # notifications delivered to 50 clients watching at 50 Hz
         for w in watchers:
             w.drain()
