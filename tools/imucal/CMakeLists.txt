@@ -3,6 +3,4 @@ add_executable(imucal main.cpp)
 include(${CMAKE_CURRENT_LIST_DIR}/commands.cmake OPTIONAL)
 target_link_libraries(imucal PRIVATE imucal::core)
 imucal_apply_build_settings(imucal)
-# Each subcommand's file has its own kUsage and kOptions: never batch them into one unit.
-set_target_properties(imucal PROPERTIES UNITY_BUILD OFF)
 install(TARGETS imucal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -25,14 +25,14 @@
 namespace imucal::cli {
 namespace {
 
-constexpr const char* kUsage =
+constexpr const char* kCaptureUsage =
     "usage: imucal capture DEVICE -o OUT --protocol NAME [--layout NAME|FILE] [--options JSON]\n"
     "                      [--baud N] [--transport serial|hidraw] [--duration-s S]\n"
     "  Records what DEVICE (a serial port, pseudo-terminal or /dev/hidraw*) delivers into an\n"
     "  imucal capture file, one record per read (one HID report per record). Stops at\n"
     "  SIGINT/SIGTERM, after --duration-s, or when the device goes away; exits 0.\n";
 
-constexpr OptionSpec kOptions[] = {
+constexpr OptionSpec kCaptureOptions[] = {
     OptionSpec{"--help", false, "-h"}, OptionSpec{"--output", true, "-o"}, OptionSpec{"--protocol"},
     OptionSpec{"--layout"}, OptionSpec{"--options"}, OptionSpec{"--baud"}, OptionSpec{"--transport"},
     OptionSpec{"--duration-s"}};
@@ -81,9 +81,9 @@ int run_capture(int argc, char** argv) {
   io::CaptureHeader header;
   std::optional<double> duration_s;
   try {
-    const ParsedArgs parsed(argc, argv, kOptions);
+    const ParsedArgs parsed(argc, argv, kCaptureOptions);
     if (parsed.has("--help")) {
-      std::fputs(kUsage, stdout);
+      std::fputs(kCaptureUsage, stdout);
       return 0;
     }
     if (parsed.positionals().size() != 1) throw ConfigError("capture: expected one DEVICE");
@@ -119,7 +119,7 @@ int run_capture(int argc, char** argv) {
     duration_s = parsed.get_double("--duration-s");
     if (duration_s && !(*duration_s > 0.0)) throw ConfigError("--duration-s: must be positive");
   } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal capture: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "imucal capture: %s\n%s", e.what(), kCaptureUsage);
     return 2;
   }
 

@@ -18,7 +18,7 @@
 namespace imucal::cli {
 namespace {
 
-constexpr const char* kUsage =
+constexpr const char* kDecodeUsage =
     "usage: imucal decode CAPTURE [--protocol auto|NAME] [--layout NAME|FILE] [--options JSON]\n"
     "                     [-o OUT.csv]\n"
     "  CAPTURE: an imucal capture (serial or HID records), candump -l log, MAVLink .tlog,\n"
@@ -26,7 +26,7 @@ constexpr const char* kUsage =
     "  own time; without one, the arrival time of their record, or for a raw dump the time the\n"
     "  bytes take at the options' \"baud\" (default 115200, 10 bits a byte).\n";
 
-constexpr OptionSpec kOptions[] = {OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"},
+constexpr OptionSpec kDecodeOptions[] = {OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"},
                                    OptionSpec{"--layout"}, OptionSpec{"--options"},
                                    OptionSpec{"--output", true, "-o"}};
 
@@ -37,9 +37,9 @@ int run_decode(int argc, char** argv) {
   io::CapturePlayerOptions options;
   options.speed = 0.0;
   try {
-    const ParsedArgs parsed(argc, argv, kOptions);
+    const ParsedArgs parsed(argc, argv, kDecodeOptions);
     if (parsed.has("--help")) {
-      std::fputs(kUsage, stdout);
+      std::fputs(kDecodeUsage, stdout);
       return 0;
     }
     if (parsed.positionals().size() != 1) throw ConfigError("decode: expected one CAPTURE");
@@ -56,7 +56,7 @@ int run_decode(int argc, char** argv) {
       options.decoder_options["layout"] = std::string(*layout);
     }
   } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal decode: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "imucal decode: %s\n%s", e.what(), kDecodeUsage);
     return 2;
   }
   try {

@@ -28,7 +28,7 @@
 namespace imucal::cli {
 namespace {
 
-constexpr const char* kUsage =
+constexpr const char* kEmulateUsage =
     "usage: imucal emulate CAPTURE --pty LINK [--speed F] [--loop] [--baud N]\n"
     "  Plays CAPTURE into a pseudo-terminal whose slave LINK points to, in real time.\n"
     "  CAPTURE: an imucal serial capture, candump -l log, tlog, sample CSV or raw dump\n"
@@ -36,7 +36,7 @@ constexpr const char* kUsage =
     "  Prints 'imucal emulate: LINK -> /dev/pts/N' on stderr when ready. SIGTERM or SIGINT\n"
     "  remove LINK and exit 0; so does the end of the capture (unless --loop).\n";
 
-constexpr OptionSpec kOptions[] = {OptionSpec{"--help", false, "-h"}, OptionSpec{"--pty"},
+constexpr OptionSpec kEmulateOptions[] = {OptionSpec{"--help", false, "-h"}, OptionSpec{"--pty"},
                                    OptionSpec{"--speed"}, OptionSpec{"--loop", false},
                                    OptionSpec{"--baud"}};
 
@@ -146,9 +146,9 @@ int run_emulate(int argc, char** argv) {
   bool loop = false;
   std::optional<std::uint64_t> baud;
   try {
-    const ParsedArgs parsed(argc, argv, kOptions);
+    const ParsedArgs parsed(argc, argv, kEmulateOptions);
     if (parsed.has("--help")) {
-      std::fputs(kUsage, stdout);
+      std::fputs(kEmulateUsage, stdout);
       return 0;
     }
     if (parsed.positionals().size() != 1) throw ConfigError("emulate: expected one CAPTURE");
@@ -163,7 +163,7 @@ int run_emulate(int argc, char** argv) {
     baud = parsed.get_uint("--baud");
     if (baud && (*baud == 0 || *baud > 100'000'000)) throw ConfigError("--baud: out of range");
   } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal emulate: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "imucal emulate: %s\n%s", e.what(), kEmulateUsage);
     return 2;
   }
 

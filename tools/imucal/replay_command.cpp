@@ -27,7 +27,7 @@
 namespace imucal::cli {
 namespace {
 
-constexpr const char* kUsage =
+constexpr const char* kReplayUsage =
     "usage: imucal replay INPUT [--protocol auto|csv|mavlink|tlog|witmotion|candump|hidrec]\n"
     "                     [--layout NAME|FILE] [--options JSON] [--method robust|paper]\n"
     "                     [--model scale|scale_bias|full] [--reference attitude|accel]\n"
@@ -52,7 +52,7 @@ struct ReplayArgs {
   std::string truth_path;  // a simulator truth JSON to print the errors against
 };
 
-constexpr OptionSpec kOptions[] = {
+constexpr OptionSpec kReplayOptions[] = {
     OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"}, OptionSpec{"--layout"},
     OptionSpec{"--options"}, OptionSpec{"--method"},
     OptionSpec{"--model"},  OptionSpec{"--reference"}, OptionSpec{"--speed"},
@@ -81,10 +81,10 @@ void choose(const ParsedArgs& parsed, std::string_view name, Parse parse, T& out
 }
 
 ReplayArgs parse_args(int argc, char** argv) {
-  const ParsedArgs parsed(argc, argv, kOptions);
+  const ParsedArgs parsed(argc, argv, kReplayOptions);
   ReplayArgs a;
   if (parsed.has("--help")) {
-    std::fputs(kUsage, stdout);
+    std::fputs(kReplayUsage, stdout);
     std::exit(0);
   }
   if (parsed.positionals().size() != 1)
@@ -203,7 +203,7 @@ int run_replay(int argc, char** argv) {
   try {
     args = parse_args(argc, argv);
   } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal replay: %s\n%s", e.what(), kUsage);
+    std::fprintf(stderr, "imucal replay: %s\n%s", e.what(), kReplayUsage);
     return 2;
   }
 

@@ -21,7 +21,7 @@ namespace imucal::cli {
 
 namespace {
 
-constexpr std::string_view kUsage = R"(usage: imucal sim SCENARIO [options] [-o OUT] [--truth OUT.json]
+constexpr std::string_view kSimUsage = R"(usage: imucal sim SCENARIO [options] [-o OUT] [--truth OUT.json]
                   [--protocol csv|mavlink|tlog|witmotion|candump|hid [--layout NAME|FILE]]
 
 Writes a simulated IMU capture as a sample CSV (stdout when -o is missing or "-") and,
@@ -64,7 +64,7 @@ Options (defaults in brackets):
   -h, --help                        this text
 )";
 
-constexpr std::array kOptions{
+constexpr std::array kSimOptions{
     OptionSpec{"--output", true, "-o"},
     OptionSpec{"--truth"},
     OptionSpec{"--seed"},
@@ -164,12 +164,12 @@ int run_sim(int argc, char** argv) {
     const std::string_view arg = argv[i];
     if (arg == "--") break;
     if (arg == "--help" || arg == "-h") {
-      std::fputs(kUsage.data(), stdout);
+      std::fputs(kSimUsage.data(), stdout);
       return 0;
     }
   }
   try {
-    const ParsedArgs args(argc, argv, kOptions);
+    const ParsedArgs args(argc, argv, kSimOptions);
     const sim::SimConfig config = config_from(args);
     std::optional<WireCaptureOptions> wire;
     if (const auto protocol = args.value("--protocol")) {
