@@ -61,7 +61,6 @@ void SerialReader::wait_for_bytes() {
                           stop_waiting();
                           if (wait_error) return on_read_error(wait_error);
                           idle_periods_ = 0;
-                          last_wake_ = {};  // no rate across an idle stretch
                           read_available();
                         });
 }
@@ -72,19 +71,7 @@ void SerialReader::stop_waiting() {
 }
 
 void SerialReader::read_on_timer() {
-  const auto now = std::chrono::steady_clock::now();
-  // The line's byte rate over the last wake-up decides whether the grid is slow enough.
-  if (last_wake_ != std::chrono::steady_clock::time_point{} && now > last_wake_) {
-    const double bytes_per_s =
-        static_cast<double>(bytes_this_wake_) / std::chrono::duration<double>(now - last_wake_).count();
-    fast_line_ =
-        bytes_per_s * std::chrono::duration<double>(wake_grid_period()).count() > kMaxBytesPerRead;
-  }
-  last_wake_ = now;
-  bytes_this_wake_ = 0;
-  coalescing_timer_.expires_at(fast_line_ && wake_grid_period() > kWakeGridPeriod
-                                   ? wake_point_after(now, kWakeGridPeriod)
-                                   : wake_point_after(now));
+  coalescing_timer_.expires_at(wake_point_after(std::chrono::steady_clock::now()));
   coalescing_timer_.async_wait([this](const asio_error_code& wait_error) {
     if (wait_error || stopping() || !port_.is_open()) return;
     read_available();
@@ -96,7 +83,6 @@ void SerialReader::read_available() {
     const ssize_t n = ::read(port_.native_handle(), buffer_.data(), buffer_.size());
     if (n > 0) {
       idle_periods_ = 0;
-      bytes_this_wake_ += static_cast<std::size_t>(n);
       deliver(std::span<const std::uint8_t>(buffer_.data(), static_cast<std::size_t>(n)));
       if (static_cast<std::size_t>(n) == buffer_.size()) continue;
       return read_on_timer();

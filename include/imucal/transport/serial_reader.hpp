@@ -37,13 +37,6 @@ class SerialReader final : public Reader {
 
   static constexpr int kIdlePeriodsBeforeWaiting = 10;  // grid periods without a byte
   int idle_periods_ = 0;
-  // The kernel holds 4 KiB for a tty that nobody reads (n_tty's buffer; beyond it a USB adapter
-  // is throttled and a device without flow control loses bytes). A line fast enough to fill a
-  // quarter of that in one grid period is read every kWakeGridPeriod instead.
-  static constexpr double kMaxBytesPerRead = 1024.0;
-  bool fast_line_ = false;
-  std::size_t bytes_this_wake_ = 0;
-  std::chrono::steady_clock::time_point last_wake_{};
 
   asio::io_context configuration_io_;  // never runs: the port's own registration sleeps here
   asio::serial_port port_;

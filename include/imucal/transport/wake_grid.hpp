@@ -8,9 +8,8 @@
 // The period follows what the clients need: the daemon sets it to the period of the fastest
 // watched stream, between one worker tick and kMaxWakeGridPeriod (nobody watching, or slower
 // watchers). The filter runs on sample time, so a longer period costs latency only, never
-// accuracy; kMaxWakeGridPeriod keeps what waits in the rings small (4,096 samples by default:
-// 4 s at 1 kHz). A serial line too fast for the period's kernel buffer is read every
-// kWakeGridPeriod instead (serial_reader.hpp).
+// accuracy; kMaxWakeGridPeriod keeps what waits in the kernel's buffers (a tty holds 64 KiB:
+// 0.7 s at 921,600 baud) and in the rings (4,096 samples by default: 4 s at 1 kHz) small.
 //
 // Threading: the period is set on the io thread and read by the io thread and the worker.
 #pragma once
@@ -48,11 +47,11 @@ inline void set_wake_grid_period(std::chrono::nanoseconds period) {
   detail::wake_grid_period_ns().store(clamped.count(), std::memory_order_relaxed);
 }
 
-// The first point at or after `t` of the grid with `period` (by default the daemon's).
+// The first grid point at or after `t`.
 inline std::chrono::steady_clock::time_point wake_point_at_or_after(
-    std::chrono::steady_clock::time_point t,
-    std::chrono::steady_clock::duration period = wake_grid_period()) {
+    std::chrono::steady_clock::time_point t) {
   using Duration = std::chrono::steady_clock::duration;
+  const Duration period = wake_grid_period();
   const Duration since_epoch = t.time_since_epoch();
   const auto periods = (since_epoch + period - Duration(1)) / period;
   return std::chrono::steady_clock::time_point(periods * period);
@@ -60,9 +59,8 @@ inline std::chrono::steady_clock::time_point wake_point_at_or_after(
 
 // The first grid point after `t`.
 inline std::chrono::steady_clock::time_point wake_point_after(
-    std::chrono::steady_clock::time_point t,
-    std::chrono::steady_clock::duration period = wake_grid_period()) {
-  return wake_point_at_or_after(t + std::chrono::steady_clock::duration(1), period);
+    std::chrono::steady_clock::time_point t) {
+  return wake_point_at_or_after(t + std::chrono::steady_clock::duration(1));
 }
 
 }  // namespace imucal::transport
