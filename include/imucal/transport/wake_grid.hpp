@@ -7,9 +7,12 @@
 //
 // The period follows what the clients need: the daemon sets it to the period of the fastest
 // watched stream, between one worker tick and kMaxWakeGridPeriod (nobody watching, or slower
-// watchers). The filter runs on sample time, so a longer period costs latency only, never
-// accuracy; kMaxWakeGridPeriod keeps what waits in the kernel's buffers (a tty holds 64 KiB:
-// 0.7 s at 921,600 baud) and in the rings (4,096 samples by default: 4 s at 1 kHz) small.
+// watchers). kMaxWakeGridPeriod is 10 ms because a longer period costs accuracy, not only
+// latency: every frame of one serial read carries that read's arrival time, so a device
+// stamped by arrival (WitMotion by default) delivers samples with equal times, and the
+// resampler integrates only one of them. It also bounds what waits in a tty that nobody reads
+// (4 KiB: 44 ms at 921,600 baud). A longer period first needs arrival times spread over
+// each read.
 //
 // Threading: the period is set on the io thread and read by the io thread and the worker.
 #pragma once
@@ -23,7 +26,7 @@ namespace imucal::transport {
 
 // The period outside a daemon (tools, tests) and the longest one the daemon sets.
 inline constexpr std::chrono::milliseconds kWakeGridPeriod{10};
-inline constexpr std::chrono::milliseconds kMaxWakeGridPeriod{50};
+inline constexpr std::chrono::milliseconds kMaxWakeGridPeriod{10};
 // How long after a grid point the worker wakes.
 inline constexpr std::chrono::microseconds kWorkerPhase{1000};
 
