@@ -29,9 +29,6 @@ struct Pending {
 
 constexpr double kBitsPerByte = 10.0;  // 8N1: start bit, 8 data bits, stop bit
 constexpr std::uint32_t kDefaultBaud = 115200;
-// Raw dumps of protocols timed by arrival are fed in chunks this small, so that arrival times
-// stay within about one frame of the truth; frame-timed ones (MAVLink) in large chunks.
-constexpr std::size_t kArrivalTimedChunkBytes = 16;
 constexpr std::size_t kRowsPerFill = 256;
 // Loop period when a capture has fewer than two distinct times.
 constexpr std::int64_t kFallbackPeriodNs = 10'000'000;
@@ -100,7 +97,7 @@ class DecodedSource final : public Source {
  public:
   enum class Timing {
     kRecords,   // arrival = the record's time (the last timed one for an untimed record)
-    kBaudRate,  // arrival = end of the record's bytes at the baud rate; pace by sample time
+    kBaudRate,  // arrival = each byte's time at the baud rate; pace by sample time
   };
 
   DecodedSource(std::unique_ptr<CaptureReader> reader, std::unique_ptr<protocol::Decoder> decoder,
@@ -116,17 +113,19 @@ class DecodedSource final : public Source {
     out_ = &out;
     CaptureRecord record;
     if (reader_->next(record)) {
-      std::int64_t arrival_ns;
+      protocol::ArrivalSpan arrival(last_time_ns_);
       if (timing_ == Timing::kRecords) {
         if (record.timed) last_time_ns_ = record.time_ns;
-        arrival_ns = last_time_ns_;
+        arrival = protocol::ArrivalSpan(last_time_ns_);
       } else {
-        const double end = static_cast<double>(record.offset + record.bytes.size() -
-                                               reader_->body_offset());
-        arrival_ns = static_cast<std::int64_t>(end * ns_per_byte_);
+        // each byte at its own time on the line, not the whole record at its end
+        const double start = static_cast<double>(record.offset - reader_->body_offset());
+        const double end = start + static_cast<double>(record.bytes.size());
+        arrival = protocol::ArrivalSpan(static_cast<std::int64_t>(start * ns_per_byte_),
+                                        static_cast<std::int64_t>(end * ns_per_byte_));
       }
-      pace_ns_ = arrival_ns;
-      decoder_->feed(record.bytes, arrival_ns, sink_);
+      pace_ns_ = arrival.until_ns;
+      decoder_->feed(record.bytes, arrival, sink_);
     } else {
       decoder_->finish(sink_);
       ended_ = true;
@@ -343,14 +342,12 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
   nlohmann::json base = nlohmann::json::object();
   std::uint32_t baud = kDefaultBaud;
   std::unique_ptr<CaptureReader> reader;
-  const bool arrival_timed = proto == "witmotion" || proto == "csv";
   if (kind == CaptureKind::kRecords) {
     reader = std::make_unique<CaptureReader>(path, CaptureKind::kRecords);
     base = reader->header()->options;
     baud = reader->header()->serial.baud;
   } else {
-    reader = std::make_unique<CaptureReader>(
-        path, kind, arrival_timed ? kArrivalTimedChunkBytes : CaptureReader::kDefaultRawChunkBytes);
+    reader = std::make_unique<CaptureReader>(path, kind, CaptureReader::kDefaultRawChunkBytes);
   }
   nlohmann::json decoder_options = merged_options(base, options.decoder_options);
   if (const auto it = decoder_options.find("baud"); it != decoder_options.end()) {

@@ -6,7 +6,7 @@ namespace imucal::protocol {
 
 CanDecoder::CanDecoder(CanLayout layout) : signals_(std::move(layout)) {}
 
-void CanDecoder::feed(std::span<const std::uint8_t> record, std::int64_t arrival_ns,
+void CanDecoder::feed(std::span<const std::uint8_t> record, ArrivalSpan arrival,
                       SampleSink& sink) noexcept {
   counters_.bytes += record.size();
   CanFdFrame frame;
@@ -30,7 +30,7 @@ void CanDecoder::feed(std::span<const std::uint8_t> record, std::int64_t arrival
     ++counters_.malformed;
     return;
   }
-  feed_frame(frame, arrival_ns, sink);
+  feed_frame(frame, arrival.until_ns, sink);  // one frame per read
 }
 
 void CanDecoder::feed_frame(const CanFdFrame& frame, std::int64_t arrival_ns,

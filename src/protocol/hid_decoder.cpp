@@ -73,8 +73,9 @@ std::int64_t HidDecoder::device_time_ns(std::uint64_t raw, std::int64_t arrival_
   return static_cast<std::int64_t>(ticks_ / den * num + ticks_ % den * num / den);
 }
 
-void HidDecoder::feed(std::span<const std::uint8_t> report, std::int64_t arrival_ns,
+void HidDecoder::feed(std::span<const std::uint8_t> report, ArrivalSpan arrival,
                       SampleSink& sink) noexcept {
+  const std::int64_t arrival_ns = arrival.until_ns;  // one report per read
   counters_.bytes += report.size();
   if (report.size() > HidLayout::kMaxReportBytes) {
     ++counters_.oversize;

@@ -30,7 +30,7 @@ std::size_t StreamDecoder::step(const Window& window, SampleSink& sink) noexcept
   return result.size;
 }
 
-void StreamDecoder::feed(std::span<const std::uint8_t> bytes, std::int64_t arrival_ns,
+void StreamDecoder::feed(std::span<const std::uint8_t> bytes, ArrivalSpan arrival,
                          SampleSink& sink) noexcept {
   counters_.bytes += bytes.size();
   std::size_t pos = 0;
@@ -39,6 +39,7 @@ void StreamDecoder::feed(std::span<const std::uint8_t> bytes, std::int64_t arriv
   // place as soon as everything left in the buffer is a copy of this read.
   while (pending_size_ > 0 && pos < bytes.size()) {
     const std::size_t old_size = pending_size_;
+    const std::size_t first_new = pos;  // where this read's part of the buffer starts
     const std::size_t take = std::min(capacity_ - pending_size_, bytes.size() - pos);
     std::memcpy(pending_.get() + pending_size_, bytes.data() + pos, take);
     pending_size_ += take;
@@ -47,7 +48,8 @@ void StreamDecoder::feed(std::span<const std::uint8_t> bytes, std::int64_t arriv
     std::size_t consumed = 0;
     while (consumed < old_size) {
       const Window window({pending_.get() + consumed, pending_size_ - consumed}, false,
-                          old_size - consumed, pending_arrival_ns_, arrival_ns);
+                          old_size - consumed, pending_arrival_ns_, first_new, bytes.size(),
+                          arrival);
       const std::size_t n = step(window, sink);
       if (n == 0) break;
       consumed += n;
@@ -60,18 +62,19 @@ void StreamDecoder::feed(std::span<const std::uint8_t> bytes, std::int64_t arriv
     }
     std::memmove(pending_.get(), pending_.get() + consumed, pending_size_ - consumed);
     pending_size_ -= consumed;
-    pending_arrival_ns_ = arrival_ns;
+    pending_arrival_ns_ = arrival.at(pos, bytes.size());
   }
   if (pending_size_ > 0) return;
 
   while (pos < bytes.size()) {
-    const Window window(bytes.subspan(pos), false, 0, arrival_ns, arrival_ns);
+    const Window window(bytes.subspan(pos), false, 0, arrival.until_ns, pos, bytes.size(),
+                        arrival);
     const std::size_t n = step(window, sink);
     if (n == 0) {
       // Bounded: parse() asks for more only while the window is shorter than the buffer.
       pending_size_ = bytes.size() - pos;
       std::memcpy(pending_.get(), bytes.data() + pos, pending_size_);
-      pending_arrival_ns_ = arrival_ns;
+      pending_arrival_ns_ = arrival.until_ns;
       return;
     }
     pos += n;
@@ -82,7 +85,7 @@ void StreamDecoder::finish(SampleSink& sink) noexcept {
   std::size_t consumed = 0;
   while (consumed < pending_size_) {
     const Window window({pending_.get() + consumed, pending_size_ - consumed}, true,
-                        pending_size_ - consumed, pending_arrival_ns_, pending_arrival_ns_);
+                        pending_size_ - consumed, pending_arrival_ns_, 0, 0, pending_arrival_ns_);
     consumed += step(window, sink);
   }
   pending_size_ = 0;

@@ -92,8 +92,8 @@ void Reader::deliver(std::span<const std::uint8_t> bytes) {
   deliver(bytes, monotonic_now_ns());
 }
 
-void Reader::deliver(std::span<const std::uint8_t> bytes, std::int64_t arrival_ns) {
-  decoder_->feed(bytes, arrival_ns, *sink_);
+void Reader::deliver(std::span<const std::uint8_t> bytes, protocol::ArrivalSpan arrival) {
+  decoder_->feed(bytes, arrival, *sink_);
 }
 
 void Reader::lost(const std::string& what) {

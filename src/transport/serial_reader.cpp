@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 
 #include "imucal/protocol/protocol_descriptor.hpp"
@@ -61,6 +62,9 @@ void SerialReader::wait_for_bytes() {
                           stop_waiting();
                           if (wait_error) return on_read_error(wait_error);
                           idle_periods_ = 0;
+                          // the bytes that woke us arrived just now; no rate across silence
+                          last_read_ns_ = monotonic_now_ns();
+                          timer_set_ns_ = 0;
                           read_available();
                         });
 }
@@ -70,8 +74,24 @@ void SerialReader::stop_waiting() {
   ::close(readiness_.release());  // release() takes it out of the reactor (EPOLL_CTL_DEL)
 }
 
+std::chrono::steady_clock::duration SerialReader::read_period() const {
+  const auto grid = wake_grid_period();
+  return fast_line_ ? std::min<std::chrono::steady_clock::duration>(grid, kWakeGridPeriod) : grid;
+}
+
 void SerialReader::read_on_timer() {
-  coalescing_timer_.expires_at(wake_point_after(std::chrono::steady_clock::now()));
+  const std::int64_t now_ns = monotonic_now_ns();
+  // The line's byte rate since the last timer decides whether the grid is slow enough.
+  if (timer_set_ns_ != 0 && now_ns > timer_set_ns_) {
+    const double bytes_per_ns =
+        static_cast<double>(bytes_since_timer_) / static_cast<double>(now_ns - timer_set_ns_);
+    const double grid_ns = static_cast<double>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(wake_grid_period()).count());
+    fast_line_ = bytes_per_ns * grid_ns > kMaxBytesPerRead;
+  }
+  timer_set_ns_ = now_ns;
+  bytes_since_timer_ = 0;
+  coalescing_timer_.expires_at(wake_point_after(std::chrono::steady_clock::now(), read_period()));
   coalescing_timer_.async_wait([this](const asio_error_code& wait_error) {
     if (wait_error || stopping() || !port_.is_open()) return;
     read_available();
@@ -80,15 +100,24 @@ void SerialReader::read_on_timer() {
 
 void SerialReader::read_available() {
   for (;;) {
+    const std::int64_t now_ns = monotonic_now_ns();
     const ssize_t n = ::read(port_.native_handle(), buffer_.data(), buffer_.size());
     if (n > 0) {
       idle_periods_ = 0;
-      deliver(std::span<const std::uint8_t>(buffer_.data(), static_cast<std::size_t>(n)));
+      bytes_since_timer_ += static_cast<std::size_t>(n);
+      // Gathered since the previous read; a late wake-up spreads them over two periods at most.
+      const std::int64_t longest_ns =
+          2 * std::chrono::duration_cast<std::chrono::nanoseconds>(read_period()).count();
+      const std::int64_t since_ns = std::max(last_read_ns_, now_ns - longest_ns);
+      last_read_ns_ = now_ns;
+      deliver(std::span<const std::uint8_t>(buffer_.data(), static_cast<std::size_t>(n)),
+              protocol::ArrivalSpan(since_ns, now_ns));
       if (static_cast<std::size_t>(n) == buffer_.size()) continue;
       return read_on_timer();
     }
     if (n < 0 && errno == EINTR) continue;
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      last_read_ns_ = now_ns;
       // a device between frames: keep the timer; a line silent for long: wait for readiness
       if (++idle_periods_ < kIdlePeriodsBeforeWaiting) return read_on_timer();
       return wait_for_bytes();

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <thread>
 #include <vector>
 
 #include "imucal/asio.hpp"
@@ -18,6 +19,7 @@
 #include "imucal/protocol/hid_encoder.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/transport/reader.hpp"
+#include "imucal/transport/wake_grid.hpp"
 #include "imucal/units.hpp"
 #include "support/device_configs.hpp"
 #include "support/run_io_until.hpp"
@@ -199,6 +201,48 @@ TEST(SerialReader, PtyUnplugAndReplugResumes) {
   EXPECT_EQ(received, 100u);
   EXPECT_EQ(reader->decoder_counters().checksum_errors, 0u);
   reader->stop();
+}
+
+TEST(SerialReader, FramesGatheredOverOneGridPeriodKeepTheirOwnArrivalTimes) {
+  // GIVEN a WitMotion device stamped by arrival that writes one sample (two frames) every 5 ms,
+  // read on a 50 ms wake grid, so that each read gathers about ten samples
+  set_wake_grid_period(std::chrono::milliseconds(50));
+  Pty pty;
+  const daemon::DeviceConfig device = test_support::serial_witmotion_device(pty.slave);
+  asio::io_context io;
+  SampleRing ring(4096);
+  auto reader = make_reader(io, device, ring);
+  reader->start();
+  ASSERT_EQ(reader->state(), ReaderState::connected) << reader->last_error();
+  constexpr int kSamples = 60;
+  std::vector<std::int64_t> written_ns(kSamples);
+  std::thread device_thread([&] {
+    for (int k = 0; k < kSamples; ++k) {
+      written_ns[k] = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count();
+      const auto bytes = witmotion_bytes(k, 1);
+      write_all(pty.master, bytes.data(), bytes.size());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+
+  // WHEN all of them are read
+  const std::vector<ImuSample> got = collect(io, ring, 2 * kSamples);
+  device_thread.join();
+  reader->stop();
+  set_wake_grid_period(kWakeGridPeriod);
+
+  // THEN every frame has a time of its own, in order (not groups with their read's time), and
+  // none is earlier than the longest spread (two read periods) before its sample was written
+  ASSERT_EQ(got.size(), 2u * kSamples);
+  const std::int64_t spread_ns = 2 * 50'000'000;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GT(got[i].time_ns, got[i - 1].time_ns) << "frame " << i;
+    }
+    EXPECT_GE(got[i].time_ns, written_ns[i / 2] - spread_ns) << "frame " << i;
+  }
 }
 
 TEST(SerialReader, MissingDeviceWaitsWithAReason) {

@@ -45,10 +45,10 @@ TEST(wake_grid, the_daemon_sets_the_period_within_its_bounds_and_the_points_foll
   using imucal::transport::set_wake_grid_period;
   using imucal::transport::wake_grid_period;
   const Clock::time_point t{std::chrono::duration_cast<Clock::duration>(123'456'789'012ns)};
-  set_wake_grid_period(8ms);
-  EXPECT_EQ(wake_grid_period(), std::chrono::duration_cast<Clock::duration>(8ms));
-  EXPECT_EQ(wake_point_at_or_after(t).time_since_epoch() % 8ms, Clock::duration::zero());
-  EXPECT_LT(wake_point_at_or_after(t) - t, 8ms);
+  set_wake_grid_period(50ms);
+  EXPECT_EQ(wake_grid_period(), std::chrono::duration_cast<Clock::duration>(50ms));
+  EXPECT_EQ(wake_point_at_or_after(t).time_since_epoch() % 50ms, Clock::duration::zero());
+  EXPECT_LT(wake_point_at_or_after(t) - t, 50ms);
   set_wake_grid_period(5ms);
   EXPECT_EQ(wake_point_after(t).time_since_epoch() % 5ms, Clock::duration::zero());
   EXPECT_LE(wake_point_after(t) - t, 5ms);

@@ -100,9 +100,9 @@ TEST(worker, every_sample_pushed_by_concurrent_readers_is_processed_and_publishe
 }
 
 TEST(worker, following_the_wake_grid_it_serves_every_tick_waking_once_per_grid_period) {
-  // GIVEN a worker at 500 Hz on a 10 ms wake grid (five ticks per grid period), and one device
+  // GIVEN a worker at 500 Hz on a 20 ms wake grid (ten ticks per grid period), and one device
   constexpr std::int64_t kSamples = 2'000;
-  imucal::transport::set_wake_grid_period(10ms);
+  imucal::transport::set_wake_grid_period(20ms);
   Worker worker(kWorkerRateHz);
   worker.follow_wake_grid();
   auto channel = make_channel("a", 4096);
@@ -127,11 +127,11 @@ TEST(worker, following_the_wake_grid_it_serves_every_tick_waking_once_per_grid_p
 
   // THEN every sample went through, and the worker woke at most once per grid point passed
   // (wall-clock bounds on both sides: ticks count every 2 ms that ended, wake-ups one per
-  // 10 ms grid point at most, however late each came)
+  // 20 ms grid point at most, however late each came)
   EXPECT_EQ(processed, static_cast<std::uint64_t>(kSamples));
   const auto stats = worker.stats();
   EXPECT_GT(stats.wakes, 0u);
-  EXPECT_LE(stats.wakes, stats.ticks / 5 + 2) << stats.ticks << " ticks";
+  EXPECT_LE(stats.wakes, stats.ticks / 10 + 2) << stats.ticks << " ticks";
 }
 
 TEST(worker, a_removed_device_is_not_touched_once_remove_returns) {

@@ -164,6 +164,40 @@ TEST(proto_witmotion, arrival_time_is_that_of_the_read_completing_the_frame) {
   EXPECT_EQ(out[0].time_ns, 200);
 }
 
+TEST(proto_witmotion, frames_of_one_read_spread_over_the_time_the_read_covers) {
+  // GIVEN ten frames gathered in one read that covers 0.1 s since the previous read
+  Bytes ten;
+  for (int k = 0; k < 10; ++k) append(ten, kAccelFrame);
+  auto dec = make()();
+  std::vector<ImuSample> out;
+  FunctionSink sink([&](const ImuSample& s) { out.push_back(s); });
+  dec->feed(ten, ArrivalSpan(1'000'000'000, 1'100'000'000), sink);
+
+  // THEN each frame is stamped when its last byte came, on an even spread: 10 ms apart, the
+  // last at the read's time (not ten samples with the read's time)
+  ASSERT_EQ(out.size(), 10u);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(out[k].time_ns, 1'010'000'000 + 10'000'000LL * k) << k;
+}
+
+TEST(proto_witmotion, a_frame_split_over_two_spread_reads_takes_its_time_from_the_second) {
+  // GIVEN a frame whose first 4 bytes end one read, and whose 7 others start a 22-byte read
+  // covering [200, 420] ns
+  Bytes second(kAccelFrame.begin() + 4, kAccelFrame.end());
+  append(second, kAccelFrame);
+  append(second, Bytes(kAccelFrame.begin(), kAccelFrame.begin() + 4));
+  auto dec = make()();
+  std::vector<ImuSample> out;
+  FunctionSink sink([&](const ImuSample& s) { out.push_back(s); });
+  dec->feed(std::span(kAccelFrame).first(4), 100, sink);
+  dec->feed(second, ArrivalSpan(200, 420), sink);
+
+  // THEN the split frame ends 7 bytes into the 22 (200 + 220 * 7/22 = 270 ns), the whole one
+  // 18 bytes in (380 ns)
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].time_ns, 270);
+  EXPECT_EQ(out[1].time_ns, 380);
+}
+
 TEST(proto_witmotion, encoder_round_trip_with_garbage_between_frames) {
   std::mt19937 rng(7);
   std::normal_distribution<double> gyro(0.0, 3.0), accel(0.0, 40.0), mag(0.0, 50.0);

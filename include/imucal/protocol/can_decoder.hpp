@@ -14,7 +14,7 @@ class CanDecoder final : public Decoder {
 
   // A record of another size is counted as malformed; len beyond 8 (classic) or an invalid
   // FD length as oversize.
-  void feed(std::span<const std::uint8_t> record, std::int64_t arrival_ns,
+  void feed(std::span<const std::uint8_t> record, ArrivalSpan arrival,
             SampleSink& sink) noexcept override;
   void feed_frame(const CanFdFrame& frame, std::int64_t arrival_ns, SampleSink& sink) noexcept;
   void finish(SampleSink&) noexcept override {}

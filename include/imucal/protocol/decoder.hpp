@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <span>
 
+#include "imucal/protocol/arrival_span.hpp"
 #include "imucal/protocol/decoder_counters.hpp"
 #include "imucal/protocol/sample_sink.hpp"
 
@@ -24,9 +25,10 @@ class Decoder {
   virtual ~Decoder() = default;
 
   // Decodes `bytes`, calling sink.on_sample() for each measurement completed.
-  // arrival_ns: when the transport received these bytes (CLOCK_MONOTONIC or the capture's
-  // clock, ns). It timestamps samples whose frames carry no time of their own.
-  virtual void feed(std::span<const std::uint8_t> bytes, std::int64_t arrival_ns,
+  // arrival: when the transport received these bytes (CLOCK_MONOTONIC or the capture's clock,
+  // ns), one instant or spread over the time since the previous read (arrival_span.hpp). It
+  // timestamps samples whose frames carry no time of their own.
+  virtual void feed(std::span<const std::uint8_t> bytes, ArrivalSpan arrival,
                     SampleSink& sink) noexcept = 0;
 
   // End of input (file replay): decide on whatever is still buffered.

@@ -18,7 +18,7 @@ class HidDecoder final : public Decoder {
  public:
   explicit HidDecoder(HidLayout layout);
 
-  void feed(std::span<const std::uint8_t> report, std::int64_t arrival_ns,
+  void feed(std::span<const std::uint8_t> report, ArrivalSpan arrival,
             SampleSink& sink) noexcept override;
   void finish(SampleSink&) noexcept override {}
   void reset() noexcept override { have_time_ = false; }

@@ -18,7 +18,7 @@ namespace imucal::protocol {
 
 class StreamDecoder : public Decoder {
  public:
-  void feed(std::span<const std::uint8_t> bytes, std::int64_t arrival_ns,
+  void feed(std::span<const std::uint8_t> bytes, ArrivalSpan arrival,
             SampleSink& sink) noexcept final;
   void finish(SampleSink& sink) noexcept final;
   void reset() noexcept final;
@@ -29,12 +29,20 @@ class StreamDecoder : public Decoder {
 
  protected:
   // What parse() sees: the bytes from a candidate frame start, whether more can ever come, and
-  // when each part arrived (bytes before `split` came with an earlier read).
+  // when each part arrived. Bytes before `split` came with earlier reads (the last of them at
+  // early_ns); the rest are this read's, starting `read_offset` bytes into it.
   class Window {
    public:
     Window(std::span<const std::uint8_t> bytes, bool at_end, std::size_t split,
-           std::int64_t early_ns, std::int64_t late_ns) noexcept
-        : bytes_(bytes), at_end_(at_end), split_(split), early_ns_(early_ns), late_ns_(late_ns) {}
+           std::int64_t early_ns, std::size_t read_offset, std::size_t read_size,
+           ArrivalSpan read) noexcept
+        : bytes_(bytes),
+          at_end_(at_end),
+          split_(split),
+          early_ns_(early_ns),
+          read_offset_(read_offset),
+          read_size_(read_size),
+          read_(read) {}
 
     std::span<const std::uint8_t> bytes() const noexcept { return bytes_; }
     std::size_t size() const noexcept { return bytes_.size(); }
@@ -42,9 +50,10 @@ class StreamDecoder : public Decoder {
     std::uint8_t operator[](std::size_t i) const noexcept { return bytes_[i]; }
     // True at finish(): no byte will follow, so parse() must decide with what it has.
     bool at_end() const noexcept { return at_end_; }
-    // Arrival time of the read that delivered the byte just before `frame_end` (ns).
+    // Arrival time of the byte just before `frame_end` (ns), spread over its read.
     std::int64_t arrival_ns(std::size_t frame_end) const noexcept {
-      return frame_end <= split_ ? early_ns_ : late_ns_;
+      return frame_end <= split_ ? early_ns_
+                                 : read_.at(read_offset_ + (frame_end - split_), read_size_);
     }
 
    private:
@@ -52,7 +61,9 @@ class StreamDecoder : public Decoder {
     bool at_end_;
     std::size_t split_;
     std::int64_t early_ns_;
-    std::int64_t late_ns_;
+    std::size_t read_offset_;
+    std::size_t read_size_;
+    ArrivalSpan read_;
   };
 
   // window_capacity: the longest frame plus any look-ahead parse() needs (bytes).
@@ -74,7 +85,7 @@ class StreamDecoder : public Decoder {
   std::size_t capacity_;
   std::unique_ptr<std::uint8_t[]> pending_;
   std::size_t pending_size_ = 0;
-  std::int64_t pending_arrival_ns_ = 0;
+  std::int64_t pending_arrival_ns_ = 0;  // of the buffer's last byte
   bool discarding_ = false;
 };
 

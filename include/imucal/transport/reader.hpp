@@ -62,9 +62,9 @@ class Reader {
   // A device that can never come back (an inherited descriptor that reached EOF).
   virtual bool can_reopen() const { return true; }
 
-  // For subclasses: bytes (stream) or one record (datagram) arrived now.
+  // For subclasses: bytes (stream) or one record (datagram) arrived now, or over `arrival`.
   void deliver(std::span<const std::uint8_t> bytes);
-  void deliver(std::span<const std::uint8_t> bytes, std::int64_t arrival_ns);
+  void deliver(std::span<const std::uint8_t> bytes, protocol::ArrivalSpan arrival);
   // The device was lost or a read failed; closes and schedules a reopen.
   void lost(const std::string& what);
   // Reading stopped for good: no retries (e.g. a replay at its end).

@@ -7,12 +7,11 @@
 //
 // The period follows what the clients need: the daemon sets it to the period of the fastest
 // watched stream, between one worker tick and kMaxWakeGridPeriod (nobody watching, or slower
-// watchers). kMaxWakeGridPeriod is 10 ms because a longer period costs accuracy, not only
-// latency: every frame of one serial read carries that read's arrival time, so a device
-// stamped by arrival (WitMotion by default) delivers samples with equal times, and the
-// resampler integrates only one of them. It also bounds what waits in a tty that nobody reads
-// (4 KiB: 44 ms at 921,600 baud). A longer period first needs arrival times spread over
-// each read.
+// watchers). The filter runs on sample time and the serial readers spread each read's arrival
+// times over the interval it covers, so a longer period costs latency only, not accuracy.
+// kMaxWakeGridPeriod keeps what waits in the rings small (4,096 samples by default: 4 s at
+// 1 kHz); a serial line too fast for its tty buffer at the period is read every
+// kWakeGridPeriod instead (serial_reader.hpp).
 //
 // Threading: the period is set on the io thread and read by the io thread and the worker.
 #pragma once
@@ -26,7 +25,7 @@ namespace imucal::transport {
 
 // The period outside a daemon (tools, tests) and the longest one the daemon sets.
 inline constexpr std::chrono::milliseconds kWakeGridPeriod{10};
-inline constexpr std::chrono::milliseconds kMaxWakeGridPeriod{10};
+inline constexpr std::chrono::milliseconds kMaxWakeGridPeriod{50};
 // How long after a grid point the worker wakes.
 inline constexpr std::chrono::microseconds kWorkerPhase{1000};
 
@@ -50,20 +49,21 @@ inline void set_wake_grid_period(std::chrono::nanoseconds period) {
   detail::wake_grid_period_ns().store(clamped.count(), std::memory_order_relaxed);
 }
 
-// The first grid point at or after `t`.
+// The first point at or after `t` of the grid with `period` (by default the daemon's).
 inline std::chrono::steady_clock::time_point wake_point_at_or_after(
-    std::chrono::steady_clock::time_point t) {
+    std::chrono::steady_clock::time_point t,
+    std::chrono::steady_clock::duration period = wake_grid_period()) {
   using Duration = std::chrono::steady_clock::duration;
-  const Duration period = wake_grid_period();
   const Duration since_epoch = t.time_since_epoch();
   const auto periods = (since_epoch + period - Duration(1)) / period;
   return std::chrono::steady_clock::time_point(periods * period);
 }
 
-// The first grid point after `t`.
+// The first point after `t` of the grid with `period` (by default the daemon's).
 inline std::chrono::steady_clock::time_point wake_point_after(
-    std::chrono::steady_clock::time_point t) {
-  return wake_point_at_or_after(t + std::chrono::steady_clock::duration(1));
+    std::chrono::steady_clock::time_point t,
+    std::chrono::steady_clock::duration period = wake_grid_period()) {
+  return wake_point_at_or_after(t + std::chrono::steady_clock::duration(1), period);
 }
 
 }  // namespace imucal::transport
