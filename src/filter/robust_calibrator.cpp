@@ -114,7 +114,7 @@ void RobustCalibrator<kParams>::restart_stream() {
   current_.stats = reference::BlockStatistics{};
   current_.tick_count = 0;
   current_.has_mag_fix = false;
-  previous_ = current_;
+  previous_.copy_used(current_);
   has_previous_ = false;
   before_previous_candidate_ = false;
   static_fix_ = StaticFix{};
@@ -181,9 +181,9 @@ void RobustCalibrator<kParams>::step(const Tick& tick) {
     const double fix_rate_hz = std::min(settings_.mag_fix_rate_hz, kBootstrapFixRate_hz);
     if (!held && bootstrap_active_ && tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz) {
       current_.mag_fix_ticks = current_.tick_count;
-      // the field as the body saw it at the end of the tick
-      current_.mag_fix_uT = so3::exp(-rate * tick.mag_age_s) * tick.mag_uT;
-      current_.mag_fix_rate_radps = rate.norm();
+      current_.mag_fix_measured_uT = tick.mag_uT;
+      current_.mag_fix_rate_radps = rate;
+      current_.mag_fix_age_s = tick.mag_age_s;
       current_.has_mag_fix = true;
     }
   }
@@ -201,7 +201,7 @@ void RobustCalibrator<kParams>::close_block() {
     before_previous_candidate_ = previous_.candidate;
     commit(previous_, is_static);
   }
-  previous_ = current_;
+  previous_.copy_used(current_);
   has_previous_ = true;
   current_.stats = reference::BlockStatistics{};
   current_.tick_count = 0;
@@ -300,7 +300,9 @@ void RobustCalibrator<kParams>::bootstrap_motion_fixes(Block& block) {
     return;
   }
   append_pending(t, block.ticks.data(), block.mag_fix_ticks);
-  const Eigen::Vector3d m = block.mag_fix_uT;
+  // the field as the body saw it at the end of the fix's tick
+  const Eigen::Vector3d m =
+      so3::exp(-block.mag_fix_rate_radps * block.mag_fix_age_s) * block.mag_fix_measured_uT;
   const double norm = m.norm();
   if (mag_norm_ref_uT_ > 0.0 &&
       std::abs(norm - mag_norm_ref_uT_) > settings_.field_norm_gate * mag_norm_ref_uT_) {
@@ -312,7 +314,7 @@ void RobustCalibrator<kParams>::bootstrap_motion_fixes(Block& block) {
       t.has_mag_nav = true;
       if (mag_norm_ref_uT_ <= 0.0) mag_norm_ref_uT_ = norm;
     } else {
-      const double timing_rad = block.mag_fix_rate_radps * settings_.mag_timing_s;
+      const double timing_rad = block.mag_fix_rate_radps.norm() * settings_.mag_timing_s;
       const double var = detector_.mag_noise_var_uT2() / (norm * norm) +
                          settings_.heading_floor_rad * settings_.heading_floor_rad +
                          timing_rad * timing_rad;
@@ -454,7 +456,7 @@ void RobustCalibrator<kParams>::ensure_integrated(Track& track) const {
   track.pending_deferred = false;  // integrate_pending reads the ticks, not the running state
   integrate_pending(track, track.theta, full);
   track.pending.delta_R = full.delta_R;
-  track.pending.jacobian = full.jacobian;
+  track.pending.start_frame_jacobian = full.start_frame_jacobian;
 }
 
 template <int kParams>
@@ -464,7 +466,7 @@ void RobustCalibrator<kParams>::integrate_pending(const Track& track,
   if (track.pending_overflow) {
     // first-order correction of the running preintegration
     out = track.pending;
-    out.delta_R = track.pending.delta_R * so3::exp(track.pending.jacobian * (theta - track.theta));
+    out.move_first_order(track.pending.jacobian() * (theta - track.theta));
     return;
   }
   out.reset();
@@ -499,12 +501,10 @@ void RobustCalibrator<kParams>::propagate_pending(Track& track) {
   ensure_integrated(track);
   const Preintegration& pending = track.pending;
   if (track.attitude_valid && pending.duration_s > 0.0) {
-    // δφ⁺ = ΔRᵀ δφ + J δθ + noise
-    Covariance<kState> F = Covariance<kState>::Identity();
-    F.template topLeftCorner<3, 3>() = pending.delta_R.transpose();
-    F.template topRightCorner<3, kParams>() = pending.jacobian;
-    const Covariance<kState> propagated = F.lazyProduct(track.P).lazyProduct(F.transpose());
-    track.P = propagated;
+    // δφ⁺ = ΔRᵀ δφ + J δθ + noise: F P Fᵀ with F = [ΔRᵀ J; 0 I]
+    Eigen::Matrix<double, 3, kState> attitude_row;
+    attitude_row << pending.delta_R.transpose(), pending.jacobian();
+    track.P = map_attitude_rows<kState>(track.P, attitude_row);
     track.P.template topLeftCorner<3, 3>().diagonal().array() += stretch_noise_var_rad2(track);
     track.R_nav_from_body = so3::orthonormalize(track.R_nav_from_body * pending.delta_R);
   }
@@ -543,7 +543,7 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
     theta_ref = start_theta;
   }
   const auto preintegrate_at = [&](const typename Model::Params& theta_i, Preintegration& out) {
-    const Eigen::Vector3d correction = reference.jacobian * (theta_i - theta_ref);
+    const Eigen::Vector3d correction = reference.jacobian() * (theta_i - theta_ref);
     if (correction.norm() > kRelinearise_rad) {
       integrate_pending(track, theta_i, reference);
       theta_ref = theta_i;
@@ -551,11 +551,12 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
       return;
     }
     out = reference;
-    out.delta_R = reference.delta_R * so3::exp(correction);
+    out.move_first_order(correction);
   };
   Preintegration pre;
   MeasurementMatrix<kMeas, kAug> H;
   StateVector<kMeas> residual;
+  Eigen::Matrix<double, kAug, kMeas> PHt;
   Eigen::Matrix<double, kAug, kMeas> K;
   // the end attitude at iterate ξ: R·Exp(δφ0)·ΔR(θ + δθ)·Exp(n)
   const auto end_attitude = [&](const AugVector& x, const Preintegration& p) -> Eigen::Matrix3d {
@@ -566,16 +567,17 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
     // The stretch with the current iterate of θ (Gauss–Newton on the fix).
     preintegrate_at(track.theta + xi.template segment<kParams>(3), pre);
     const Eigen::Matrix3d R_end = end_attitude(xi, pre);
+    const Eigen::Matrix<double, 3, kParams> jacobian = pre.jacobian();
     for (int k = 0; k < kFixes; ++k) {
       // u = Exp(−δφ_end)·R_endᵀ v ≈ û + [û]× δφ_end, δφ_end = ΔRᵀ δφ0 + J δθ + n
       const Eigen::Vector3d predicted = R_end.transpose() * fixes[k].reference_nav;
       const Eigen::Matrix3d skew = so3::skew(predicted);
       H.template block<3, 3>(3 * k, 0) = skew * pre.delta_R.transpose();
-      H.template block<3, kParams>(3 * k, 3) = skew * pre.jacobian;
+      H.template block<3, kParams>(3 * k, 3) = skew * jacobian;
       H.template block<3, 3>(3 * k, kState) = skew;
       residual.template segment<3>(3 * k) = fixes[k].measured_body - predicted;
     }
-    const Eigen::Matrix<double, kAug, kMeas> PHt = P0.lazyProduct(H.transpose());
+    PHt = P0.lazyProduct(H.transpose());
     const Covariance<kMeas> S = H.lazyProduct(PHt) + R;
     const Eigen::LLT<Covariance<kMeas>> llt(S);
     if (llt.info() != Eigen::Success) {
@@ -606,18 +608,13 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
   preintegrate_at(theta_new, pre);
   const Eigen::Matrix3d R_end = end_attitude(xi, pre);
 
-  // Joseph form (eq. 7); the products are small and fixed-size, so coefficient-based
-  const Covariance<kAug> I_KH = Covariance<kAug>::Identity() - K.lazyProduct(H);
-  const Covariance<kAug> P_aug = I_KH.lazyProduct(P0).lazyProduct(I_KH.transpose()) +
-                                 K.lazyProduct(R).lazyProduct(K.transpose());
-  // back to [δφ at the end, δθ]
-  Eigen::Matrix<double, kState, kAug> T = Eigen::Matrix<double, kState, kAug>::Zero();
-  T.template block<3, 3>(0, 0) = pre.delta_R.transpose();
-  T.template block<3, kParams>(0, 3) = pre.jacobian;
-  T.template block<3, 3>(0, kState) = Eigen::Matrix3d::Identity();
-  T.template block<kParams, kParams>(3, 3).setIdentity();
-  track.P = T.lazyProduct(P_aug).lazyProduct(T.transpose());
-  track.P = 0.5 * (track.P + track.P.transpose());
+  // Joseph form (eq. 7), with the gain and linearisation of the last iterate
+  const Covariance<kAug> P_aug = joseph_covariance<kAug, kMeas>(P0, PHt, K, H, R);
+  // back to [δφ at the end, δθ]: δφ_end = ΔRᵀ δφ0 + J δθ + n
+  Eigen::Matrix<double, 3, kAug> end_attitude_row;
+  end_attitude_row << pre.delta_R.transpose(), pre.jacobian(), Eigen::Matrix3d::Identity();
+  const Covariance<kState> P_end = map_attitude_rows<kState>(P_aug, end_attitude_row);
+  track.P = 0.5 * (P_end + P_end.transpose());
   track.theta = theta_new;
   track.R_nav_from_body = so3::orthonormalize(R_end);
   track.clear_pending();

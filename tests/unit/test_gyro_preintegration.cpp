@@ -37,7 +37,7 @@ void expect_jacobian_matches_finite_differences(typename GyroErrorModel<kParams>
     const auto moved = integrate<kParams>(shifted, gyro, 0.005);
     // ΔR(θ + δ) ≈ ΔR(θ) Exp(J δ)
     const Vector3d numeric = imucal::so3::log(pre.delta_R.transpose() * moved.delta_R) / h;
-    EXPECT_LT((numeric - pre.jacobian.col(p)).norm(), 2e-5 * (1.0 + numeric.norm()))
+    EXPECT_LT((numeric - pre.jacobian().col(p)).norm(), 2e-5 * (1.0 + numeric.norm()))
         << "parameter " << p;
   }
 }

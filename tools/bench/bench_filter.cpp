@@ -11,20 +11,25 @@
 
 namespace {
 
-const std::vector<imucal::Tick>& paper_ticks() {
-  static const std::vector<imucal::Tick> ticks = [] {
-    imucal::sim::SimConfig config;
-    config.scale = {1.05, 0.95, 1.10};
-    config.bias_radps = {0.02, -0.03, 0.015};
-    imucal::sim::ImuSimulator simulator(config);
-    imucal::Resampler resampler(200.0);
-    std::vector<imucal::Tick> out;
-    imucal::ImuSample sample;
-    while (simulator.next(sample))
-      if (auto tick = resampler.push(sample)) out.push_back(*tick);
-    return out;
-  }();
-  return ticks;
+std::vector<imucal::Tick> simulate_paper(const imucal::Vec3d& bias_radps) {
+  imucal::sim::SimConfig config;
+  config.scale = {1.05, 0.95, 1.10};
+  config.bias_radps = bias_radps;
+  imucal::sim::ImuSimulator simulator(config);
+  imucal::Resampler resampler(200.0);
+  std::vector<imucal::Tick> out;
+  imucal::ImuSample sample;
+  while (simulator.next(sample))
+    if (auto tick = resampler.push(sample)) out.push_back(*tick);
+  return out;
+}
+
+// The scale-only model is for a gyro whose offsets are already removed: its experiment has
+// none (with them the model never sees a static interval, and the step does nothing).
+const std::vector<imucal::Tick>& paper_ticks(imucal::filter::GyroModel model) {
+  static const std::vector<imucal::Tick> with_offsets = simulate_paper({0.02, -0.03, 0.015});
+  static const std::vector<imucal::Tick> without_offsets = simulate_paper({0.0, 0.0, 0.0});
+  return model == imucal::filter::GyroModel::scale ? without_offsets : with_offsets;
 }
 
 void filter_step(benchmark::State& state, imucal::filter::Method method,
@@ -32,7 +37,7 @@ void filter_step(benchmark::State& state, imucal::filter::Method method,
   imucal::filter::FilterOptions options;
   options.method = method;
   options.model = model;
-  const auto& ticks = paper_ticks();
+  const auto& ticks = paper_ticks(model);
   auto calibrator = imucal::filter::make_calibrator(options);
   std::size_t i = 0;
   for (auto _ : state) {

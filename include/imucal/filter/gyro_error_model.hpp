@@ -56,25 +56,6 @@ struct GyroErrorModel {
     return d;
   }
 
-  // A·D for a 3×3 A, without forming D (the preintegration's per-tick Jr·D·dt)
-  static RateJacobian times_rate_jacobian(const Eigen::Matrix3d& a, const Params& theta,
-                                          const Eigen::Vector3d& m) {
-    RateJacobian ad;
-    const Eigen::Vector3d centred = m - bias(theta);
-    if constexpr (kParams == 12) {
-      for (int row = 0; row < 3; ++row)
-        ad.template middleCols<3>(3 * row) = a.col(row) * centred.transpose();
-      ad.template middleCols<3>(kBiasIndex) = -(a * inverse_scale(theta));
-    } else {
-      // W is diagonal: A·diag(·) scales A's columns
-      for (int col = 0; col < 3; ++col) {
-        ad.col(col) = a.col(col) * centred[col];
-        if constexpr (kHasBias) ad.col(kBiasIndex + col) = a.col(col) * -theta[col];
-      }
-    }
-    return ad;
-  }
-
   // ∂b/∂θ
   static RateJacobian bias_jacobian() {
     RateJacobian j = RateJacobian::Zero();

@@ -21,17 +21,34 @@ template <int kParams>
 struct GyroPreintegration {
   using Model = GyroErrorModel<kParams>;
   Eigen::Matrix3d delta_R = Eigen::Matrix3d::Identity();  // R_start_from_end
-  Eigen::Matrix<double, 3, kParams> jacobian = Eigen::Matrix<double, 3, kParams>::Zero();
+  // ΔR·J: the Jacobian of the end attitude in the stretch's start frame (see integrate())
+  Eigen::Matrix<double, 3, kParams> start_frame_jacobian =
+      Eigen::Matrix<double, 3, kParams>::Zero();
   double noise_var_rad2 = 0.0;  // per axis
   double duration_s = 0.0;
   double rotation_rad = 0.0;    // total angle turned (sum of |ω|·dt), for the model-error term
 
   void reset() { *this = GyroPreintegration{}; }
 
-  // One gyro tick: ΔR_{k+1} = ΔR_k·Exp(φ), J_{k+1} = Exp(φ)ᵀ·J_k + Jr(φ)·D(m)·dt with
-  // φ = ω(θ, m)·dt. Spelt out over plain arrays with fully unrolled loops: it runs once per
-  // tick and again for every re-integration of a stretch, and at -O2 neither Eigen's small
-  // product kernels nor rolled loops keep the 3×3 and 3×kParams matrices in registers.
+  // J = ∂Log(ΔR(θ)⁻¹·ΔR(θ + δθ))/∂δθ, in the end frame: ΔR(θ + δθ) ≈ ΔR(θ)·Exp(J·δθ).
+  Eigen::Matrix<double, 3, kParams> jacobian() const {
+    return delta_R.transpose().lazyProduct(start_frame_jacobian);
+  }
+
+  // The first-order move to θ + δθ, given correction_rad = J·δθ: ΔR ← ΔR·Exp(J·δθ), with the
+  // end-frame Jacobian kept as it is.
+  void move_first_order(const Eigen::Vector3d& correction_rad) {
+    const Eigen::Matrix<double, 3, kParams> end_frame_jacobian = jacobian();
+    delta_R = delta_R * so3::exp(correction_rad);
+    start_frame_jacobian = delta_R.lazyProduct(end_frame_jacobian);
+  }
+
+  // One gyro tick, φ = ω(θ, m)·dt: ΔR_{k+1} = ΔR_k·Exp(φ) and J_{k+1} = Exp(φ)ᵀ·J_k + Jr(φ)·D(m)·dt.
+  // The Jacobian is kept in the start frame, K = ΔR·J, where the recursion needs no rotation of
+  // the old Jacobian: K_{k+1} = K_k + ΔR_{k+1}·Jr(φ)·D(m)·dt. Spelt out over plain arrays with
+  // fully unrolled loops: it runs once per tick and again for every re-integration of a
+  // stretch, and at -O2 neither Eigen's small product kernels nor rolled loops keep the 3×3
+  // and 3×kParams matrices in registers.
   void integrate(const typename Model::Params& theta, const Eigen::Vector3d& measured_radps,
                  double dt_s, double gyro_noise_var_radps2) {
     const Eigen::Vector3d centred = measured_radps - Model::bias(theta);
@@ -60,38 +77,7 @@ struct GyroPreintegration {
         jr_dt[r][c] = (jr_dt[r][c] - k.b * skew[r][c]) * dt_s;
       }
     }
-    // Jr·D·dt, D = ∂ω/∂θ (gyro_error_model.hpp)
-    double next_jacobian[3][kParams];
-    IMUCAL_UNROLL(3)
-    for (int r = 0; r < 3; ++r) {
-      if constexpr (kParams == 12) {
-        IMUCAL_UNROLL(3)
-        for (int i = 0; i < 3; ++i) {
-          IMUCAL_UNROLL(3)
-          for (int j = 0; j < 3; ++j) {
-            next_jacobian[r][3 * i + j] = jr_dt[r][i] * centred[j];
-            next_jacobian[r][Model::kBiasIndex + j] =
-                (i == 0 ? 0.0 : next_jacobian[r][Model::kBiasIndex + j]) -
-                jr_dt[r][i] * theta[3 * i + j];
-          }
-        }
-      } else {
-        IMUCAL_UNROLL(3)
-        for (int j = 0; j < 3; ++j) {
-          next_jacobian[r][j] = jr_dt[r][j] * centred[j];
-          if constexpr (Model::kHasBias)
-            next_jacobian[r][Model::kBiasIndex + j] = -jr_dt[r][j] * theta[j];
-        }
-      }
-    }
-    // + Exp(φ)ᵀ·J_k
-    IMUCAL_UNROLL(12)
-    for (int c = 0; c < kParams; ++c) {
-      IMUCAL_UNROLL(3)
-      for (int r = 0; r < 3; ++r)
-        next_jacobian[r][c] += step[0][r] * jacobian(0, c) + step[1][r] * jacobian(1, c) +
-                               step[2][r] * jacobian(2, c);
-    }
+    // ΔR_{k+1} = ΔR_k·Exp(φ)
     double next_delta_R[3][3];
     IMUCAL_UNROLL(3)
     for (int r = 0; r < 3; ++r) {
@@ -100,10 +86,34 @@ struct GyroPreintegration {
         next_delta_R[r][c] = delta_R(r, 0) * step[0][c] + delta_R(r, 1) * step[1][c] +
                              delta_R(r, 2) * step[2][c];
     }
+    // G = ΔR_{k+1}·Jr(φ)·dt, then K += G·D with D = ∂ω/∂θ (gyro_error_model.hpp)
+    double g[3][3];
     IMUCAL_UNROLL(3)
     for (int r = 0; r < 3; ++r) {
-      IMUCAL_UNROLL(12)
-      for (int c = 0; c < kParams; ++c) jacobian(r, c) = next_jacobian[r][c];
+      IMUCAL_UNROLL(3)
+      for (int c = 0; c < 3; ++c)
+        g[r][c] = next_delta_R[r][0] * jr_dt[0][c] + next_delta_R[r][1] * jr_dt[1][c] +
+                  next_delta_R[r][2] * jr_dt[2][c];
+    }
+    IMUCAL_UNROLL(3)
+    for (int r = 0; r < 3; ++r) {
+      if constexpr (kParams == 12) {
+        IMUCAL_UNROLL(3)
+        for (int i = 0; i < 3; ++i) {
+          IMUCAL_UNROLL(3)
+          for (int j = 0; j < 3; ++j) {
+            start_frame_jacobian(r, 3 * i + j) += g[r][i] * centred[j];
+            start_frame_jacobian(r, Model::kBiasIndex + j) -= g[r][i] * theta[3 * i + j];
+          }
+        }
+      } else {
+        IMUCAL_UNROLL(3)
+        for (int j = 0; j < 3; ++j) {
+          start_frame_jacobian(r, j) += g[r][j] * centred[j];
+          if constexpr (Model::kHasBias)
+            start_frame_jacobian(r, Model::kBiasIndex + j) -= g[r][j] * theta[j];
+        }
+      }
       IMUCAL_UNROLL(3)
       for (int c = 0; c < 3; ++c) delta_R(r, c) = next_delta_R[r][c];
     }

@@ -32,6 +32,32 @@ Covariance<M> spd_inverse(const Covariance<M>& S, const Eigen::LLT<Covariance<M>
   else return llt.solve(Covariance<M>::Identity());
 }
 
+// The Joseph form (I − KC) P (I − KC)ᵀ + K R Kᵀ (eq. 7), right for any gain K, evaluated with
+// I − KC as the identity minus a rank-M term: X = (I − KC) P = P − K (P Cᵀ)ᵀ for a symmetric
+// P, then X (I − KC)ᵀ + K R Kᵀ = X + (K R − X Cᵀ) Kᵀ. O(N²M) products instead of O(N³).
+template <int N, int M>
+Covariance<N> joseph_covariance(const Covariance<N>& P, const Eigen::Matrix<double, N, M>& PCt,
+                                const Eigen::Matrix<double, N, M>& K,
+                                const MeasurementMatrix<M, N>& C, const Covariance<M>& R) {
+  const Covariance<N> X = P - K.lazyProduct(PCt.transpose());
+  const Eigen::Matrix<double, N, M> KR_minus_XCt = K.lazyProduct(R) - X.lazyProduct(C.transpose());
+  return X + KR_minus_XCt.lazyProduct(K.transpose());
+}
+
+// T P Tᵀ for T = [A; 0 I 0]: the attitude error's three rows mapped by A (3×N), the next
+// kOut − 3 rows (the parameters) kept; what follows them in P (augmented noise) is dropped.
+template <int kOut, int N>
+Covariance<kOut> map_attitude_rows(const Covariance<N>& P, const Eigen::Matrix<double, 3, N>& A) {
+  constexpr int kKept = kOut - 3;
+  const Eigen::Matrix<double, 3, N> AP = A.lazyProduct(P);
+  Covariance<kOut> out;
+  out.template topLeftCorner<3, 3>() = AP.lazyProduct(A.transpose());
+  out.template topRightCorner<3, kKept>() = AP.template middleCols<kKept>(3);
+  out.template bottomLeftCorner<kKept, 3>() = AP.template middleCols<kKept>(3).transpose();
+  out.template bottomRightCorner<kKept, kKept>() = P.template block<kKept, kKept>(3, 3);
+  return out;
+}
+
 // z: innovation y − C x; C: measurement matrix; R: measurement noise covariance.
 template <int N, int M>
 UpdateOutcome joseph_update(StateVector<N>& x, Covariance<N>& P, const StateVector<M>& z,
@@ -49,11 +75,8 @@ UpdateOutcome joseph_update(StateVector<N>& x, Covariance<N>& P, const StateVect
   // K = P Cᵀ S⁻¹
   const Eigen::Matrix<double, N, M> K = PCt.lazyProduct(S_inv);
   x += K * z;
-  const Covariance<N> I_KC = Covariance<N>::Identity() - K.lazyProduct(C);
-  const Covariance<N> joseph =
-      I_KC.lazyProduct(P).lazyProduct(I_KC.transpose()) + K.lazyProduct(R).lazyProduct(K.transpose());
-  P = joseph;
-  P = 0.5 * (P + P.transpose());
+  const Covariance<N> joseph = joseph_covariance<N, M>(P, PCt, K, C, R);
+  P = 0.5 * (joseph + joseph.transpose());
   outcome.applied = true;
   return outcome;
 }

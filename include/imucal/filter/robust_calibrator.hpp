@@ -31,6 +31,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -93,10 +94,27 @@ class RobustCalibrator final : public Calibrator {
     std::array<GyroTick, kMaxBlockTicks> ticks;
     int tick_count = 0;
     int mag_fix_ticks = 0;  // ticks up to and including the magnetic fix's tick
-    Eigen::Vector3d mag_fix_uT = Eigen::Vector3d::Zero();  // rotated to the fix's tick
-    double mag_fix_rate_radps = 0.0;  // |ω| at the fix, for its timing error
+    // the fix's field as measured, the rate then and the sample's age at the tick's end: the
+    // field is rotated to the tick's end only if the fix is used (later ticks may replace it)
+    Eigen::Vector3d mag_fix_measured_uT = Eigen::Vector3d::Zero();
+    Eigen::Vector3d mag_fix_rate_radps = Eigen::Vector3d::Zero();
+    double mag_fix_age_s = 0.0;
     bool has_mag_fix = false;
     bool candidate = false;
+
+    // A copy that leaves out the unused tail of the tick array (blocks are copied at every
+    // close, and most hold 10 of the 64 ticks).
+    void copy_used(const Block& from) {
+      std::copy_n(from.ticks.begin(), from.tick_count, ticks.begin());
+      stats = from.stats;
+      tick_count = from.tick_count;
+      mag_fix_ticks = from.mag_fix_ticks;
+      mag_fix_measured_uT = from.mag_fix_measured_uT;
+      mag_fix_rate_radps = from.mag_fix_rate_radps;
+      mag_fix_age_s = from.mag_fix_age_s;
+      has_mag_fix = from.has_mag_fix;
+      candidate = from.candidate;
+    }
   };
   // A direction observation: measured unit vector in body, its reference in nav.
   struct DirectionFix {
