@@ -579,15 +579,15 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
     }
     PHt = P0.lazyProduct(H.transpose());
     const Covariance<kMeas> S = H.lazyProduct(PHt) + R;
-    const Eigen::LLT<Covariance<kMeas>> llt(S);
-    if (llt.info() != Eigen::Success) {
+    const std::optional<Covariance<kMeas>> S_inverse = spd_inverse<kMeas>(S);
+    if (!S_inverse) {
       propagate_pending(track);
       return false;
     }
     if (iteration == 0) {
       // the innovation against the prior, linearised at the starting iterate
       const StateVector<kMeas> innovation = residual + H * xi;
-      const double nis = innovation.dot(llt.solve(innovation));  // once per fix
+      const double nis = innovation.dot(*S_inverse * innovation);  // once per fix
       for (int k = 0; k < kFixes; ++k)
         fixes[k].scale->observe(nis / kFixes, kDirectionDof, settings_.chi2_gate);
       if (!(nis <= settings_.chi2_gate * kFixes)) {
@@ -596,7 +596,7 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
         return false;
       }
     }
-    K = PHt.lazyProduct(spd_inverse<kMeas>(S, llt));
+    K = PHt.lazyProduct(*S_inverse);
     // ξ_{i+1} = K (r_i + H_i ξ_i): the iterated-EKF step from the prior
     const AugVector next = K * (residual + H * xi);
     const double step = (next - xi).norm();

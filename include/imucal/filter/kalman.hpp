@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace imucal::filter {
 
@@ -23,13 +24,26 @@ struct UpdateOutcome {
   double nis = 0.0;  // zᵀ S⁻¹ z, the normalised innovation squared
 };
 
-// S⁻¹ of a small symmetric positive definite S whose Cholesky factorisation succeeded: closed
-// form up to 4×4 (Eigen's fixed-size inverse; a triangular solve with a matrix right-hand side
-// costs several times more at these sizes), otherwise through the factorisation.
+// S⁻¹ of a small symmetric S, or nothing when S is not positive definite. Up to 3×3 the test is
+// Sylvester's criterion on the leading minors and the inverse is closed-form; up to 4×4 the
+// factorisation decides and the inverse is closed-form (a triangular solve with a matrix
+// right-hand side costs several times more at these sizes); beyond, both come from the
+// factorisation.
 template <int M>
-Covariance<M> spd_inverse(const Covariance<M>& S, const Eigen::LLT<Covariance<M>>& llt) {
-  if constexpr (M <= 4) return S.inverse();
-  else return llt.solve(Covariance<M>::Identity());
+std::optional<Covariance<M>> spd_inverse(const Covariance<M>& S) {
+  if constexpr (M == 1) {
+    if (!(S(0, 0) > 0.0)) return std::nullopt;
+  } else if constexpr (M == 2) {
+    if (!(S(0, 0) > 0.0 && S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0) > 0.0)) return std::nullopt;
+  } else if constexpr (M == 3) {
+    const double minor2 = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
+    if (!(S(0, 0) > 0.0 && minor2 > 0.0 && S.determinant() > 0.0)) return std::nullopt;
+  } else {
+    const Eigen::LLT<Covariance<M>> llt(S);
+    if (llt.info() != Eigen::Success) return std::nullopt;
+    if constexpr (M > 4) return Covariance<M>(llt.solve(Covariance<M>::Identity()));
+  }
+  return Covariance<M>(S.inverse());
 }
 
 // The Joseph form (I − KC) P (I − KC)ᵀ + K R Kᵀ (eq. 7), right for any gain K, evaluated with
@@ -66,10 +80,10 @@ UpdateOutcome joseph_update(StateVector<N>& x, Covariance<N>& P, const StateVect
   // small fixed-size products: coefficient-based (lazyProduct), not Eigen's blocked GEMM
   const Eigen::Matrix<double, N, M> PCt = P.lazyProduct(C.transpose());
   const Covariance<M> S = C.lazyProduct(PCt) + R;
-  const Eigen::LLT<Covariance<M>> llt(S);
   UpdateOutcome outcome;
-  if (llt.info() != Eigen::Success) return outcome;
-  const Covariance<M> S_inv = spd_inverse<M>(S, llt);
+  const std::optional<Covariance<M>> S_inverse = spd_inverse<M>(S);
+  if (!S_inverse) return outcome;
+  const Covariance<M>& S_inv = *S_inverse;
   outcome.nis = z.dot(S_inv * z);
   if (!(outcome.nis <= gate)) return outcome;
   // K = P Cᵀ S⁻¹
