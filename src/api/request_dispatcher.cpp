@@ -14,8 +14,12 @@ using Json = nlohmann::json;
 
 }  // namespace
 
+std::string to_text(const Json& message) {
+  return message.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
 std::string to_line(const Json& message) {
-  std::string line = message.dump(-1, ' ', false, Json::error_handler_t::replace);
+  std::string line = to_text(message);
   line.push_back('\n');
   return line;
 }
@@ -46,70 +50,81 @@ std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscript
                                        : "parse error: a number in the request is out of range"));
   }
   if (!message.is_array()) {
-    const auto reply = handle_request(message, subscription);
-    return reply ? to_line(*reply) : std::string();
+    auto reply = handle_request(message, subscription);
+    if (!reply) return {};
+    reply->push_back('\n');
+    return std::move(*reply);
   }
   if (message.empty()) {
     count(counters_.requests);
     return to_line(error(nullptr, rpc_code::kInvalidRequest, "empty batch"));
   }
-  Json replies = Json::array();
+  std::string replies;
   for (const Json& request : message) {
-    if (auto reply = handle_request(request, subscription)) replies.push_back(std::move(*reply));
+    if (auto reply = handle_request(request, subscription)) {
+      replies += replies.empty() ? '[' : ',';
+      replies += *reply;
+    }
   }
-  return replies.empty() ? std::string() : to_line(replies);
+  if (!replies.empty()) replies += "]\n";
+  return replies;
 }
 
-std::optional<Json> RequestDispatcher::handle_request(const Json& request,
-                                                      WatchSubscription& subscription) {
+std::optional<std::string> RequestDispatcher::handle_request(const Json& request,
+                                                             WatchSubscription& subscription) {
   count(counters_.requests);
   if (!request.is_object())
-    return error(nullptr, rpc_code::kInvalidRequest, "a request must be a JSON object");
+    return to_text(error(nullptr, rpc_code::kInvalidRequest, "a request must be a JSON object"));
   const auto id_it = request.find("id");
   const bool is_notification = id_it == request.end();
   Json id = nullptr;
   if (!is_notification) {
     if (!id_it->is_string() && !id_it->is_number() && !id_it->is_null())
-      return error(nullptr, rpc_code::kInvalidRequest, "'id' must be a string, number or null");
+      return to_text(
+          error(nullptr, rpc_code::kInvalidRequest, "'id' must be a string, number or null"));
     id = *id_it;
   }
   const auto version = request.find("jsonrpc");
   if (version == request.end() || *version != "2.0")
-    return error(id, rpc_code::kInvalidRequest, "'jsonrpc' must be \"2.0\"");
+    return to_text(error(id, rpc_code::kInvalidRequest, "'jsonrpc' must be \"2.0\""));
   const auto method = request.find("method");
   if (method == request.end() || !method->is_string())
-    return error(id, rpc_code::kInvalidRequest, "'method' must be a string");
+    return to_text(error(id, rpc_code::kInvalidRequest, "'method' must be a string"));
 
-  std::optional<Json> reply;
+  std::string reply;
   const auto params = request.find("params");
   if (params != request.end() && !params->is_object()) {
-    reply = error(id, rpc_code::kInvalidParams, "'params' must be an object");
+    reply = to_text(error(id, rpc_code::kInvalidParams, "'params' must be an object"));
   } else {
     try {
-      Json result = invoke(method->get_ref<const std::string&>(),
-                           params == request.end() ? Json(nullptr) : *params, subscription);
-      reply = Json{{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}};
+      const std::string result = invoke(method->get_ref<const std::string&>(),
+                                        params == request.end() ? Json(nullptr) : *params,
+                                        subscription);
+      // {"id":…,"jsonrpc":"2.0","result":…}, spliced: the result may be text already
+      reply = "{\"id\":" + to_text(id) + ",\"jsonrpc\":\"2.0\",\"result\":" + result + "}";
     } catch (const RpcError& e) {
-      reply = error(id, e.code(), e.what());
+      reply = to_text(error(id, e.code(), e.what()));
     } catch (const std::exception& e) {
-      reply = error(id, rpc_code::kInternalError, std::string("internal error: ") + e.what());
+      reply = to_text(
+          error(id, rpc_code::kInternalError, std::string("internal error: ") + e.what()));
     }
   }
   if (is_notification) return std::nullopt;
   return reply;
 }
 
-Json RequestDispatcher::invoke(const std::string& method, const Json& params,
-                               WatchSubscription& subscription) {
+std::string RequestDispatcher::invoke(const std::string& method, const Json& params,
+                                      WatchSubscription& subscription) {
   if (method == "watch") {
     subscription.start(parse_watch_params(params, handler_, options_));
-    return Json{{"watching", true}};
+    return to_text(Json{{"watching", true}});
   }
   if (method == "unwatch") {
     subscription.stop();
-    return Json{{"watching", false}};
+    return to_text(Json{{"watching", false}});
   }
-  return handler_.call(method, params);
+  if (auto text = handler_.call_text(method, params)) return std::move(*text);
+  return to_text(handler_.call(method, params));
 }
 
 }  // namespace imucal::api

@@ -20,6 +20,8 @@ namespace imucal::api {
 // The serialisation every message of the server uses: compact, one line, LF-terminated;
 // invalid UTF-8 in strings is replaced rather than thrown.
 std::string to_line(const nlohmann::json& message);
+// The same without the line end.
+std::string to_text(const nlohmann::json& message);
 // {"jsonrpc":"2.0","id":id,"error":{"code":code,"message":message}}
 nlohmann::json error_reply(const nlohmann::json& id, int code, const std::string& message);
 
@@ -33,10 +35,12 @@ class RequestDispatcher {
   std::string handle_line(std::string_view line, WatchSubscription& subscription);
 
  private:
-  std::optional<nlohmann::json> handle_request(const nlohmann::json& request,
-                                               WatchSubscription& subscription);
-  nlohmann::json invoke(const std::string& method, const nlohmann::json& params,
-                        WatchSubscription& subscription);
+  // One request's reply as compact JSON text (no line end), or nothing for a notification.
+  std::optional<std::string> handle_request(const nlohmann::json& request,
+                                            WatchSubscription& subscription);
+  // The result as compact JSON text.
+  std::string invoke(const std::string& method, const nlohmann::json& params,
+                     WatchSubscription& subscription);
   nlohmann::json error(const nlohmann::json& id, int code, const std::string& message);
 
   RpcHandler& handler_;

@@ -85,18 +85,20 @@ class RpcServer::Impl {
     add_listener<asio::ip::tcp>(std::move(acceptor), host_port);
   }
 
-  void publish(std::string_view stream, std::string_view device, const nlohmann::json& params) {
+  // write_params(line) appends the params' JSON text; called once, only when someone watches.
+  template <typename WriteParams>
+  void publish(std::string_view stream, std::string_view device, const WriteParams& write_params) {
     SharedBytes bytes;
     const auto now = RpcConnection::Clock::now();
     for (const auto& connection : manager_.connections()) {
       if (!connection->wants(stream, device)) continue;
-      // Serialised once, only when someone watches.
-      // (spliced as text: wrapping params in another json object would copy it first)
+      // Serialised once and spliced as text (wrapping params in another json object would
+      // copy it first).
       if (!bytes) {
         std::string line = "{\"jsonrpc\":\"2.0\",\"method\":";
         line += nlohmann::json(stream).dump();
         line += ",\"params\":";
-        line += params.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+        write_params(line);
         line += "}\n";
         bytes = std::make_shared<const std::string>(std::move(line));
       }
@@ -182,7 +184,13 @@ void RpcServer::adopt_unix_listener(int fd) { impl_->adopt_unix_listener(fd); }
 void RpcServer::listen_tcp(const std::string& host_port) { impl_->listen_tcp(host_port); }
 void RpcServer::publish(std::string_view stream, std::string_view device,
                         const nlohmann::json& params) {
-  impl_->publish(stream, device, params);
+  impl_->publish(stream, device, [&](std::string& line) {
+    line += params.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  });
+}
+void RpcServer::publish_text(std::string_view stream, std::string_view device,
+                             std::string_view params) {
+  impl_->publish(stream, device, [&](std::string& line) { line += params; });
 }
 double RpcServer::watch_rate_hz(std::string_view stream, std::string_view device) const {
   return impl_->watch_rate_hz(stream, device);

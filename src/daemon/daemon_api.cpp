@@ -71,18 +71,25 @@ nlohmann::json DaemonApi::status() const {
           {"devices", devices_.status_json()}};
 }
 
+std::optional<std::string> DaemonApi::call_text(std::string_view method,
+                                                const nlohmann::json& params) {
+  if (method != "calibration") return std::nullopt;
+  const std::string name = device_param(params, false);
+  if (!name.empty()) return filter::to_json_text(devices_.calibration(name));
+  std::string all = "[";
+  for (const auto& n : devices_.names()) {
+    if (all.size() > 1) all += ',';
+    all += filter::to_json_text(devices_.calibration(n));
+  }
+  return all + "]";
+}
+
 nlohmann::json DaemonApi::call(std::string_view method, const nlohmann::json& params) {
   if (method == "version")
     return {{"name", "imucald"}, {"version", std::string(program_version())}, {"api", kApiVersion}};
   if (method == "status") return status();
   if (method == "devices") return devices_.devices_json();
-  if (method == "calibration") {
-    const std::string name = device_param(params, false);
-    if (!name.empty()) return filter::to_json(devices_.calibration(name));
-    nlohmann::json all = nlohmann::json::array();
-    for (const auto& n : devices_.names()) all.push_back(filter::to_json(devices_.calibration(n)));
-    return all;
-  }
+  if (method == "calibration") return nlohmann::json::parse(*call_text(method, params));
   if (method == "reset") {
     const std::string name = device_param(params, true);
     devices_.reset(name);

@@ -1,6 +1,8 @@
 #include "imucal/filter/calibration.hpp"
 
+#include <charconv>
 #include <cmath>
+#include <string_view>
 #include <nlohmann/json.hpp>
 
 #include "imucal/error.hpp"
@@ -10,9 +12,62 @@ namespace {
 
 double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0; }
 
-nlohmann::json vector_json(const Eigen::Vector3d& v) {
-  return nlohmann::json::array({finite_or_zero(v.x()), finite_or_zero(v.y()), finite_or_zero(v.z())});
-}
+// Compact JSON text written straight out (the calibration object goes with every `calibration`
+// reply and notification): keys in nlohmann::json's sorted order, doubles in their shortest
+// round-trip form, always with a fraction or an exponent so that they read back as doubles.
+class CalibrationText {
+ public:
+  void key(std::string_view name) {
+    out_ += first_ ? "{\"" : ",\"";
+    first_ = false;
+    out_ += name;
+    out_ += "\":";
+  }
+  void number(double value) {
+    char buffer[32];
+    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, finite_or_zero(value));
+    const std::string_view text(buffer, ec == std::errc() ? static_cast<std::size_t>(end - buffer) : 0);
+    out_ += text;
+    if (text.find_first_of(".e") == std::string_view::npos) out_ += ".0";
+  }
+  void integer(std::uint64_t value) { out_ += std::to_string(value); }
+  void boolean(bool value) { out_ += value ? "true" : "false"; }
+  void vector_of_booleans(const std::array<bool, 3>& v) {
+    out_ += '[';
+    for (int i = 0; i < 3; ++i) {
+      if (i > 0) out_ += ',';
+      boolean(v[i]);
+    }
+    out_ += ']';
+  }
+  void string(std::string_view value) {
+    out_ += nlohmann::json(value).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  }
+  void vector(const Eigen::Vector3d& v) {
+    out_ += '[';
+    for (int i = 0; i < 3; ++i) {
+      if (i > 0) out_ += ',';
+      number(v[i]);
+    }
+    out_ += ']';
+  }
+  void matrix(const Eigen::Matrix3d& m) {
+    out_ += '[';
+    for (int r = 0; r < 3; ++r) {
+      if (r > 0) out_ += ',';
+      vector(m.row(r).transpose());
+    }
+    out_ += ']';
+  }
+  std::string finish() && {
+    out_ += '}';
+    return std::move(out_);
+  }
+
+ private:
+  std::string out_;
+  bool first_ = true;
+};
 
 Eigen::Vector3d vector_from(const nlohmann::json& object, const char* key) {
   const auto it = object.find(key);
@@ -33,31 +88,44 @@ Eigen::Vector3d Calibration::correct(const Eigen::Vector3d& measured_radps) cons
   return matrix.inverse() * (measured_radps - bias_radps);
 }
 
-nlohmann::json to_json(const Calibration& c) {
-  nlohmann::json j;
-  j["device"] = c.device;
-  j["method"] = std::string(to_string(c.method));
-  j["model"] = std::string(to_string(c.model));
-  j["reference"] = std::string(to_string(c.reference));
-  j["scale"] = vector_json(c.matrix.diagonal());
-  j["scale_sigma"] = vector_json(c.scale_sigma);
-  j["bias_radps"] = vector_json(c.bias_radps);
-  j["bias_sigma_radps"] = vector_json(c.bias_sigma_radps);
-  nlohmann::json matrix = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) matrix.push_back(vector_json(c.matrix.row(r).transpose()));
-  j["matrix"] = matrix;
+std::string to_json_text(const Calibration& c) {
+  CalibrationText t;  // keys in sorted order
+  t.key("bias_radps");
+  t.vector(c.bias_radps);
+  t.key("bias_sigma_radps");
+  t.vector(c.bias_sigma_radps);
+  t.key("converged");
+  t.boolean(c.converged);
+  t.key("device");
+  t.string(c.device);
+  t.key("matrix");
+  t.matrix(c.matrix);
   if (c.model == GyroModel::full) {
-    nlohmann::json sigma = nlohmann::json::array();
-    for (int r = 0; r < 3; ++r) sigma.push_back(vector_json(c.matrix_sigma.row(r).transpose()));
-    j["matrix_sigma"] = sigma;
+    t.key("matrix_sigma");
+    t.matrix(c.matrix_sigma);
   }
-  j["observable"] = {c.observable[0], c.observable[1], c.observable[2]};
-  j["converged"] = c.converged;
-  j["samples"] = c.samples;
-  j["updates"] = c.updates;
-  j["time_s"] = finite_or_zero(c.time_s);
-  return j;
+  t.key("method");
+  t.string(to_string(c.method));
+  t.key("model");
+  t.string(to_string(c.model));
+  t.key("observable");
+  t.vector_of_booleans(c.observable);
+  t.key("reference");
+  t.string(to_string(c.reference));
+  t.key("samples");
+  t.integer(c.samples);
+  t.key("scale");
+  t.vector(c.matrix.diagonal());
+  t.key("scale_sigma");
+  t.vector(c.scale_sigma);
+  t.key("time_s");
+  t.number(c.time_s);
+  t.key("updates");
+  t.integer(c.updates);
+  return std::move(t).finish();
 }
+
+nlohmann::json to_json(const Calibration& c) { return nlohmann::json::parse(to_json_text(c)); }
 
 Calibration calibration_from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw InputError("calibration: not a JSON object");

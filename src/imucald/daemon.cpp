@@ -188,7 +188,8 @@ class Daemon::Impl {
   void publish_snapshots() {
     devices_.poll([&](const daemon::DeviceConfig& device, const daemon::DeviceSnapshot& snapshot) {
       if (server_->watch_rate_hz("calibration", device.name) > 0.0)
-        server_->publish("calibration", device.name, filter::to_json(snapshot.calibration));
+        server_->publish_text("calibration", device.name,
+                              filter::to_json_text(snapshot.calibration));
       if (snapshot.last_sample.present != 0 && server_->watch_rate_hz("sample", device.name) > 0.0)
         server_->publish("sample", device.name, daemon::sample_notification(device.name, snapshot));
     });

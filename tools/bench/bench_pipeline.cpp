@@ -64,7 +64,7 @@ void BM_CalibrationToJsonText(benchmark::State& state) {
   const filter::Calibration c = example_calibration();
   std::size_t bytes = 0;
   for (auto _ : state) {
-    const std::string text = filter::to_json(c).dump();
+    const std::string text = filter::to_json_text(c);
     bytes += text.size();
     benchmark::DoNotOptimize(text.data());
   }

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -40,6 +41,15 @@ class RpcHandler {
   // (a JSON object, or null when the request had none). Throws RpcError(kMethodNotFound) for
   // methods it does not know.
   virtual nlohmann::json call(std::string_view method, const nlohmann::json& params) = 0;
+  // The same result already written as compact JSON text, for the methods a handler serialises
+  // itself (frequent replies, written without building a tree); nothing for the others, which
+  // are then answered by call(). Throws as call() does.
+  virtual std::optional<std::string> call_text(std::string_view method,
+                                               const nlohmann::json& params) {
+    (void)method;
+    (void)params;
+    return std::nullopt;
+  }
   // Whether `device` names a configured device (validates watch's "device").
   virtual bool has_device(std::string_view device) const = 0;
 };

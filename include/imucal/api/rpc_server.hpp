@@ -56,6 +56,8 @@ class RpcServer {
   // when the client's period has elapsed. The message is serialised at most once per call and
   // shared between clients. Call on the io thread, at any rate.
   void publish(std::string_view stream, std::string_view device, const nlohmann::json& params);
+  // The same with params already written as compact JSON text (see filter::to_json_text).
+  void publish_text(std::string_view stream, std::string_view device, std::string_view params);
 
   // The highest rate (Hz) any client watches (stream, device) at; 0 when nobody does. The
   // daemon polls its worker at that rate and builds notifications only for watched streams.

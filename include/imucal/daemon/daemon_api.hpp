@@ -20,6 +20,9 @@ class DaemonApi final : public api::RpcHandler {
   DaemonApi(DeviceManager& devices, const Worker& worker, ServerStatsSource server_stats);
 
   nlohmann::json call(std::string_view method, const nlohmann::json& params) override;
+  // `calibration`, written without a json tree (the reply clients poll most).
+  std::optional<std::string> call_text(std::string_view method,
+                                       const nlohmann::json& params) override;
   bool has_device(std::string_view device) const override { return devices_.has(device); }
 
   nlohmann::json status() const;

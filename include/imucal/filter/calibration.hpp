@@ -36,6 +36,9 @@ struct Calibration {
 
 // SPEC §3 JSON (no nulls: non-finite numbers are written as 0 and never expected).
 nlohmann::json to_json(const Calibration& calibration);
+// The same JSON value as compact text, written without building the tree (the form the socket
+// sends). Every double reads back exactly and as a double.
+std::string to_json_text(const Calibration& calibration);
 // Reads a calibration object; throws InputError naming the missing or malformed key.
 Calibration calibration_from_json(const nlohmann::json& object);
 
