@@ -17,11 +17,54 @@ double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0;
 // round-trip form, always with a fraction or an exponent so that they read back as doubles.
 class CalibrationText {
  public:
+  void field(std::string_view name, const Eigen::Vector3d& v) {
+    key(name);
+    list(3, [&](int i) { number(v[i]); });
+  }
+  void field(std::string_view name, const Eigen::Matrix3d& m) {
+    key(name);
+    list(3, [&](int r) { list(3, [&](int c) { number(m(r, c)); }); });
+  }
+  void field(std::string_view name, const std::array<bool, 3>& flags) {
+    key(name);
+    list(3, [&](int i) { boolean(flags[static_cast<std::size_t>(i)]); });
+  }
+  void field(std::string_view name, bool flag) {
+    key(name);
+    boolean(flag);
+  }
+  void field(std::string_view name, std::uint64_t count) {
+    key(name);
+    out_ += std::to_string(count);
+  }
+  void field(std::string_view name, double value) {
+    key(name);
+    number(value);
+  }
+  void field(std::string_view name, std::string_view text) {
+    key(name);
+    out_ += nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  }
+  std::string finish() && {
+    out_ += '}';
+    return std::move(out_);
+  }
+
+ private:
   void key(std::string_view name) {
     out_ += first_ ? "{\"" : ",\"";
     first_ = false;
     out_ += name;
     out_ += "\":";
+  }
+  template <typename WriteElement>
+  void list(int count, const WriteElement& write_element) {
+    out_ += '[';
+    for (int i = 0; i < count; ++i) {
+      if (i > 0) out_ += ',';
+      write_element(i);
+    }
+    out_ += ']';
   }
   void number(double value) {
     char buffer[32];
@@ -30,41 +73,8 @@ class CalibrationText {
     out_ += text;
     if (text.find_first_of(".e") == std::string_view::npos) out_ += ".0";
   }
-  void integer(std::uint64_t value) { out_ += std::to_string(value); }
   void boolean(bool value) { out_ += value ? "true" : "false"; }
-  void vector_of_booleans(const std::array<bool, 3>& v) {
-    out_ += '[';
-    for (int i = 0; i < 3; ++i) {
-      if (i > 0) out_ += ',';
-      boolean(v[i]);
-    }
-    out_ += ']';
-  }
-  void string(std::string_view value) {
-    out_ += nlohmann::json(value).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  }
-  void vector(const Eigen::Vector3d& v) {
-    out_ += '[';
-    for (int i = 0; i < 3; ++i) {
-      if (i > 0) out_ += ',';
-      number(v[i]);
-    }
-    out_ += ']';
-  }
-  void matrix(const Eigen::Matrix3d& m) {
-    out_ += '[';
-    for (int r = 0; r < 3; ++r) {
-      if (r > 0) out_ += ',';
-      vector(m.row(r).transpose());
-    }
-    out_ += ']';
-  }
-  std::string finish() && {
-    out_ += '}';
-    return std::move(out_);
-  }
 
- private:
   std::string out_;
   bool first_ = true;
 };
@@ -90,38 +100,21 @@ Eigen::Vector3d Calibration::correct(const Eigen::Vector3d& measured_radps) cons
 
 std::string to_json_text(const Calibration& c) {
   CalibrationText t;  // keys in sorted order
-  t.key("bias_radps");
-  t.vector(c.bias_radps);
-  t.key("bias_sigma_radps");
-  t.vector(c.bias_sigma_radps);
-  t.key("converged");
-  t.boolean(c.converged);
-  t.key("device");
-  t.string(c.device);
-  t.key("matrix");
-  t.matrix(c.matrix);
-  if (c.model == GyroModel::full) {
-    t.key("matrix_sigma");
-    t.matrix(c.matrix_sigma);
-  }
-  t.key("method");
-  t.string(to_string(c.method));
-  t.key("model");
-  t.string(to_string(c.model));
-  t.key("observable");
-  t.vector_of_booleans(c.observable);
-  t.key("reference");
-  t.string(to_string(c.reference));
-  t.key("samples");
-  t.integer(c.samples);
-  t.key("scale");
-  t.vector(c.matrix.diagonal());
-  t.key("scale_sigma");
-  t.vector(c.scale_sigma);
-  t.key("time_s");
-  t.number(c.time_s);
-  t.key("updates");
-  t.integer(c.updates);
+  t.field("bias_radps", c.bias_radps);
+  t.field("bias_sigma_radps", c.bias_sigma_radps);
+  t.field("converged", c.converged);
+  t.field("device", c.device);
+  t.field("matrix", c.matrix);
+  if (c.model == GyroModel::full) t.field("matrix_sigma", c.matrix_sigma);
+  t.field("method", to_string(c.method));
+  t.field("model", to_string(c.model));
+  t.field("observable", c.observable);
+  t.field("reference", to_string(c.reference));
+  t.field("samples", c.samples);
+  t.field("scale", Eigen::Vector3d(c.matrix.diagonal()));
+  t.field("scale_sigma", c.scale_sigma);
+  t.field("time_s", c.time_s);
+  t.field("updates", c.updates);
   return std::move(t).finish();
 }
 
