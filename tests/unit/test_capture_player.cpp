@@ -205,7 +205,7 @@ TEST(capture_player, raw_dumps_arrive_at_the_baud_rate) {
   TempDir dir;
   protocol::WitmotionEncoder encoder;
   std::vector<std::uint8_t> bytes;
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < 1000; ++i) {  // 11,000 bytes: read in three chunks
     ImuSample s;
     s.present = ImuSample::kGyro;
     encoder.encode(s, bytes);
@@ -220,13 +220,12 @@ TEST(capture_player, raw_dumps_arrive_at_the_baud_rate) {
   Collected got;
   while (player.play(nanoseconds(0), got.sink)) {
   }
-  ASSERT_EQ(got.samples.size(), 100u);
-  // Each frame carries the arrival time of the chunk that completed it (at most 16 bytes, i.e.
-  // 1.5 frames, late).
+  ASSERT_EQ(got.samples.size(), 1000u);
+  // Each frame carries the time its last byte came on the line, wherever the chunks the file
+  // is read in end (to 1 us: nanosecond rounding of the byte times).
   for (std::size_t i = 0; i < got.samples.size(); ++i) {
     const double end_s = 0.1 * static_cast<double>(i + 1);
-    EXPECT_GE(got.samples[i].time_ns, static_cast<std::int64_t>(end_s * 1e9) - 1);
-    EXPECT_LE(got.samples[i].time_ns, static_cast<std::int64_t>((end_s + 16 / 110.0) * 1e9));
+    EXPECT_NEAR(static_cast<double>(got.samples[i].time_ns), end_s * 1e9, 1e3) << i;
   }
 }
 
