@@ -80,7 +80,9 @@ std::chrono::steady_clock::duration SerialReader::read_period() const {
 }
 
 void SerialReader::read_on_timer() {
-  const std::int64_t now_ns = monotonic_now_ns();
+  const auto now = std::chrono::steady_clock::now();  // CLOCK_MONOTONIC, as arrival times are
+  const std::int64_t now_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count();
   // The line's byte rate since the last timer decides whether the grid is slow enough.
   if (timer_set_ns_ != 0 && now_ns > timer_set_ns_) {
     const double bytes_per_ns =
@@ -91,7 +93,7 @@ void SerialReader::read_on_timer() {
   }
   timer_set_ns_ = now_ns;
   bytes_since_timer_ = 0;
-  coalescing_timer_.expires_at(wake_point_after(std::chrono::steady_clock::now(), read_period()));
+  coalescing_timer_.expires_at(wake_point_after(now, read_period()));
   coalescing_timer_.async_wait([this](const asio_error_code& wait_error) {
     if (wait_error || stopping() || !port_.is_open()) return;
     read_available();
