@@ -100,8 +100,13 @@ std::optional<std::string> RequestDispatcher::handle_request(const Json& request
       const std::string result = invoke(method->get_ref<const std::string&>(),
                                         params == request.end() ? Json(nullptr) : *params,
                                         subscription);
-      // {"id":…,"jsonrpc":"2.0","result":…}, spliced: the result may be text already
-      reply = "{\"id\":" + to_text(id) + ",\"jsonrpc\":\"2.0\",\"result\":" + result + "}";
+      // {"id":…,"jsonrpc":"2.0","result":…}, spliced: the result may be text already. One
+      // allocation, with room for the line end that handle_line adds.
+      const std::string id_text = to_text(id);
+      constexpr std::string_view kIdKey = "{\"id\":";
+      constexpr std::string_view kResultKey = ",\"jsonrpc\":\"2.0\",\"result\":";
+      reply.reserve(kIdKey.size() + id_text.size() + kResultKey.size() + result.size() + 2);
+      reply.append(kIdKey).append(id_text).append(kResultKey).append(result).push_back('}');
     } catch (const RpcError& e) {
       reply = to_text(error(id, e.code(), e.what()));
     } catch (const std::exception& e) {

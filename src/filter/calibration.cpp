@@ -1,5 +1,6 @@
 #include "imucal/filter/calibration.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <string_view>
@@ -17,6 +18,8 @@ double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0;
 // round-trip form, always with a fraction or an exponent so that they read back as doubles.
 class CalibrationText {
  public:
+  // A whole object is about 400 bytes (600 with matrix_sigma): one allocation.
+  CalibrationText() { out_.reserve(768); }
   void field(std::string_view name, const Eigen::Vector3d& v) {
     key(name);
     list(3, [&](int i) { number(v[i]); });
@@ -43,7 +46,13 @@ class CalibrationText {
   }
   void field(std::string_view name, std::string_view text) {
     key(name);
-    out_ += nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    if (plain_ascii(text)) {
+      out_ += '"';
+      out_ += text;
+      out_ += '"';
+    } else {  // escapes, control bytes, UTF-8 (invalid sequences replaced): as nlohmann writes
+      out_ += nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
   }
   std::string finish() && {
     out_ += '}';
@@ -52,10 +61,11 @@ class CalibrationText {
 
  private:
   void key(std::string_view name) {
-    out_ += first_ ? "{\"" : ",\"";
+    out_ += first_ ? '{' : ',';
     first_ = false;
+    out_ += '"';
     out_ += name;
-    out_ += "\":";
+    out_.append("\":", 2);
   }
   template <typename WriteElement>
   void list(int count, const WriteElement& write_element) {
@@ -71,9 +81,16 @@ class CalibrationText {
     const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, finite_or_zero(value));
     const std::string_view text(buffer, ec == std::errc() ? static_cast<std::size_t>(end - buffer) : 0);
     out_ += text;
-    if (text.find_first_of(".e") == std::string_view::npos) out_ += ".0";
+    const auto fraction_or_exponent = [](char c) { return c == '.' || c == 'e'; };
+    if (std::none_of(text.begin(), text.end(), fraction_or_exponent)) out_.append(".0", 2);
   }
   void boolean(bool value) { out_ += value ? "true" : "false"; }
+  // Printable ASCII without '"' or '\\': written inside quotes as it is.
+  static bool plain_ascii(std::string_view text) {
+    return std::all_of(text.begin(), text.end(), [](char c) {
+      return c >= 0x20 && c < 0x7f && c != '"' && c != '\\';
+    });
+  }
 
   std::string out_;
   bool first_ = true;

@@ -1,5 +1,6 @@
 #include "imucal/io/json_text.hpp"
 
+#include <algorithm>
 #include <vector>
 
 namespace imucal::io {
@@ -60,16 +61,45 @@ class PathTracker {
   std::vector<Frame> frames_;
 };
 
+// The deepest nesting of arrays and objects in `text`, counting brackets outside strings. For
+// text that is valid up to some byte this is at least the depth the parser reaches before it,
+// so a text it finds within the limit cannot fail the limit while being parsed.
+std::size_t bracket_depth(std::string_view text) {
+  std::size_t depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 }  // namespace
 
 nlohmann::json parse_json_text(std::string_view text, int max_depth) {
   if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos)
     throw JsonTextError(JsonTextError::Kind::syntax, nul + 1,
                         "not valid JSON at byte " + std::to_string(nul + 1) + ": a NUL byte");
+  // Text within the depth limit (all requests and configuration files in practice) is parsed
+  // without the callback that tracks the key path; only deeper text pays for naming it.
+  const bool within_limit = bracket_depth(text) <= static_cast<std::size_t>(std::max(max_depth, 0));
   PathTracker tracker;
   std::string too_deep_at;  // non-empty once the value nests deeper than max_depth
   Json value;
   try {
+    if (within_limit) return Json::parse(text);
     value = Json::parse(text, [&](int, Json::parse_event_t event, Json& parsed) {
       if (!too_deep_at.empty()) return false;  // the value is refused anyway
       tracker.on_event(event, parsed);

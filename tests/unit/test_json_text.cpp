@@ -51,3 +51,17 @@ TEST(json_text, too_deep_a_value_is_refused_naming_where_the_limit_was_crossed) 
   const auto at_top = error_of(nested_arrays(100000));
   EXPECT_EQ(std::string(at_top.what()).rfind("top level", 0), 0u) << at_top.what();
 }
+
+TEST(json_text, brackets_inside_strings_do_not_count_towards_the_depth) {
+  const auto value = parse_json_text(R"({"a": "[[[[{{{{\"[[[[", "b": ["]]]]"]})", 2);
+  EXPECT_EQ(value["a"], "[[[[{{{{\"[[[[");
+  EXPECT_EQ(value["b"][0], "]]]]");
+}
+
+TEST(json_text, a_syntax_error_is_reported_at_its_byte_whether_or_not_the_text_is_too_deep) {
+  for (const int depth : {4, 20}) {
+    const auto e = error_of(nested_arrays(depth) + "x", 8);
+    EXPECT_EQ(e.kind(), JsonTextError::Kind::syntax) << depth;
+    EXPECT_EQ(e.byte(), static_cast<std::size_t>(2 * depth + 1)) << depth;
+  }
+}

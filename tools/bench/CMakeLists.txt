@@ -14,6 +14,9 @@ imucal_add_bench(bench_sample_csv ${CMAKE_CURRENT_LIST_DIR}/bench_sample_csv.cpp
 imucal_add_bench(bench_decoders ${CMAKE_CURRENT_LIST_DIR}/bench_decoders.cpp)
 imucal_add_bench(bench_filter ${CMAKE_CURRENT_LIST_DIR}/bench_filter.cpp)
 imucal_add_bench(bench_pipeline ${CMAKE_CURRENT_LIST_DIR}/bench_pipeline.cpp)
+# bench_pipeline also times the server's request dispatcher, an internal class of the daemon.
+target_link_libraries(bench_pipeline PRIVATE imucal::daemon)
+target_include_directories(bench_pipeline PRIVATE ${PROJECT_SOURCE_DIR}/src/api)
 
 # The floor for the live figures: a thread that only wakes at the worker's rate.
 add_executable(wakeup_floor ${CMAKE_CURRENT_LIST_DIR}/wakeup_floor.cpp)

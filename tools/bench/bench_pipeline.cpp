@@ -1,13 +1,16 @@
 // The pieces between the decoder and the socket: one sample through the SPSC ring (push then
 // pop, one thread, so the figure is the ring's own cost), and serialising the calibration
-// object that every `calibration` reply and notification carries.
+// object that every `calibration` reply and notification carries, and a whole `calibration`
+// request line through the server's dispatcher (parse, validate, call, reply line).
 #include <benchmark/benchmark.h>
 
 #include <nlohmann/json.hpp>
 
+#include "imucal/api/rpc_handler.hpp"
 #include "imucal/filter/calibration.hpp"
 #include "imucal/pipeline/sample_ring.hpp"
 #include "imucal/pipeline/triple_buffer.hpp"
+#include "request_dispatcher.hpp"
 
 namespace {
 
@@ -71,6 +74,38 @@ void BM_CalibrationToJsonText(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(bytes));
 }
 BENCHMARK(BM_CalibrationToJsonText);
+
+// The daemon's `calibration` answer, without the device manager around it.
+class CalibrationHandler final : public api::RpcHandler {
+ public:
+  nlohmann::json call(std::string_view, const nlohmann::json&) override { return nullptr; }
+  std::optional<std::string> call_text(std::string_view method, const nlohmann::json&) override {
+    if (method != "calibration") return std::nullopt;
+    return filter::to_json_text(calibration_);
+  }
+  bool has_device(std::string_view device) const override { return device == "imu0"; }
+
+ private:
+  filter::Calibration calibration_ = example_calibration();
+};
+
+void BM_CalibrationRequestLine(benchmark::State& state) {
+  CalibrationHandler handler;
+  const api::ServerOptions options;
+  api::ServerCounters counters;
+  api::RequestDispatcher dispatcher(handler, options, counters);
+  api::WatchSubscription subscription;
+  const std::string line =
+      R"({"jsonrpc": "2.0", "id": 17, "method": "calibration", "params": {"device": "imu0"}})";
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const std::string reply = dispatcher.handle_line(line, subscription);
+    bytes += reply.size();
+    benchmark::DoNotOptimize(reply.data());
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(bytes));
+}
+BENCHMARK(BM_CalibrationRequestLine);
 
 void BM_TripleBufferPublishTake(benchmark::State& state) {
   TripleBuffer<filter::Calibration> buffer;
