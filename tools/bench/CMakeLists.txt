@@ -25,3 +25,7 @@ imucal_apply_build_settings(wakeup_floor)
 # The floor for the socket figures: a Unix-socket server that answers every line at once.
 add_executable(echo_floor ${CMAKE_CURRENT_LIST_DIR}/echo_floor.cpp)
 imucal_apply_build_settings(echo_floor)
+
+# The socket figures' client: request/reply round trips timed with nothing else in the way.
+add_executable(rpc_round_trip ${CMAKE_CURRENT_LIST_DIR}/rpc_round_trip.cpp)
+imucal_apply_build_settings(rpc_round_trip)

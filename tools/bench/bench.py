@@ -6,15 +6,18 @@ usage: tools/bench/bench.py BUILD_DIR --json OUT.json [--quick] [--live-s S]
 Sections (each figure is measured here, now, next to its baseline; ratios hold across machines,
 absolute times drift):
   micro     Google Benchmark: filter step per method x model, SO(3) preintegration, decoders
-            (MB/s), SPSC ring push+pop, calibration JSON serialisation
+            (MB/s), SPSC ring push+pop, calibration JSON serialisation, a `calibration` request
+            line through the server's dispatcher; 5 repetitions each, the least disturbed
+            reported with the median beside it
   replay    `imucal replay --speed max` samples/s on the 400 s paper experiment as CSV, MAVLink
             and WitMotion captures, next to `awk` summing one CSV column and `cat` of the capture
   live      imucald at 200 Hz over a pty (`imucal emulate`) with 1 device and 4 watching clients:
             CPU % of a core (per thread), RSS, context switches, worker tick rate, overruns, tick
             jitter, next to a thread that does nothing but wake at 200 Hz (tools/bench/wakeup_floor)
-  socket    p50/p99 latency of `calibration` with 1, 10 and 50 watching clients, next to the same
-            client against a server that answers every line at once (tools/bench/echo_floor);
-            notifications/s delivered to 50 clients watching at 50 Hz
+  socket    p50/p99 latency of `calibration` with 1, 10 and 50 watching clients, timed by a
+            client that does nothing else (tools/bench/rpc_round_trip) and by the Python client,
+            each next to itself against a server that answers every line at once
+            (tools/bench/echo_floor); notifications/s delivered to 50 clients watching at 50 Hz
   startup   exec to READY=1 (a notify listener, as systemd) and to the first answered request
   scaling   1, 4 and 16 replay devices at 1 kHz (worker CPU per device); RSS after replaying
             10 h of samples (must not grow with capture length)
@@ -192,27 +195,33 @@ class Daemon:
 # ---------------------------------------------------------------- sections
 
 def micro(build, quick):
-    benches = {
-        "bench_filter": None, "bench_decoders": None, "bench_pipeline": None,
-        "bench_sample_csv": None,
-    }
+    """Each Google Benchmark figure from 5 repetitions (1 with --quick): the least disturbed
+    one (ns_per_iter, as replay reports its best run) and the median beside it."""
+    benches = ("bench_filter", "bench_decoders", "bench_pipeline", "bench_sample_csv")
+    repetitions = 1 if quick else 5
     results = []
     for name in benches:
         exe = os.path.join(build, "tools", "bench", name)
         if not os.path.exists(exe):
             continue
-        args = [exe, "--benchmark_format=json"]
-        args.append("--benchmark_min_time=%s" % ("0.05" if quick else "0.5"))
+        args = [exe, "--benchmark_format=json", "--benchmark_repetitions=%d" % repetitions,
+                "--benchmark_min_time=%s" % ("0.05" if quick else "0.2")]
         out = json.loads(run(args, capture_output=True, text=True).stdout)
+        runs = {}
         for b in out["benchmarks"]:
             if b.get("run_type") == "aggregate":
                 continue
-            entry = {"program": name, "name": b["name"],
-                     "ns_per_iter": b["real_time"] * {"ns": 1, "us": 1e3, "ms": 1e6}[b["time_unit"]]}
-            if "bytes_per_second" in b:
-                entry["MB_per_s"] = b["bytes_per_second"] / 1e6
-            if "items_per_second" in b:
-                entry["items_per_s"] = b["items_per_second"]
+            runs.setdefault(b["run_name"] if "run_name" in b else b["name"], []).append(b)
+        for bench_name, reps in runs.items():
+            unit = {"ns": 1, "us": 1e3, "ms": 1e6}
+            times = [b["real_time"] * unit[b["time_unit"]] for b in reps]
+            best = reps[times.index(min(times))]
+            entry = {"program": name, "name": bench_name, "ns_per_iter": min(times),
+                     "ns_median": statistics.median(times), "repetitions": len(times)}
+            if "bytes_per_second" in best:
+                entry["MB_per_s"] = best["bytes_per_second"] / 1e6
+            if "items_per_second" in best:
+                entry["items_per_s"] = best["items_per_second"]
             results.append(entry)
     return results
 
@@ -315,8 +324,46 @@ def live(build, workdir, captures, seconds, clients=4):
         emulate.wait()
 
 
-def echo_floor(build, workdir, reply_bytes, calls):
-    """p50/p99 of the bench's client against tools/bench/echo_floor (no work per request)."""
+CALIBRATION_REQUEST = {"jsonrpc": "2.0", "id": 1, "method": "calibration",
+                       "params": {"device": "imu0"}}
+
+
+def round_trip(build, path, calls, runs, between_runs=lambda: None):
+    """p50/p99 of `calibration` from tools/bench/rpc_round_trip: a client that only writes the
+    request and reads the reply, so the figure is the server's, the kernel's and the
+    scheduler's, not an interpreter's. `runs` runs of `calls` calls, 0.1 s apart (watchers are
+    drained in between by `between_runs`); the medians
+    of their p50s and p99s are reported (one pause of the host, lasting a few ms, turns the
+    p99 of the run it falls in into that pause), with the worst run's p99 beside them."""
+    program = os.path.join(build, "tools", "bench", "rpc_round_trip")
+    per_run = []
+    for i in range(runs):
+        if i:
+            between_runs()
+            time.sleep(0.1)
+        per_run.append(json.loads(run([program, path, str(calls), json.dumps(CALIBRATION_REQUEST)],
+                                      stdout=subprocess.PIPE).stdout))
+    return {"p50": statistics.median(r["p50_us"] for r in per_run),
+            "p99": statistics.median(r["p99_us"] for r in per_run),
+            "p99_worst_run": max(r["p99_us"] for r in per_run),
+            "runs": runs, "calls_per_run": calls, "reply_bytes": per_run[-1]["reply_bytes"]}
+
+
+def python_round_trip(client, calls, watchers=()):
+    """The same figure from the Python client (json.dumps/json.loads on every call)."""
+    latencies = []
+    for i in range(calls):
+        t0 = time.perf_counter()
+        client.call("calibration", CALIBRATION_REQUEST["params"])
+        latencies.append((time.perf_counter() - t0) * 1e6)
+        if i % 20 == 0:
+            for w in watchers:
+                w.drain()
+    return {"p50": percentile(latencies, 50), "p99": percentile(latencies, 99)}
+
+
+def echo_floor(build, workdir, reply_bytes, calls, runs):
+    """Both clients against tools/bench/echo_floor (no work per request)."""
     path = os.path.join(workdir, "echo.sock")
     server = subprocess.Popen([os.path.join(build, "tools", "bench", "echo_floor"), path,
                                str(reply_bytes)])
@@ -324,15 +371,11 @@ def echo_floor(build, workdir, reply_bytes, calls):
         deadline = time.monotonic() + 10.0
         while not os.path.exists(path) and time.monotonic() < deadline:
             time.sleep(0.01)
+        floor = round_trip(build, path, calls, runs)
         client = RpcClient(path)
-        latencies = []
-        for _ in range(calls):
-            t0 = time.perf_counter()
-            client.call("calibration", {"device": "imu0"})
-            latencies.append((time.perf_counter() - t0) * 1e6)
+        python_floor = python_round_trip(client, calls)
         client.close()
-        return {"p50": percentile(latencies, 50), "p99": percentile(latencies, 99),
-                "reply_bytes": reply_bytes}
+        return floor, python_floor
     finally:
         server.kill()
         server.wait()
@@ -341,6 +384,8 @@ def echo_floor(build, workdir, reply_bytes, calls):
 def socket_latency(build, workdir, captures, quick):
     out = {}
     n = 100 if quick else 1000
+    runs = 2 if quick else 7
+    python = {}
     daemon = Daemon(build, workdir, [{"name": "imu0", "transport": "replay", "path": captures["csv"],
                                       "protocol": "csv", "speed": 1.0, "loop": True}])
     try:
@@ -352,19 +397,16 @@ def socket_latency(build, workdir, captures, quick):
                 w.call("watch", {"device": "imu0", "rate_hz": 50, "streams": ["calibration"]})
                 watchers.append(w)
             time.sleep(0.3)
-            latencies = []
-            for i in range(n):
-                t0 = time.perf_counter()
-                control.call("calibration", {"device": "imu0"})
-                latencies.append((time.perf_counter() - t0) * 1e6)
-                if i % 20 == 0:
-                    for w in watchers:
-                        w.drain()
-            out["calibration_us_%d_watchers" % count] = {"p50": percentile(latencies, 50),
-                                                         "p99": percentile(latencies, 99)}
-        # Baseline in the same run: the same client against a server that answers at once.
-        reply = {"jsonrpc": "2.0", "id": 1, "result": control.call("calibration", {"device": "imu0"})}
-        out["echo_floor_us"] = echo_floor(build, workdir, len(json.dumps(reply)) + 1, n)
+            key = "calibration_us_%d_watchers" % count
+            drain = lambda: [w.drain() for w in watchers]
+            out[key] = round_trip(build, daemon.sock_path, n, runs, drain)
+            drain()
+            python[key] = python_round_trip(control, n, watchers)
+        # Baseline in the same run: the same clients against a server that answers at once.
+        reply_bytes = out["calibration_us_50_watchers"]["reply_bytes"]
+        out["echo_floor_us"], python["echo_floor_us"] = echo_floor(build, workdir, reply_bytes, n,
+                                                                   runs)
+        out["python_client"] = python
         # notifications delivered to 50 clients watching at 50 Hz
         for w in watchers:
             w.drain()
@@ -473,12 +515,13 @@ def scaling(build, workdir, quick):
 # ---------------------------------------------------------------- report
 
 def print_table(results):
-    print("\n== micro (Google Benchmark)")
+    print("\n== micro (Google Benchmark; least disturbed of the repetitions, median beside it)")
     for b in results.get("micro", []):
         extra = ""
         if "MB_per_s" in b:
             extra = "%9.1f MB/s" % b["MB_per_s"]
-        print("  %-58s %12.1f ns %s" % (b["program"] + " " + b["name"], b["ns_per_iter"], extra))
+        print("  %-58s %12.1f ns  (median %10.1f) %s" % (
+            b["program"] + " " + b["name"], b["ns_per_iter"], b["ns_median"], extra))
     print("\n== replay --speed max (best of runs)")
     for r in results.get("replay", []):
         print("  %-10s %8.3f s  %10.0f samples/s   %s %.3f s   ratio %.2f" % (
