@@ -532,6 +532,12 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
 
   AugVector xi = AugVector::Zero();
   xi.template segment<kParams>(3) = start_theta - track.theta;
+  // Converged once an iterate moves every component by less than this share of its prior σ:
+  // Gauss–Newton converges quadratically here, so the next step would be smaller still, far
+  // below anything the covariance can resolve. (Components with no prior variance never move.)
+  constexpr double kConvergedStep_sigma = 1e-4;
+  const AugVector inverse_prior_sigma = P0.diagonal().unaryExpr(
+      [](double var) { return var > 0.0 ? 1.0 / std::sqrt(var) : 0.0; });
   // The stretch at an iterate θ_i: integrated afresh only when θ_i has moved so far from the
   // last integration that the first-order form ΔR(θ_i) ≈ ΔR(θ_ref)·Exp(J·(θ_i − θ_ref)) would
   // be off by more than a negligible share of any fix's noise (second order in that angle).
@@ -599,9 +605,10 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
     K = PHt.lazyProduct(*S_inverse);
     // ξ_{i+1} = K (r_i + H_i ξ_i): the iterated-EKF step from the prior
     const AugVector next = K * (residual + H * xi);
-    const double step = (next - xi).norm();
+    const double step_in_sigmas =
+        (next - xi).cwiseProduct(inverse_prior_sigma).cwiseAbs().maxCoeff();
     xi = next;
-    if (step < 1e-10) break;
+    if (iteration > 0 && step_in_sigmas < kConvergedStep_sigma) break;
   }
   // geometry at the converged iterate
   const typename Model::Params theta_new = track.theta + xi.template segment<kParams>(3);
