@@ -514,6 +514,53 @@ def scaling(build, workdir, quick):
 
 # ---------------------------------------------------------------- report
 
+def targets(results):
+    """Each figure the harness has a target for, beside it: [what, figure, target, met]."""
+    rows = []
+
+    def check(what, figure, target, met):
+        if figure is not None:
+            rows.append({"what": what, "figure": figure, "target": target, "met": bool(met)})
+
+    micro = {(b["program"], b["name"]): b["ns_per_iter"] for b in results.get("micro", [])}
+    for model, bound in (("scale_bias", 250.0), ("full", 1500.0)):
+        ns = micro.get(("bench_filter", "filter_step/robust_" + model))
+        check("filter step robust %s, ns" % model, ns, "<= %g" % bound, ns is not None and ns <= bound)
+    for r in results.get("replay", []):
+        if r["input"] == "csv":
+            check("replay csv, time / awk's", r["ratio_to_baseline"], "<= 1",
+                  r["ratio_to_baseline"] <= 1.0)
+        else:
+            check("replay %s, samples/s" % r["input"], r["samples_per_s"], ">= 2e6",
+                  r["samples_per_s"] >= 2e6)
+    live = results.get("live", {})
+    if "cpu_percent_of_core" in live:
+        check("live CPU, % of a core", live["cpu_percent_of_core"], "<= 0.5",
+              live["cpu_percent_of_core"] <= 0.5)
+        check("live RSS, MB", live["rss_mb"], "<= 12", live["rss_mb"] <= 12.0)
+        check("live overruns", live["worker_overruns"], "0", live["worker_overruns"] == 0)
+    socket_figures = results.get("socket", {}).get("calibration_us_50_watchers")
+    if socket_figures:
+        check("calibration p99 with 50 watchers, us", socket_figures["p99"], "<= 200",
+              socket_figures["p99"] <= 200.0)
+    startup_figures = results.get("startup", {}).get("exec_to_ready_ms")
+    if startup_figures:
+        check("start-up to READY p50, ms", startup_figures["p50"], "<= 100",
+              startup_figures["p50"] <= 100.0)
+    scaling_figures = results.get("scaling", {})
+    if "16_devices_1khz" in scaling_figures:
+        cpu = scaling_figures["16_devices_1khz"]["cpu_percent_of_core"]
+        check("16 devices x 1 kHz, % of a core", cpu, "<= 10", cpu <= 10.0)
+    long_replay = scaling_figures.get("long_replay", {})
+    marks = sorted(k for k in long_replay if k.startswith("rss_mb_after_"))
+    if len(marks) == 2:
+        first, last = (long_replay[k] for k in sorted(marks, key=lambda k: float(k[13:-1])))
+        # one page-table or allocator step of slack; growth with the capture would be far more
+        check("RSS growth from the shorter to the longer replay, MB", last - first, "<= 1",
+              last - first <= 1.0)
+    return rows
+
+
 def print_table(results):
     print("\n== micro (Google Benchmark; least disturbed of the repetitions, median beside it)")
     for b in results.get("micro", []):
@@ -531,6 +578,11 @@ def print_table(results):
         if section in results:
             print("\n== " + section)
             print("  " + json.dumps(results[section], indent=2).replace("\n", "\n  "))
+    print("\n== targets" + (" (--quick: short runs show that the harness works, not where the"
+                             " figures stand)" if results.get("quick") else ""))
+    for row in results.get("targets", []):
+        print("  %-54s %12.4g   %-8s %s" % (row["what"], row["figure"], row["target"],
+                                           "met" if row["met"] else "MISSED"))
 
 
 def main():
@@ -563,6 +615,7 @@ def main():
             results["scaling"] = scaling(build, workdir, args.quick)
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
+    results["targets"] = targets(results)
     with open(args.json, "w") as f:
         json.dump(results, f, indent=2)
     print_table(results)
