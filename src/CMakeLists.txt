@@ -6,6 +6,7 @@ target_include_directories(imucal_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(imucal_core PUBLIC Eigen3::Eigen Boost::headers spdlog::spdlog
   nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(imucal_core SYSTEM PRIVATE ${FAST_FLOAT_INCLUDE_DIR})
 target_compile_definitions(imucal_core PUBLIC IMUCAL_VERSION="${PROJECT_VERSION}")
 imucal_apply_build_settings(imucal_core)
 

@@ -284,6 +284,13 @@ TEST_F(sample_csv_row, line_endings_and_signs) {
   EXPECT_EQ(s.gyro_radps[2], 0.5);
 }
 
+TEST_F(sample_csv_row, a_value_below_the_smallest_double_reads_as_zero_of_its_sign) {
+  const ImuSample s = parse_ok(map_, "0,1e-400,-1e-400,4.9e-324,,,,,,");
+  EXPECT_EQ(s.gyro_radps[0], 0.0);
+  EXPECT_TRUE(std::signbit(s.gyro_radps[1]));
+  EXPECT_EQ(s.gyro_radps[2], std::numeric_limits<double>::denorm_min());
+}
+
 TEST_F(sample_csv_row, time_in_seconds_is_exact_to_the_nanosecond) {
   // A double holds only ~16 digits; these need 19.
   EXPECT_EQ(parse_ok(map_, "1700000000.123456789,,,,,,,,,").time_ns, 1700000000123456789);
