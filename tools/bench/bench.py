@@ -583,6 +583,13 @@ def print_table(results):
     for row in results.get("targets", []):
         print("  %-54s %12.4g   %-8s %s" % (row["what"], row["figure"], row["target"],
                                            "met" if row["met"] else "MISSED"))
+    reference = [b["ns_per_iter"] for b in results.get("micro", [])
+                 if b["name"] == "preintegration_step"]
+    if reference:
+        # The host's speed drifts (by 1.7x between runs on the development VM): this pure
+        # arithmetic step shows which phase a run was in before its absolute figures are compared.
+        print("  machine speed now: the preintegration step (arithmetic only) takes %.1f ns"
+              % reference[0])
 
 
 def main():
