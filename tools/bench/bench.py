@@ -199,6 +199,7 @@ def micro(build, quick):
     one (ns_per_iter, as replay reports its best run) and the median beside it."""
     benches = ("bench_filter", "bench_decoders", "bench_pipeline", "bench_sample_csv")
     repetitions = 1 if quick else 5
+    ns_per_unit = {"ns": 1, "us": 1e3, "ms": 1e6}
     results = []
     for name in benches:
         exe = os.path.join(build, "tools", "bench", name)
@@ -213,8 +214,7 @@ def micro(build, quick):
                 continue
             runs.setdefault(b["run_name"] if "run_name" in b else b["name"], []).append(b)
         for bench_name, reps in runs.items():
-            unit = {"ns": 1, "us": 1e3, "ms": 1e6}
-            times = [b["real_time"] * unit[b["time_unit"]] for b in reps]
+            times = [b["real_time"] * ns_per_unit[b["time_unit"]] for b in reps]
             best = reps[times.index(min(times))]
             entry = {"program": name, "name": bench_name, "ns_per_iter": min(times),
                      "ns_median": statistics.median(times), "repetitions": len(times)}
@@ -332,9 +332,9 @@ def round_trip(build, path, calls, runs, between_runs=lambda: None):
     """p50/p99 of `calibration` from tools/bench/rpc_round_trip: a client that only writes the
     request and reads the reply, so the figure is the server's, the kernel's and the
     scheduler's, not an interpreter's. `runs` runs of `calls` calls, 0.1 s apart (watchers are
-    drained in between by `between_runs`); the medians
-    of their p50s and p99s are reported (one pause of the host, lasting a few ms, turns the
-    p99 of the run it falls in into that pause), with the worst run's p99 beside them."""
+    drained in between by `between_runs`); the medians of their p50s and p99s are reported (one
+    pause of the host, lasting a few ms, turns the p99 of the run it falls in into that pause),
+    with the worst run's p99 beside them."""
     program = os.path.join(build, "tools", "bench", "rpc_round_trip")
     per_run = []
     for i in range(runs):
@@ -515,7 +515,7 @@ def scaling(build, workdir, quick):
 # ---------------------------------------------------------------- report
 
 def targets(results):
-    """Each figure the harness has a target for, beside it: [what, figure, target, met]."""
+    """Each figure the harness has a target for, beside it: {what, figure, target, met}."""
     rows = []
 
     def check(what, figure, target, met):
@@ -525,7 +525,8 @@ def targets(results):
     micro = {(b["program"], b["name"]): b["ns_per_iter"] for b in results.get("micro", [])}
     for model, bound in (("scale_bias", 250.0), ("full", 1500.0)):
         ns = micro.get(("bench_filter", "filter_step/robust_" + model))
-        check("filter step robust %s, ns" % model, ns, "<= %g" % bound, ns is not None and ns <= bound)
+        check("filter step robust %s, ns" % model, ns, "<= %g" % bound,
+              ns is not None and ns <= bound)
     for r in results.get("replay", []):
         if r["input"] == "csv":
             check("replay csv, time / awk's", r["ratio_to_baseline"], "<= 1",
@@ -552,9 +553,11 @@ def targets(results):
         cpu = scaling_figures["16_devices_1khz"]["cpu_percent_of_core"]
         check("16 devices x 1 kHz, % of a core", cpu, "<= 10", cpu <= 10.0)
     long_replay = scaling_figures.get("long_replay", {})
-    marks = sorted(k for k in long_replay if k.startswith("rss_mb_after_"))
+    prefix = "rss_mb_after_"
+    marks = sorted((k for k in long_replay if k.startswith(prefix)),
+                   key=lambda k: float(k[len(prefix):-1]))  # by hours replayed
     if len(marks) == 2:
-        first, last = (long_replay[k] for k in sorted(marks, key=lambda k: float(k[13:-1])))
+        first, last = (long_replay[k] for k in marks)
         # one page-table or allocator step of slack; growth with the capture would be far more
         check("RSS growth from the shorter to the longer replay, MB", last - first, "<= 1",
               last - first <= 1.0)
