@@ -3,8 +3,8 @@
 // until the reply line, one steady_clock reading either side. bench.py runs it against imucald
 // and against tools/bench/echo_floor, so the difference is the daemon's own time.
 //   rpc_round_trip SOCKET_PATH CALLS REQUEST_LINE
-// prints {"calls":N,"p50_us":..,"p99_us":..,"max_us":..,"reply_bytes":..}; exits 1 if the
-// server closes, or answers with an error or without an "id".
+// prints {"calls":N,"p50_us":..,"p99_us":..,"max_us":..,"reply_bytes":..}. Lines without an
+// "id" (notifications) are skipped; exits 1 if the server closes or answers with an error.
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
