@@ -54,6 +54,19 @@ Eigen::Matrix3d make_gyro_matrix(const SimConfig& config) {
   return to_eigen(config.scale).asDiagonal() * (Eigen::Matrix3d::Identity() + m);
 }
 
+// Sm = I + D, D symmetric with entries of sigma config.soft_iron, drawn row by row.
+Eigen::Matrix3d make_soft_iron(const SimConfig& config) {
+  SimRng rng(config.seed, RngStream::kSoftIron);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Zero();
+  for (int row = 0; row < 3; ++row) {
+    for (int col = row; col < 3; ++col) {
+      d(row, col) = config.soft_iron * rng.normal();
+      d(col, row) = d(row, col);
+    }
+  }
+  return Eigen::Matrix3d::Identity() + d;
+}
+
 std::vector<DisturbanceEpisode> make_disturbances(const SimConfig& config, double duration_s) {
   SimRng rng(config.seed, RngStream::kDisturbance);
   std::vector<DisturbanceEpisode> episodes;
@@ -123,6 +136,10 @@ struct ImuSimulator::Impl {
         mag_rate_hz(resolved_mag_rate_hz(c)),
         samples(std::llround(duration_s * c.rate_hz)),
         gyro_matrix(make_gyro_matrix(c)),
+        accel_matrix(to_eigen(c.accel_scale).asDiagonal()),
+        accel_bias_mps2(to_eigen(c.accel_bias_mps2)),
+        soft_iron(make_soft_iron(c)),
+        hard_iron_uT(to_eigen(c.hard_iron_uT)),
         lever_arm_m(to_eigen(resolved_lever_arm_m(c))),
         earth_nav_uT(earth_field_nav_uT(c.field_uT, c.dip_deg)),
         bias_initial_radps(to_eigen(c.bias_radps)),
@@ -192,9 +209,9 @@ struct ImuSimulator::Impl {
         gyro_measured_radps(gyro_matrix, state.mean_rate_body_radps, state.bias_radps) +
         config.gyro_noise_radps * normal3(gyro_rng);
     const Eigen::Vector3d accel_mps2 =
-        specific_force_body_mps2(state.R_nav_from_body, state.omega_body_radps,
-                                 state.alpha_body_radps2, lever_arm_m) +
-        config.accel_noise_mps2 * normal3(accel_rng);
+        accel_matrix * specific_force_body_mps2(state.R_nav_from_body, state.omega_body_radps,
+                                                state.alpha_body_radps2, lever_arm_m) +
+        accel_bias_mps2 + config.accel_noise_mps2 * normal3(accel_rng);
 
     out = ImuSample{};
     out.time_ns = units::s_to_ns(t_s);
@@ -205,8 +222,8 @@ struct ImuSimulator::Impl {
     }
     if (k == next_mag_index) {
       const Eigen::Vector3d mag_uT =
-          mag_body_uT(state.R_nav_from_body, earth_nav_uT + state.disturbance_nav_uT) +
-          config.mag_noise_uT * normal3(mag_rng);
+          soft_iron * mag_body_uT(state.R_nav_from_body, earth_nav_uT + state.disturbance_nav_uT) +
+          hard_iron_uT + config.mag_noise_uT * normal3(mag_rng);
       for (int i = 0; i < 3; ++i) out.mag_uT[i] = mag_uT[i];
       out.present |= ImuSample::kMag;
       ++mag_count;
@@ -236,6 +253,10 @@ struct ImuSimulator::Impl {
     t.mag_rate_hz = mag_rate_hz;
     t.jitter_s = config.jitter_s;
     t.disturbances = disturbances;
+    t.accel_bias_mps2 = accel_bias_mps2;
+    t.accel_scale = accel_matrix.diagonal();
+    t.hard_iron_uT = hard_iron_uT;
+    t.soft_iron = soft_iron;
     return t;
   }
 
@@ -244,6 +265,10 @@ struct ImuSimulator::Impl {
   double mag_rate_hz;
   std::int64_t samples;
   Eigen::Matrix3d gyro_matrix;  // H
+  Eigen::Matrix3d accel_matrix;  // Sa
+  Eigen::Vector3d accel_bias_mps2;
+  Eigen::Matrix3d soft_iron;  // Sm
+  Eigen::Vector3d hard_iron_uT;
   Eigen::Vector3d lever_arm_m;
   Eigen::Vector3d earth_nav_uT;  // Earth field, nav frame
   Eigen::Vector3d bias_initial_radps;

@@ -98,6 +98,12 @@ void validate(const SimConfig& c) {
   }
   check_range("--rotation-rate-radps", c.rotation_rate_radps, 0.0, kMaxRotationRate_radps, true,
               "in (0, 50] rad/s");
+  for (double b : c.accel_bias_mps2)
+    check_range("--accel-bias-mps2", b, -50.0, 50.0, false, "in [-50, 50] m/s^2");
+  for (double s : c.accel_scale) check_range("--accel-scale", s, 0.0, kMaxScale, true, "in (0, 10]");
+  for (double h : c.hard_iron_uT)
+    check_range("--hard-iron-uT", h, -kMaxField_uT, kMaxField_uT, false, "in [-1000, 1000] uT");
+  check_range("--soft-iron", c.soft_iron, 0.0, 0.3, false, "in [0, 0.3]");
 }
 
 }  // namespace imucal::sim

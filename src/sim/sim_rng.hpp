@@ -21,6 +21,7 @@ enum class RngStream : std::uint32_t {
   kBiasWalk = 6,
   kAccelNoise = 7,
   kMagNoise = 8,
+  kSoftIron = 9,
 };
 
 class SimRng {

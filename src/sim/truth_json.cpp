@@ -22,6 +22,13 @@ ordered_json vec_json(const Eigen::Vector3d& v) {
   return ordered_json::array({v[0], v[1], v[2]});
 }
 
+// Row by row.
+ordered_json matrix_json(const Eigen::Matrix3d& m) {
+  ordered_json rows = ordered_json::array();
+  for (int row = 0; row < 3; ++row) rows.push_back(vec_json(m.row(row).transpose()));
+  return rows;
+}
+
 class TruthReader {
  public:
   explicit TruthReader(const std::string& path) : path_(path) {}
@@ -52,6 +59,19 @@ class TruthReader {
     return out;
   }
 
+  // Three rows of three numbers.
+  Eigen::Matrix3d matrix3(const json& object, const std::string& key) const {
+    const json& m = at(object, key, "");
+    if (!m.is_array() || m.size() != 3) fail(key, "must be 3 rows of 3 numbers");
+    Eigen::Matrix3d out;
+    for (std::size_t row = 0; row < 3; ++row) {
+      const json holder = {{"row", m[row]}};
+      out.row(static_cast<Eigen::Index>(row)) =
+          vec3(holder, "row", key + "/" + std::to_string(row) + "/").transpose();
+    }
+    return out;
+  }
+
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw InputError(path_ + ": key \"" + key + "\" " + what);
   }
@@ -73,10 +93,7 @@ void write_truth_json(const SimTruth& truth, const std::string& path) {
   j["bias_radps"] = vec_json(truth.bias_radps);
   j["bias_initial_radps"] = vec_json(truth.bias_initial_radps);
   j["bias_rw_radps_per_sqrt_s"] = truth.bias_rw_radps_per_sqrt_s;
-  j["matrix"] = ordered_json::array();
-  for (int row = 0; row < 3; ++row) {
-    j["matrix"].push_back(vec_json(truth.matrix.row(row).transpose()));
-  }
+  j["matrix"] = matrix_json(truth.matrix);
   j["noise"] = {{"gyro_radps", truth.gyro_noise_radps},
                 {"accel_mps2", truth.accel_noise_mps2},
                 {"mag_uT", truth.mag_noise_uT}};
@@ -90,6 +107,10 @@ void write_truth_json(const SimTruth& truth, const std::string& path) {
     j["disturbances"].push_back(
         {{"start_s", e.start_s}, {"end_s", e.end_s}, {"field_uT", vec_json(e.field_nav_uT)}});
   }
+  j["accel_bias_mps2"] = vec_json(truth.accel_bias_mps2);
+  j["accel_scale"] = vec_json(truth.accel_scale);
+  j["hard_iron_uT"] = vec_json(truth.hard_iron_uT);
+  j["soft_iron"] = matrix_json(truth.soft_iron);
   j["nav_frame"] = "NWU";
   const std::string text = j.dump(2) + "\n";
 
@@ -131,13 +152,7 @@ SimTruth read_truth_json(const std::string& path) {
   if (root.contains("bias_rw_radps_per_sqrt_s")) {
     t.bias_rw_radps_per_sqrt_s = r.number(root, "bias_rw_radps_per_sqrt_s");
   }
-  const json& matrix = r.at(root, "matrix", "");
-  if (!matrix.is_array() || matrix.size() != 3) r.fail("matrix", "must be 3 rows of 3 numbers");
-  for (std::size_t row = 0; row < 3; ++row) {
-    const json holder = {{"row", matrix[row]}};
-    t.matrix.row(static_cast<Eigen::Index>(row)) =
-        r.vec3(holder, "row", "matrix/" + std::to_string(row) + "/").transpose();
-  }
+  t.matrix = r.matrix3(root, "matrix");
   const json& noise = r.at(root, "noise", "");
   if (!noise.is_object()) r.fail("noise", "must be an object");
   t.gyro_noise_radps = r.number(noise, "gyro_radps", "noise/");
@@ -159,6 +174,12 @@ SimTruth read_truth_json(const std::string& path) {
     e.field_nav_uT = r.vec3(episodes[i], "field_uT", where);
     t.disturbances.push_back(e);
   }
+  // Absent from files written before the accelerometer and magnetometer errors were simulated:
+  // those were perfect.
+  if (root.contains("accel_bias_mps2")) t.accel_bias_mps2 = r.vec3(root, "accel_bias_mps2");
+  if (root.contains("accel_scale")) t.accel_scale = r.vec3(root, "accel_scale");
+  if (root.contains("hard_iron_uT")) t.hard_iron_uT = r.vec3(root, "hard_iron_uT");
+  if (root.contains("soft_iron")) t.soft_iron = r.matrix3(root, "soft_iron");
   return t;
 }
 

@@ -115,6 +115,10 @@ TEST(sim_config, given_out_of_range_values_when_constructing_then_config_error_n
       {"--disturbances", [](SimConfig& c) { c.disturbances = -1; }},
       {"--lever-arm-m", [](SimConfig& c) { c.lever_arm_m = Vec3d{0.0, 0.0, 11.0}; }},
       {"--rotation-rate-radps", [](SimConfig& c) { c.rotation_rate_radps = 0.0; }},
+      {"--accel-bias-mps2", [](SimConfig& c) { c.accel_bias_mps2 = {0.0, 0.0, 60.0}; }},
+      {"--accel-scale", [](SimConfig& c) { c.accel_scale = {1.0, -1.0, 1.0}; }},
+      {"--hard-iron-uT", [](SimConfig& c) { c.hard_iron_uT = {2000.0, 0.0, 0.0}; }},
+      {"--soft-iron", [](SimConfig& c) { c.soft_iron = 0.5; }},
       {"--random-attitude", [](SimConfig& c) { c.random_attitude = true; }},  // paper
   };
   for (const Case& k : cases) {
@@ -712,6 +716,10 @@ TEST(sim_truth_json, given_truth_when_written_and_read_then_it_round_trips_with_
   c.mag_rate_hz = 100.0;
   c.jitter_s = 1e-4;
   c.seed = 7;
+  c.accel_bias_mps2 = {0.1, -0.2, 0.15};
+  c.accel_scale = {1.01, 0.99, 1.005};
+  c.hard_iron_uT = {12.0, -7.5, 30.0};
+  c.soft_iron = 0.03;
   ImuSimulator sim(c);
   ImuSample s;
   while (sim.next(s)) {
@@ -745,6 +753,11 @@ TEST(sim_truth_json, given_truth_when_written_and_read_then_it_round_trips_with_
     EXPECT_EQ(back.disturbances[i].end_s, truth.disturbances[i].end_s);
     EXPECT_EQ(back.disturbances[i].field_nav_uT, truth.disturbances[i].field_nav_uT);
   }
+  EXPECT_EQ(back.accel_bias_mps2, Eigen::Vector3d(0.1, -0.2, 0.15));
+  EXPECT_EQ(back.accel_scale, Eigen::Vector3d(1.01, 0.99, 1.005));
+  EXPECT_EQ(back.hard_iron_uT, Eigen::Vector3d(12.0, -7.5, 30.0));
+  EXPECT_EQ(back.soft_iron, truth.soft_iron);
+  EXPECT_NE(truth.soft_iron, Eigen::Matrix3d::Identity());
   // Off-diagonal misalignment present, diagonal exactly the scale.
   EXPECT_NE(truth.matrix(0, 1), 0.0);
   EXPECT_EQ(truth.matrix.diagonal(), truth.scale);
@@ -753,16 +766,50 @@ TEST(sim_truth_json, given_truth_when_written_and_read_then_it_round_trips_with_
   const nlohmann::json j = nlohmann::json::parse(in);
   for (const char* key : {"scenario", "seed", "rate_hz", "duration_s", "scale", "bias_radps",
                           "bias_initial_radps", "matrix", "noise", "lever_arm_m", "field_uT",
-                          "dip_deg", "mag_rate_hz", "jitter_s", "disturbances"}) {
+                          "dip_deg", "mag_rate_hz", "jitter_s", "disturbances",
+                          "accel_bias_mps2", "accel_scale", "hard_iron_uT", "soft_iron"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["scenario"], "tumble");
   EXPECT_EQ(j["matrix"].size(), 3u);
   EXPECT_EQ(j["matrix"][1].size(), 3u);
+  EXPECT_EQ(j["soft_iron"].size(), 3u);
+  EXPECT_EQ(j["soft_iron"][2].size(), 3u);
   EXPECT_TRUE(j["noise"].contains("gyro_radps"));
   EXPECT_TRUE(j["disturbances"][0].contains("field_uT"));
   // Nothing but the target is left in the directory.
   EXPECT_EQ(std::distance(fs::directory_iterator(fs::path(path).parent_path()), {}), 1);
+}
+
+TEST(sim_truth_json, given_a_file_without_accel_and_mag_errors_when_read_then_they_are_perfect) {
+  // GIVEN a truth file written before the accelerometer and magnetometer errors were simulated
+  ImuSimulator sim(kDefaultSimConfig);
+  TempDir dir;
+  const std::string path = dir.file("old.json");
+  write_truth_json(sim.truth(), path);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(path));
+  for (const char* key : {"accel_bias_mps2", "accel_scale", "hard_iron_uT", "soft_iron"})
+    j.erase(key);
+  std::ofstream(path) << j.dump(2);
+
+  // WHEN read
+  const SimTruth back = read_truth_json(path);
+
+  // THEN those sensors read as without error
+  EXPECT_EQ(back.accel_bias_mps2, Eigen::Vector3d::Zero());
+  EXPECT_EQ(back.accel_scale, Eigen::Vector3d::Ones());
+  EXPECT_EQ(back.hard_iron_uT, Eigen::Vector3d::Zero());
+  EXPECT_EQ(back.soft_iron, Eigen::Matrix3d::Identity());
+
+  // AND a malformed one is an error naming it
+  j["soft_iron"] = {{1.0, 0.0, 0.0}, {0.0, 1.0}, {0.0, 0.0, 1.0}};
+  std::ofstream(path) << j.dump(2);
+  try {
+    read_truth_json(path);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("soft_iron/1/"));
+  }
 }
 
 TEST(sim_truth_json, given_a_broken_file_when_read_then_input_error_names_file_and_key) {
@@ -893,6 +940,34 @@ TEST(sim_cli, given_sim_command_when_run_then_csv_and_truth_match_the_library) {
   EXPECT_EQ(sim::read_truth_json(truth).bias_radps, sim.truth().bias_radps);
 }
 
+TEST(sim_cli, given_accel_and_mag_error_options_then_the_truth_has_them) {
+  // GIVEN accelerometer and magnetometer errors on the command line
+  sim::TempDir dir;
+  const std::string csv = dir.file("out.csv");
+  const std::string truth = dir.file("truth.json");
+  Argv a({"sim", "static", "--duration-s=2", "--accel-bias-mps2", "0.1,-0.2,0.3",
+          "--accel-scale=1.01,0.99,1.02", "--hard-iron-uT", "10,-5,2.5", "--soft-iron", "0.02",
+          "-o", csv, "--truth", truth});
+
+  // WHEN the command runs
+  ASSERT_EQ(run_sim(a.argc(), a.argv()), 0);
+
+  // THEN its truth is the library's for the same configuration
+  sim::SimConfig c = sim::kDefaultSimConfig;
+  c.scenario = sim::Scenario::stationary;
+  c.duration_s = 2.0;
+  c.accel_bias_mps2 = {0.1, -0.2, 0.3};
+  c.accel_scale = {1.01, 0.99, 1.02};
+  c.hard_iron_uT = {10.0, -5.0, 2.5};
+  c.soft_iron = 0.02;
+  const sim::SimTruth expected = sim::ImuSimulator(c).truth();
+  const sim::SimTruth got = sim::read_truth_json(truth);
+  EXPECT_EQ(got.accel_bias_mps2, Eigen::Vector3d(0.1, -0.2, 0.3));
+  EXPECT_EQ(got.accel_scale, Eigen::Vector3d(1.01, 0.99, 1.02));
+  EXPECT_EQ(got.hard_iron_uT, Eigen::Vector3d(10.0, -5.0, 2.5));
+  EXPECT_EQ(got.soft_iron, expected.soft_iron);
+}
+
 TEST(sim_cli, given_usage_errors_then_exit_code_is_2) {
   for (const std::vector<std::string>& args :
        std::vector<std::vector<std::string>>{{"sim"},
@@ -900,6 +975,9 @@ TEST(sim_cli, given_usage_errors_then_exit_code_is_2) {
                                              {"sim", "paper", "tumble"},
                                              {"sim", "paper", "--rate-hz", "fast"},
                                              {"sim", "paper", "--gyro-noise-radps", "-1"},
+                                             {"sim", "paper", "--accel-scale", "1,1"},
+                                             {"sim", "paper", "--soft-iron", "0.5"},
+                                             {"sim", "paper", "--hard-iron-uT", "1,x,2"},
                                              {"sim", "paper", "--unknown"}}) {
     Argv a(args);
     testing::internal::CaptureStderr();

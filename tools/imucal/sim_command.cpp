@@ -49,6 +49,11 @@ Options (defaults in brackets):
   --accel-noise-mps2 SIGMA          accel white noise per sample [0.02]
   --mag-noise-uT SIGMA              mag white noise per sample [0.2]
   --bias-rw-radps-per-sqrt-s SIGMA  gyro bias random walk [0]
+  --accel-bias-mps2 BX,BY,BZ        accelerometer offsets, m/s^2 [0,0,0]
+  --accel-scale SX,SY,SZ            accelerometer scale factors [1,1,1]
+  --hard-iron-uT HX,HY,HZ           magnetometer hard-iron offsets, uT [0,0,0]
+  --soft-iron SIGMA                 sigma of each entry of the symmetric soft-iron deviation
+                                    from the identity [0]
   --field-uT F                      Earth field intensity [50]
   --dip-deg I                       field inclination, positive down [60]
   --mag-rate-hz HZ                  magnetometer rate, <= --rate-hz [= --rate-hz]
@@ -77,6 +82,10 @@ constexpr std::array kSimOptions{
     OptionSpec{"--accel-noise-mps2"},
     OptionSpec{"--mag-noise-uT"},
     OptionSpec{"--bias-rw-radps-per-sqrt-s"},
+    OptionSpec{"--accel-bias-mps2"},
+    OptionSpec{"--accel-scale"},
+    OptionSpec{"--hard-iron-uT"},
+    OptionSpec{"--soft-iron"},
     OptionSpec{"--field-uT"},
     OptionSpec{"--dip-deg"},
     OptionSpec{"--mag-rate-hz"},
@@ -114,6 +123,10 @@ sim::SimConfig config_from(const ParsedArgs& args) {
   set_if(c.accel_noise_mps2, args.get_double("--accel-noise-mps2"));
   set_if(c.mag_noise_uT, args.get_double("--mag-noise-uT"));
   set_if(c.bias_rw_radps_per_sqrt_s, args.get_double("--bias-rw-radps-per-sqrt-s"));
+  if (const auto b = args.get_vec3("--accel-bias-mps2")) c.accel_bias_mps2 = *b;
+  if (const auto s = args.get_vec3("--accel-scale")) c.accel_scale = *s;
+  if (const auto h = args.get_vec3("--hard-iron-uT")) c.hard_iron_uT = *h;
+  set_if(c.soft_iron, args.get_double("--soft-iron"));
   set_if(c.field_uT, args.get_double("--field-uT"));
   set_if(c.dip_deg, args.get_double("--dip-deg"));
   if (const auto m = args.get_double("--mag-rate-hz")) c.mag_rate_hz = *m;

@@ -1,5 +1,5 @@
 // Settings of one simulation run. Every field states its unit; kDefaultSimConfig is the
-// published default (the paper scenario with the noise levels of /work/shared/paper/DKF.md §6).
+// published default (the paper scenario with the paper's noise levels).
 // Fields left empty (std::optional) take their scenario's default, see the constants below.
 // Option names in error messages are the `imucal sim` spellings (--rate-hz for rate_hz, ...).
 #pragma once
@@ -33,6 +33,11 @@ struct SimConfig {
   std::optional<Vec3d> lever_arm_m;          // m, body frame, IMU position from the rotation
                                              //   centre; empty = kTumbleLeverArm_m for tumble,
                                              //   zero otherwise
+  Vec3d accel_bias_mps2{0.0, 0.0, 0.0};     // m/s^2, body frame, accelerometer offset
+  Vec3d accel_scale{1.0, 1.0, 1.0};          // 1, accelerometer scale factors (diagonal of Sa)
+  Vec3d hard_iron_uT{0.0, 0.0, 0.0};         // uT, body frame, magnetometer hard-iron offset
+  double soft_iron = 0.0;                    // 1, sigma of each entry of the symmetric
+                                             //   deviation of Sm from the identity
   double rotation_rate_radps = 0.5;          // rad/s, paper: rate of every rotation
   bool random_attitude = false;              // static: a fixed random attitude instead of level
 };
@@ -58,7 +63,8 @@ double resolved_mag_rate_hz(const SimConfig& config);
 // least one sample, paper >= 180; scale (0, 10]; |bias| <= 100; misalignment_rad [0, 0.5];
 // noise sigmas and bias random walk >= 0; field_uT [0, 1000]; dip_deg [-90, 90]; mag_rate_hz
 // (0, rate_hz]; jitter_s [0, 1/rate_hz]; disturbances [0, 1000]; |lever arm| <= 10 per axis;
-// rotation_rate_radps (0, 50]; random_attitude only with the static scenario.
+// rotation_rate_radps (0, 50]; |accel bias| <= 50; accel scale (0, 10]; |hard iron| <= 1000;
+// soft_iron [0, 0.3]; random_attitude only with the static scenario.
 void validate(const SimConfig& config);
 
 }  // namespace imucal::sim

@@ -1,5 +1,7 @@
 // The ground truth of a simulation run: what a calibration of the produced samples should find.
-// Model: measured_gyro = H * true_rate + bias + noise (rad/s, body frame), H = diag(scale)(I + M).
+// Model: measured_gyro = H * true_rate + bias + noise (rad/s, body frame), H = diag(scale)(I + M);
+// measured_accel = Sa * f + ba + noise (m/s^2), Sa = diag(accel_scale);
+// measured_mag = Sm * m + h + noise (uT), Sm symmetric.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,6 +33,10 @@ struct SimTruth {
   double mag_rate_hz = 0.0;                                   // Hz
   double jitter_s = 0.0;                                      // s, sigma
   std::vector<DisturbanceEpisode> disturbances;               // sorted by start_s
+  Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();  // m/s^2, ba
+  Eigen::Vector3d accel_scale = Eigen::Vector3d::Ones();      // diag(Sa), 1
+  Eigen::Vector3d hard_iron_uT = Eigen::Vector3d::Zero();     // uT, h
+  Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();    // Sm as simulated, 1
 };
 
 }  // namespace imucal::sim

@@ -4,7 +4,9 @@
 //   "bias_rw_radps_per_sqrt_s", "matrix":[[3],[3],[3]] (H, row by row),
 //   "noise":{"gyro_radps","accel_mps2","mag_uT"}, "lever_arm_m":[3], "field_uT", "dip_deg",
 //   "mag_rate_hz", "jitter_s", "disturbances":[{"start_s","end_s","field_uT":[3] (nav)}],
-//   "nav_frame":"NWU".
+//   "accel_bias_mps2":[3], "accel_scale":[3], "hard_iron_uT":[3],
+//   "soft_iron":[[3],[3],[3]] (Sm, row by row), "nav_frame":"NWU".
+// The four accelerometer and magnetometer keys may be absent (read as no error).
 #pragma once
 
 #include <string>
