@@ -25,7 +25,10 @@ nlohmann::json sample_notification(const std::string& device, const DeviceSnapsh
                                    s.gyro_calibrated_radps.z()};
   }
   if (raw.has_accel()) out["acc_mps2"] = vec(raw.accel_mps2);
+  if (const auto& a = s.accel_calibrated_mps2)
+    out["acc_calibrated_mps2"] = {a->x(), a->y(), a->z()};
   if (raw.has_mag()) out["mag_uT"] = vec(raw.mag_uT);
+  if (const auto& m = s.mag_calibrated_uT) out["mag_calibrated_uT"] = {m->x(), m->y(), m->z()};
   return out;
 }
 

@@ -83,6 +83,14 @@ void DeviceChannel::publish() {
   s.calibration.device = device_.name;
   s.last_sample = last_sample_;
   s.gyro_calibrated_radps = s.calibration.correct(last_gyro_radps_);
+  s.accel_calibrated_mps2.reset();
+  if (last_sample_.has_accel() && s.calibration.accel_model != filter::AccelModel::none)
+    s.accel_calibrated_mps2 = s.calibration.accel.correct(Eigen::Vector3d(
+        last_sample_.accel_mps2[0], last_sample_.accel_mps2[1], last_sample_.accel_mps2[2]));
+  s.mag_calibrated_uT.reset();
+  if (last_sample_.has_mag() && s.calibration.mag_model != filter::MagModel::none)
+    s.mag_calibrated_uT = s.calibration.mag.correct(
+        Eigen::Vector3d(last_sample_.mag_uT[0], last_sample_.mag_uT[1], last_sample_.mag_uT[2]));
   s.rates_hz = rates_hz_;
   s.resampler = pipeline_.resampler_counters();
   s.samples = samples_;

@@ -43,6 +43,12 @@ constexpr RobustField kRobustFields[] = {
     {"initial_bias_sigma_radps", &filter::RobustSettings::initial_bias_sigma_radps, 1e-9, 10.0},
     {"initial_misalignment_sigma", &filter::RobustSettings::initial_misalignment_sigma, 1e-9,
      1.0},
+    {"initial_accel_bias_sigma_mps2", &filter::RobustSettings::initial_accel_bias_sigma_mps2,
+     1e-9, 100.0},
+    {"initial_accel_scale_sigma", &filter::RobustSettings::initial_accel_scale_sigma, 1e-9, 10.0},
+    {"initial_hard_iron_sigma_uT", &filter::RobustSettings::initial_hard_iron_sigma_uT, 1e-9,
+     1000.0},
+    {"gravity_mps2", &filter::RobustSettings::gravity_mps2, 9.7, 9.9},
     {"static_min_s", &filter::RobustSettings::static_min_s, 0.05, 60.0},
     {"fix_interval_s", &filter::RobustSettings::fix_interval_s, 0.05, 600.0},
     {"mag_fix_rate_hz", &filter::RobustSettings::mag_fix_rate_hz, 0.0, 1000.0},
@@ -84,8 +90,16 @@ filter::FilterOptions parse_filter_options(const nlohmann::json& object,
       "model", std::string(filter::to_string(options.model)), {"scale", "scale_bias", "full"}));
   options.reference = *filter::parse_reference(reader.get_choice(
       "reference", std::string(filter::to_string(options.reference)), {"attitude", "accel"}));
+  options.accel_model = *filter::parse_accel_model(
+      reader.get_choice("accel_model", std::string(filter::to_string(options.accel_model)),
+                        {"none", "bias", "scale_bias", "full"}));
+  options.mag_model = *filter::parse_mag_model(
+      reader.get_choice("mag_model", std::string(filter::to_string(options.mag_model)),
+                        {"none", "hard_iron", "soft_iron"}));
   if (options.method == filter::Method::paper && options.model == filter::GyroModel::full)
     reader.fail("model", "the paper method estimates \"scale\" or \"scale_bias\" only");
+  if (const auto conflict = filter::find_model_conflict(options))
+    reader.fail(conflict->key, conflict->reason);
   read_fields<filter::PaperSettings>(reader.raw("paper"), reader.key_path("paper"), kPaperFields,
                                      options.paper);
   read_fields<filter::RobustSettings>(reader.raw("robust"), reader.key_path("robust"),
@@ -98,6 +112,8 @@ nlohmann::json to_json(const filter::FilterOptions& options) {
   return {{"method", filter::to_string(options.method)},
           {"model", filter::to_string(options.model)},
           {"reference", filter::to_string(options.reference)},
+          {"accel_model", filter::to_string(options.accel_model)},
+          {"mag_model", filter::to_string(options.mag_model)},
           {"paper", write_fields<filter::PaperSettings>(kPaperFields, options.paper)},
           {"robust", write_fields<filter::RobustSettings>(kRobustFields, options.robust)}};
 }

@@ -30,6 +30,10 @@ std::string why_mismatched(const nlohmann::json& document, const DeviceConfig& d
     return "it was saved for another device configuration";
   if (stored.method != device.filter.method) return "it was saved by another method";
   if (stored.model != device.filter.model) return "it was saved with another model";
+  if (stored.accel_model != device.filter.accel_model)
+    return "it was saved with another accelerometer model";
+  if (stored.mag_model != device.filter.mag_model)
+    return "it was saved with another magnetometer model";
   return "";
 }
 
@@ -86,13 +90,22 @@ LoadedState load_state_file(const std::filesystem::path& path, const DeviceConfi
       filter::Calibration prior = filter::calibration_from_json(document.at("calibration"));
       problem = why_mismatched(document, device, prior);
       const bool finite = prior.matrix.allFinite() && prior.bias_radps.allFinite() &&
-                          prior.scale_sigma.allFinite() && prior.bias_sigma_radps.allFinite();
+                          prior.scale_sigma.allFinite() && prior.bias_sigma_radps.allFinite() &&
+                          prior.accel.matrix.allFinite() && prior.accel.bias_mps2.allFinite() &&
+                          prior.accel.scale_sigma.allFinite() &&
+                          prior.accel.bias_sigma_mps2.allFinite() &&
+                          prior.mag.hard_iron_uT.allFinite() &&
+                          prior.mag.hard_iron_sigma_uT.allFinite() &&
+                          prior.mag.soft_iron.allFinite() && std::isfinite(prior.mag.field_uT);
       if (problem.empty() && !finite) problem = "it holds non-finite numbers";
       if (problem.empty()) {
         const double factor = std::sqrt(inflation);
         prior.scale_sigma *= factor;
         prior.bias_sigma_radps *= factor;
         prior.matrix_sigma *= factor;
+        prior.accel.scale_sigma *= factor;
+        prior.accel.bias_sigma_mps2 *= factor;
+        prior.mag.hard_iron_sigma_uT *= factor;
         prior.device = device.name;
         out.outcome = LoadedState::Outcome::loaded;
         out.prior = prior;

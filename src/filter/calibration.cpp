@@ -18,8 +18,9 @@ double finite_or_zero(double value) { return std::isfinite(value) ? value : 0.0;
 // round-trip form, always with a fraction or an exponent so that they read back as doubles.
 class CalibrationText {
  public:
-  // A whole object is about 400 bytes (600 with matrix_sigma): one allocation.
-  CalibrationText() { out_.reserve(768); }
+  // A whole object is about 400 bytes (600 with matrix_sigma, up to 1000 more with the accel
+  // and mag members): one allocation.
+  CalibrationText() { out_.reserve(2048); }
   void field(std::string_view name, const Eigen::Vector3d& v) {
     key(name);
     list(3, [&](int i) { number(v[i]); });
@@ -53,6 +54,16 @@ class CalibrationText {
     } else {  // escapes, control bytes, UTF-8 (invalid sequences replaced): as nlohmann writes
       out_ += nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     }
+  }
+  // A nested object under `name`: `write_members` writes its fields through this writer, in
+  // sorted order.
+  template <typename WriteMembers>
+  void object(std::string_view name, const WriteMembers& write_members) {
+    key(name);
+    first_ = true;
+    write_members();
+    out_ += first_ ? "{}" : "}";
+    first_ = false;
   }
   std::string finish() && {
     out_ += '}';
@@ -96,17 +107,119 @@ class CalibrationText {
   bool first_ = true;
 };
 
-Eigen::Vector3d vector_from(const nlohmann::json& object, const char* key) {
+// The readers name a key inside a nested object by its path: "accel.bias_mps2".
+[[noreturn]] void malformed(const std::string& where, const char* key, const char* what) {
+  throw InputError("calibration: key '" + where + key + "' " + what);
+}
+
+Eigen::Vector3d vector_from(const nlohmann::json& object, const char* key,
+                            const std::string& where = "") {
   const auto it = object.find(key);
   if (it == object.end() || !it->is_array() || it->size() != 3)
-    throw InputError(std::string("calibration: key '") + key + "' must be an array of 3 numbers");
+    malformed(where, key, "must be an array of 3 numbers");
   Eigen::Vector3d v;
   for (int i = 0; i < 3; ++i) {
-    if (!(*it)[i].is_number())
-      throw InputError(std::string("calibration: key '") + key + "' must hold numbers");
+    if (!(*it)[i].is_number()) malformed(where, key, "must hold numbers");
     v[i] = (*it)[i].get<double>();
   }
   return v;
+}
+
+Eigen::Matrix3d matrix_from(const nlohmann::json& object, const char* key,
+                            const std::string& where = "") {
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_array() || it->size() != 3)
+    malformed(where, key, "must be 3×3");
+  const auto& m = *it;
+  Eigen::Matrix3d out;
+  for (int r = 0; r < 3; ++r) {
+    if (!m[r].is_array() || m[r].size() != 3) malformed(where, key, "must be 3×3");
+    for (int col = 0; col < 3; ++col) {
+      if (!m[r][col].is_number()) malformed(where, key, "must hold numbers");
+      out(r, col) = m[r][col].get<double>();
+    }
+  }
+  return out;
+}
+
+// "matrix" when present, else the diagonal "scale".
+Eigen::Matrix3d matrix_or_scale(const nlohmann::json& object, const std::string& where = "") {
+  if (object.contains("matrix")) return matrix_from(object, "matrix", where);
+  return vector_from(object, "scale", where).asDiagonal();
+}
+
+// Absent: all false.
+std::array<bool, 3> flags_from(const nlohmann::json& object, const char* key,
+                               const std::string& where = "") {
+  std::array<bool, 3> flags{false, false, false};
+  const auto it = object.find(key);
+  if (it == object.end()) return flags;
+  if (!it->is_array() || it->size() != 3) malformed(where, key, "must be an array of 3 booleans");
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!(*it)[i].is_boolean()) malformed(where, key, "must be an array of 3 booleans");
+    flags[i] = (*it)[i].get<bool>();
+  }
+  return flags;
+}
+
+// The nested object `key` (required once its model is not none).
+const nlohmann::json& object_from(const nlohmann::json& object, const char* key) {
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_object()) malformed("", key, "must be an object");
+  return *it;
+}
+
+template <typename Model, typename Parse>
+Model model_from(const nlohmann::json& object, const char* key, const char* fallback,
+                 Parse parse) {
+  const auto it = object.find(key);
+  std::string text = fallback;
+  if (it != object.end()) text = it->is_string() ? it->get<std::string>() : "";
+  const auto model = parse(text);
+  if (!model) malformed("", key, "has an unknown value");
+  return *model;
+}
+
+void write_accel(CalibrationText& t, const AccelCalibration& a) {
+  t.field("bias_mps2", a.bias_mps2);
+  t.field("bias_sigma_mps2", a.bias_sigma_mps2);
+  t.field("matrix", a.matrix);
+  t.field("observable", a.observable);
+  t.field("scale", a.scale());
+  t.field("scale_sigma", a.scale_sigma);
+}
+
+void write_mag(CalibrationText& t, const MagCalibration& m) {
+  t.field("field_uT", m.field_uT);
+  t.field("hard_iron_sigma_uT", m.hard_iron_sigma_uT);
+  t.field("hard_iron_uT", m.hard_iron_uT);
+  t.field("observable", m.observable);
+  t.field("soft_iron", m.soft_iron);
+}
+
+AccelCalibration accel_from(const nlohmann::json& object) {
+  const std::string where = "accel.";
+  AccelCalibration a;
+  a.bias_mps2 = vector_from(object, "bias_mps2", where);
+  a.bias_sigma_mps2 = vector_from(object, "bias_sigma_mps2", where);
+  a.matrix = matrix_or_scale(object, where);
+  a.scale_sigma = vector_from(object, "scale_sigma", where);
+  a.observable = flags_from(object, "observable", where);
+  return a;
+}
+
+MagCalibration mag_from(const nlohmann::json& object) {
+  const std::string where = "mag.";
+  MagCalibration m;
+  const auto field = object.find("field_uT");
+  if (field == object.end() || !field->is_number())
+    malformed(where, "field_uT", "must be a number");
+  m.field_uT = field->get<double>();
+  m.hard_iron_uT = vector_from(object, "hard_iron_uT", where);
+  m.hard_iron_sigma_uT = vector_from(object, "hard_iron_sigma_uT", where);
+  m.soft_iron = matrix_from(object, "soft_iron", where);
+  m.observable = flags_from(object, "observable", where);
+  return m;
 }
 
 }  // namespace
@@ -115,12 +228,24 @@ Eigen::Vector3d Calibration::correct(const Eigen::Vector3d& measured_radps) cons
   return matrix.inverse() * (measured_radps - bias_radps);
 }
 
+Eigen::Vector3d AccelCalibration::correct(const Eigen::Vector3d& measured_mps2) const {
+  return matrix.inverse() * (measured_mps2 - bias_mps2);
+}
+
+Eigen::Vector3d MagCalibration::correct(const Eigen::Vector3d& measured_uT) const {
+  return soft_iron.inverse() * (measured_uT - hard_iron_uT);
+}
+
 std::string to_json_text(const Calibration& c) {
   CalibrationText t;  // keys in sorted order
+  if (c.accel_model != AccelModel::none) t.object("accel", [&] { write_accel(t, c.accel); });
+  t.field("accel_model", to_string(c.accel_model));
   t.field("bias_radps", c.bias_radps);
   t.field("bias_sigma_radps", c.bias_sigma_radps);
   t.field("converged", c.converged);
   t.field("device", c.device);
+  if (c.mag_model != MagModel::none) t.object("mag", [&] { write_mag(t, c.mag); });
+  t.field("mag_model", to_string(c.mag_model));
   t.field("matrix", c.matrix);
   if (c.model == GyroModel::full) t.field("matrix_sigma", c.matrix_sigma);
   t.field("method", to_string(c.method));
@@ -147,25 +272,15 @@ Calibration calibration_from_json(const nlohmann::json& j) {
   else throw InputError("calibration: key 'model' has an unknown value");
   if (auto r = parse_reference(j.value("reference", std::string("attitude")))) c.reference = *r;
   else throw InputError("calibration: key 'reference' has an unknown value");
+  c.accel_model = model_from<AccelModel>(j, "accel_model", "none", parse_accel_model);
+  c.mag_model = model_from<MagModel>(j, "mag_model", "none", parse_mag_model);
   c.bias_radps = vector_from(j, "bias_radps");
   c.scale_sigma = vector_from(j, "scale_sigma");
   c.bias_sigma_radps = vector_from(j, "bias_sigma_radps");
-  if (j.contains("matrix")) {
-    const auto& m = j["matrix"];
-    if (!m.is_array() || m.size() != 3) throw InputError("calibration: key 'matrix' must be 3×3");
-    for (int r = 0; r < 3; ++r) {
-      if (!m[r].is_array() || m[r].size() != 3)
-        throw InputError("calibration: key 'matrix' must be 3×3");
-      for (int col = 0; col < 3; ++col) {
-        if (!m[r][col].is_number()) throw InputError("calibration: key 'matrix' must hold numbers");
-        c.matrix(r, col) = m[r][col].get<double>();
-      }
-    }
-  } else {
-    c.matrix = vector_from(j, "scale").asDiagonal();
-  }
-  if (j.contains("observable") && j["observable"].is_array() && j["observable"].size() == 3)
-    for (int i = 0; i < 3; ++i) c.observable[i] = j["observable"][i].get<bool>();
+  c.matrix = matrix_or_scale(j);
+  c.observable = flags_from(j, "observable");
+  if (c.accel_model != AccelModel::none) c.accel = accel_from(object_from(j, "accel"));
+  if (c.mag_model != MagModel::none) c.mag = mag_from(object_from(j, "mag"));
   c.converged = j.value("converged", false);
   c.samples = j.value("samples", std::uint64_t{0});
   c.updates = j.value("updates", std::uint64_t{0});

@@ -19,6 +19,25 @@ std::string_view to_string(Reference reference) {
   return reference == Reference::accel ? "accel" : "attitude";
 }
 
+std::string_view to_string(AccelModel model) {
+  switch (model) {
+    case AccelModel::none: return "none";
+    case AccelModel::bias: return "bias";
+    case AccelModel::scale_bias: return "scale_bias";
+    case AccelModel::full: return "full";
+  }
+  return "none";
+}
+
+std::string_view to_string(MagModel model) {
+  switch (model) {
+    case MagModel::none: return "none";
+    case MagModel::hard_iron: return "hard_iron";
+    case MagModel::soft_iron: return "soft_iron";
+  }
+  return "none";
+}
+
 std::optional<Method> parse_method(std::string_view text) {
   if (text == "paper") return Method::paper;
   if (text == "robust") return Method::robust;
@@ -35,6 +54,40 @@ std::optional<GyroModel> parse_model(std::string_view text) {
 std::optional<Reference> parse_reference(std::string_view text) {
   if (text == "attitude") return Reference::attitude;
   if (text == "accel") return Reference::accel;
+  return std::nullopt;
+}
+
+std::optional<AccelModel> parse_accel_model(std::string_view text) {
+  if (text == "none") return AccelModel::none;
+  if (text == "bias") return AccelModel::bias;
+  if (text == "scale_bias") return AccelModel::scale_bias;
+  if (text == "full") return AccelModel::full;
+  return std::nullopt;
+}
+
+std::optional<MagModel> parse_mag_model(std::string_view text) {
+  if (text == "none") return MagModel::none;
+  if (text == "hard_iron") return MagModel::hard_iron;
+  if (text == "soft_iron") return MagModel::soft_iron;
+  return std::nullopt;
+}
+
+std::optional<ModelConflict> find_model_conflict(const FilterOptions& options) {
+  if (options.method == Method::paper && options.accel_model != AccelModel::none)
+    return ModelConflict{"accel_model", "the paper method estimates the gyro only (\"none\")"};
+  if (options.method == Method::paper && options.mag_model != MagModel::none)
+    return ModelConflict{"mag_model", "the paper method estimates the gyro only (\"none\")"};
+  if (options.accel_model == AccelModel::full)
+    return ModelConflict{"accel_model", "\"full\" is not estimated yet; \"bias\" or \"scale_bias\""};
+  if (options.mag_model == MagModel::soft_iron)
+    return ModelConflict{"mag_model", "\"soft_iron\" is not estimated yet; \"hard_iron\""};
+  // Measured on tumbling with stops: gravity alone, with the accelerometer's errors estimated,
+  // gives gyro scales up to 19σ off. Refused until that is solved.
+  if (options.reference == Reference::accel && options.accel_model != AccelModel::none)
+    return ModelConflict{"accel_model",
+                         "needs the magnetometer as a reference (filter.reference \"attitude\")"};
+  if (options.reference == Reference::accel && options.mag_model != MagModel::none)
+    return ModelConflict{"mag_model", "needs filter.reference \"attitude\""};
   return std::nullopt;
 }
 

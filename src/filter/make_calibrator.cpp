@@ -8,6 +8,8 @@ namespace imucal::filter {
 std::unique_ptr<Calibrator> make_calibrator(const FilterOptions& options) {
   if (options.method == Method::paper && options.reference == Reference::accel)
     throw ConfigError("filter.reference: the paper method needs the magnetometer ('attitude')");
+  if (const auto conflict = find_model_conflict(options))
+    throw ConfigError("filter." + conflict->key + ": " + conflict->reason);
   if (options.method == Method::paper) {
     switch (options.model) {
       case GyroModel::scale: return std::make_unique<PaperDualKalman<3>>(options);

@@ -10,21 +10,40 @@
 
 namespace imucal::test_support {
 
+// imu1 also estimates its accelerometer's and magnetometer's errors.
 inline nlohmann::json fake_calibration(const std::string& device, double time_s = 400.0) {
-  return nlohmann::json{{"device", device},
-                        {"method", "robust"},
-                        {"model", "scale_bias"},
-                        {"reference", "attitude"},
-                        {"scale", {1.00231, 0.9988, 1.0001}},
-                        {"scale_sigma", {0.00012, 0.0002, 0.00011}},
-                        {"bias_radps", {0.000215, -0.00102, 0.0005}},
-                        {"bias_sigma_radps", {7e-6, 8e-6, 6e-6}},
-                        {"matrix", {{1.00231, 0, 0}, {0, 0.9988, 0}, {0, 0, 1.0001}}},
-                        {"observable", {true, true, false}},
-                        {"converged", true},
-                        {"samples", 80000},
-                        {"updates", 1200},
-                        {"time_s", time_s}};
+  nlohmann::json c{{"device", device},
+                 {"method", "robust"},
+                 {"model", "scale_bias"},
+                 {"reference", "attitude"},
+                 {"scale", {1.00231, 0.9988, 1.0001}},
+                 {"scale_sigma", {0.00012, 0.0002, 0.00011}},
+                 {"bias_radps", {0.000215, -0.00102, 0.0005}},
+                 {"bias_sigma_radps", {7e-6, 8e-6, 6e-6}},
+                 {"matrix", {{1.00231, 0, 0}, {0, 0.9988, 0}, {0, 0, 1.0001}}},
+                 {"observable", {true, true, false}},
+                 {"converged", true},
+                 {"samples", 80000},
+                 {"updates", 1200},
+                 {"time_s", time_s}};
+  c["accel_model"] = "none";
+  c["mag_model"] = "none";
+  if (device == "imu1") {
+    c["accel_model"] = "scale_bias";
+    c["accel"] = {{"bias_mps2", {0.0812, -0.0435, 0.1503}},
+                  {"bias_sigma_mps2", {0.0021, 0.0023, 0.0019}},
+                  {"matrix", {{1.00412, 0, 0}, {0, 0.99731, 0}, {0, 0, 1.00105}}},
+                  {"observable", {true, true, true}},
+                  {"scale", {1.00412, 0.99731, 1.00105}},
+                  {"scale_sigma", {0.00031, 0.00029, 0.00035}}};
+    c["mag_model"] = "hard_iron";
+    c["mag"] = {{"field_uT", 48.37},
+                {"hard_iron_sigma_uT", {0.41, 0.38, 0.52}},
+                {"hard_iron_uT", {12.25, -30.5, 4.75}},
+                {"observable", {true, true, false}},
+                {"soft_iron", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}};
+  }
+  return c;
 }
 
 class FakeRpcHandler : public api::RpcHandler {

@@ -155,6 +155,27 @@ TEST(imucalctl, tables_show_every_device) {
   EXPECT_EQ(reset.out, "reset imu1\n");
 }
 
+TEST(imucalctl, tables_show_accel_and_mag_when_they_are_estimated) {
+  // GIVEN a daemon whose imu1 estimates its accelerometer and magnetometer errors, imu0 not
+  ServerHarness server;
+
+  // WHEN both calibrations are shown as tables
+  Process p({"--socket", server.socket_path(), "calibration"});
+  ASSERT_EQ(p.finish(), 0) << p.err;
+
+  // THEN imu1 has its accel offsets and scales and its hard iron with their sigmas, and the
+  // field; imu0 has neither section
+  const std::string imu1 = p.out.substr(p.out.find("imu1"));
+  const std::string imu0 = p.out.substr(0, p.out.find("imu1"));
+  EXPECT_NE(imu1.find("accel (scale_bias):"), std::string::npos) << p.out;
+  EXPECT_NE(imu1.find("+0.0812 ± 0.0021"), std::string::npos) << p.out;
+  EXPECT_NE(imu1.find("0.997310 ± 0.000290"), std::string::npos) << p.out;
+  EXPECT_NE(imu1.find("mag (hard_iron), field 48.37 µT:"), std::string::npos) << p.out;
+  EXPECT_NE(imu1.find("-30.50 ± 0.38"), std::string::npos) << p.out;
+  EXPECT_EQ(imu0.find("accel ("), std::string::npos) << p.out;
+  EXPECT_EQ(imu0.find("mag ("), std::string::npos) << p.out;
+}
+
 TEST(imucalctl, the_socket_can_come_from_the_environment) {
   ServerHarness server;
   Process p({"--json", "version"}, {"IMUCALD_SOCKET=" + server.socket_path()});

@@ -78,6 +78,41 @@ TEST(DaemonConfig, DeviceFilterOverridesTheDaemonDefault) {
   EXPECT_EQ(c.devices[0].filter.robust.chi2_gate, 16.0);
 }
 
+TEST(DaemonConfig, AccelAndMagModelsAndTheirSettingsAreRead) {
+  // GIVEN a filter that estimates the accelerometer and magnetometer errors, with its priors
+  json doc = minimal();
+  doc["filter"] = json::parse(R"({"accel_model": "scale_bias", "mag_model": "hard_iron",
+      "robust": {"initial_accel_bias_sigma_mps2": 0.2, "initial_accel_scale_sigma": 0.01,
+                 "initial_hard_iron_sigma_uT": 30, "gravity_mps2": 9.81}})");
+  doc["devices"][0]["filter"] = {{"mag_model", "none"}};
+
+  // WHEN parsed
+  const DaemonConfig c = parse_daemon_config(doc);
+
+  // THEN the device has them (its own mag_model over the daemon's), and the resolved
+  // configuration prints them
+  const filter::FilterOptions& f = c.devices[0].filter;
+  EXPECT_EQ(f.accel_model, filter::AccelModel::scale_bias);
+  EXPECT_EQ(f.mag_model, filter::MagModel::none);
+  EXPECT_EQ(c.filter.mag_model, filter::MagModel::hard_iron);
+  EXPECT_EQ(f.robust.initial_accel_bias_sigma_mps2, 0.2);
+  EXPECT_EQ(f.robust.initial_accel_scale_sigma, 0.01);
+  EXPECT_EQ(f.robust.initial_hard_iron_sigma_uT, 30.0);
+  EXPECT_EQ(f.robust.gravity_mps2, 9.81);
+  const json resolved = to_json(c);
+  EXPECT_EQ(resolved["filter"]["accel_model"], "scale_bias");
+  EXPECT_EQ(resolved["devices"][0]["filter"]["mag_model"], "none");
+  EXPECT_EQ(resolved["devices"][0]["filter"]["robust"]["gravity_mps2"], 9.81);
+
+  // AND without them the defaults of FilterOptions apply and are printed
+  const json defaults = to_json(parse_daemon_config(minimal()));
+  EXPECT_EQ(defaults["filter"]["accel_model"], "none");
+  EXPECT_EQ(defaults["filter"]["mag_model"], "none");
+  EXPECT_EQ(defaults["filter"]["robust"]["initial_hard_iron_sigma_uT"],
+            filter::RobustSettings{}.initial_hard_iron_sigma_uT);
+  EXPECT_EQ(defaults["filter"]["robust"]["gravity_mps2"], filter::RobustSettings{}.gravity_mps2);
+}
+
 TEST(DaemonConfig, EachMistakeNamesItsKey) {
   struct Case {
     const char* patch;  // merged into the minimal document
@@ -95,6 +130,14 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"filter": {"method": "magic"}})", "filter.method"},
       {R"({"filter": {"robust": {"chi2_gate": -1}}})", "filter.robust.chi2_gate"},
       {R"({"filter": {"robust": {"chi_gate": 3}}})", "filter.robust.chi_gate"},
+      {R"({"filter": {"accel_model": "affine"}})", "filter.accel_model"},
+      {R"({"filter": {"mag_model": "iron"}})", "filter.mag_model"},
+      {R"({"filter": {"method": "paper", "accel_model": "bias"}})", "filter.accel_model"},
+      {R"({"filter": {"method": "paper", "mag_model": "hard_iron"}})", "filter.mag_model"},
+      {R"({"filter": {"robust": {"gravity_mps2": 9.6}}})", "filter.robust.gravity_mps2"},
+      {R"({"filter": {"robust": {"initial_accel_bias_sigma_mps2": 0}}})", "filter.robust.initial_accel_bias_sigma_mps2"},
+      {R"({"filter": {"robust": {"initial_accel_scale_sigma": -0.1}}})", "filter.robust.initial_accel_scale_sigma"},
+      {R"({"filter": {"robust": {"initial_hard_iron_sigma_uT": 0}}})", "filter.robust.initial_hard_iron_sigma_uT"},
       {R"({"devices": {}})", "devices"},
       {R"({"devices": [{"name": "imu0", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "baud": 12}]})", "devices[0].baud"},
       {R"({"devices": [{"name": "imu0", "transport": "serial", "path": "/dev/x", "protocol": "nmea"}]})", "devices[0].protocol"},
@@ -108,6 +151,11 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"devices": [{"name": "car", "transport": "socketcan", "protocol": "can", "layout": "bosch-mm7"}]})", "devices[0].interface"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "speed": -1}]})", "devices[0].speed"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "filter": {"method": "paper", "model": "full"}}]})", "devices[0].filter.model"},
+      // models that are named but not estimated yet, and gravity alone with accel errors
+      {R"({"filter": {"accel_model": "full"}})", "filter.accel_model"},
+      {R"({"filter": {"mag_model": "soft_iron"}})", "filter.mag_model"},
+      {R"({"filter": {"reference": "accel", "accel_model": "bias"}})", "filter.accel_model"},
+      {R"({"filter": {"reference": "accel", "mag_model": "hard_iron"}})", "filter.mag_model"},
   };
   for (const Case& c : cases) {
     json doc = minimal();

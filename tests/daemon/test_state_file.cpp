@@ -44,6 +44,55 @@ TEST(StateFile, RoundTripInflatesTheCovariance) {
   EXPECT_EQ(dir.entry_count(), 1u);
 }
 
+TEST(StateFile, AccelAndMagRoundTripWithTheirCovarianceInflated) {
+  // GIVEN a device that estimates its accelerometer and magnetometer errors, and its calibration
+  test_support::TempDir dir;
+  const auto path = state_file_path(dir.file(""), "imu0");
+  DeviceConfig sensors = device();
+  sensors.filter.accel_model = filter::AccelModel::scale_bias;
+  sensors.filter.mag_model = filter::MagModel::hard_iron;
+  filter::Calibration c = calibration();
+  c.accel_model = sensors.filter.accel_model;
+  c.mag_model = sensors.filter.mag_model;
+  c.accel.matrix.diagonal() << 1.002, 0.997, 1.001;
+  c.accel.bias_mps2 << 0.1, -0.05, 0.2;
+  c.accel.bias_sigma_mps2 << 0.01, 0.02, 0.03;
+  c.accel.scale_sigma << 1e-3, 2e-3, 3e-3;
+  c.accel.observable = {true, true, false};
+  c.mag.hard_iron_uT << 15.0, -8.0, 3.5;
+  c.mag.hard_iron_sigma_uT << 0.5, 1.0, 1.5;
+  c.mag.field_uT = 49.5;
+  c.mag.observable = {true, false, true};
+
+  // WHEN saved and loaded with inflation 4
+  save_state_file(path, sensors, c);
+  const LoadedState loaded = load_state_file(path, sensors, 4.0);
+
+  // THEN both come back as the prior, their sigmas doubled like the gyro's
+  ASSERT_EQ(loaded.outcome, LoadedState::Outcome::loaded) << loaded.message;
+  const filter::Calibration& prior = *loaded.prior;
+  EXPECT_EQ(prior.accel_model, filter::AccelModel::scale_bias);
+  EXPECT_EQ(prior.mag_model, filter::MagModel::hard_iron);
+  EXPECT_EQ(prior.accel.matrix, c.accel.matrix);
+  EXPECT_EQ(prior.accel.bias_mps2, c.accel.bias_mps2);
+  EXPECT_NEAR(prior.accel.bias_sigma_mps2.z(), 0.06, 1e-15);
+  EXPECT_NEAR(prior.accel.scale_sigma.x(), 2e-3, 1e-15);
+  EXPECT_EQ(prior.accel.observable, c.accel.observable);
+  EXPECT_EQ(prior.mag.hard_iron_uT, c.mag.hard_iron_uT);
+  EXPECT_NEAR(prior.mag.hard_iron_sigma_uT.y(), 2.0, 1e-15);
+  EXPECT_EQ(prior.mag.field_uT, 49.5);
+  EXPECT_EQ(prior.mag.observable, c.mag.observable);
+
+  // AND a device configured with other sensor models sets the file aside
+  save_state_file(path, sensors, c);
+  DeviceConfig gyro_only = device();
+  EXPECT_EQ(load_state_file(path, gyro_only, 4.0).outcome, LoadedState::Outcome::set_aside);
+  save_state_file(path, sensors, c);
+  DeviceConfig soft = sensors;
+  soft.filter.mag_model = filter::MagModel::soft_iron;
+  EXPECT_EQ(load_state_file(path, soft, 4.0).outcome, LoadedState::Outcome::set_aside);
+}
+
 TEST(StateFile, AbsentFileIsNoPrior) {
   test_support::TempDir dir;
   const LoadedState loaded = load_state_file(dir.file("imu0.json"), device(), 4.0);

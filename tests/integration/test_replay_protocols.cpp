@@ -119,4 +119,27 @@ TEST(replay_cli, unknown_formats_and_protocols_are_usage_errors) {
   EXPECT_EQ(imucal("replay " + junk + " --protocol morse --speed max 2>/dev/null"), 2);
 }
 
+TEST(replay_cli, accel_and_mag_models_are_checked_like_the_gyro_model) {
+  // GIVEN a short capture
+  TempDir dir;
+  const std::string csv = dir.file("still.csv");
+  ASSERT_EQ(imucal("sim static --duration-s 1 -o " + csv), 0);
+  const std::string err = dir.file("err.txt");
+
+  // WHEN replayed with an unknown accelerometer or magnetometer model, or with one the paper
+  // method does not estimate THEN it is a usage error naming the option or key
+  EXPECT_EQ(imucal("replay " + csv + " --accel-model affine --speed max 2> " + err), 2);
+  EXPECT_NE(imucal::test_support::slurp(err).find("--accel-model"), std::string::npos);
+  EXPECT_EQ(imucal("replay " + csv + " --mag-model iron --speed max 2> " + err), 2);
+  EXPECT_NE(imucal::test_support::slurp(err).find("--mag-model"), std::string::npos);
+  EXPECT_EQ(imucal("replay " + csv + " --method paper --accel-model bias --speed max 2> " + err),
+            2);
+  EXPECT_NE(imucal::test_support::slurp(err).find("accel_model"), std::string::npos)
+      << imucal::test_support::slurp(err);
+  EXPECT_EQ(imucal("replay " + csv + " --method paper --mag-model hard_iron --speed max 2> " + err),
+            2);
+  EXPECT_NE(imucal::test_support::slurp(err).find("mag_model"), std::string::npos)
+      << imucal::test_support::slurp(err);
+}
+
 }  // namespace

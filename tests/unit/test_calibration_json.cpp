@@ -110,3 +110,167 @@ TEST(calibration_json, text_reads_back_as_the_same_values_and_types) {
     }
   }
 }
+
+namespace {
+
+// A calibration that estimates every error: gyro, accelerometer (full) and magnetometer (soft
+// iron), with values of the size a real device has.
+Calibration with_every_sensor() {
+  Calibration c;
+  c.device = "imu3";
+  c.accel_model = AccelModel::full;
+  c.mag_model = MagModel::soft_iron;
+  c.matrix.diagonal() << 1.01, 0.99, 1.02;
+  c.bias_radps << 0.01, -0.02, 0.03;
+  c.scale_sigma << 1e-4, 2e-4, 3e-4;
+  c.bias_sigma_radps << 1e-5, 2e-5, 3e-5;
+  c.accel.matrix << 1.003, 0.001, 0.0, -0.002, 0.998, 0.0005, 0.0, 0.0015, 1.004;
+  c.accel.bias_mps2 << 0.12, -0.08, 0.25;
+  c.accel.bias_sigma_mps2 << 0.004, 0.005, 0.006;
+  c.accel.scale_sigma << 0.0007, 0.0008, 0.0009;
+  c.accel.observable = {true, false, true};
+  c.mag.hard_iron_uT << 12.5, -30.25, 4.0;
+  c.mag.hard_iron_sigma_uT << 0.3, 0.4, 0.5;
+  c.mag.soft_iron << 1.02, 0.01, -0.02, 0.01, 0.97, 0.005, -0.02, 0.005, 1.01;
+  c.mag.field_uT = 48.75;
+  c.mag.observable = {true, true, false};
+  c.samples = 80000;
+  c.updates = 1200;
+  c.time_s = 400.0;
+  return c;
+}
+
+// Keys in nlohmann::json's sorted order at every level: the text read keeping its own key order
+// dumps as it does read into sorted objects (both dumps write numbers alike).
+bool sorted_at_every_level(const std::string& text) {
+  return nlohmann::ordered_json::parse(text).dump() == nlohmann::json::parse(text).dump();
+}
+
+}  // namespace
+
+TEST(calibration_json, accel_and_mag_members_round_trip_in_sorted_order) {
+  // GIVEN a calibration that estimates the accelerometer's and the magnetometer's errors
+  const Calibration c = with_every_sensor();
+
+  // WHEN written as text and read back
+  const std::string text = to_json_text(c);
+  const nlohmann::json parsed = nlohmann::json::parse(text);
+  const Calibration back = calibration_from_json(parsed);
+
+  // THEN its keys are sorted at every level, the nested objects included, it carries both
+  // models and both members with their keys, and every value comes back
+  EXPECT_TRUE(sorted_at_every_level(text)) << text;
+  EXPECT_EQ(parsed["accel_model"], "full");
+  EXPECT_EQ(parsed["mag_model"], "soft_iron");
+  for (const char* key :
+       {"bias_mps2", "bias_sigma_mps2", "matrix", "observable", "scale", "scale_sigma"})
+    EXPECT_TRUE(parsed["accel"].contains(key)) << key;
+  for (const char* key :
+       {"field_uT", "hard_iron_sigma_uT", "hard_iron_uT", "observable", "soft_iron"})
+    EXPECT_TRUE(parsed["mag"].contains(key)) << key;
+  EXPECT_EQ(parsed["accel"].size(), 6u);
+  EXPECT_EQ(parsed["mag"].size(), 5u);
+  EXPECT_EQ(parsed["accel"]["scale"][1].get<double>(), 0.998);
+  EXPECT_EQ(back.accel_model, AccelModel::full);
+  EXPECT_EQ(back.mag_model, MagModel::soft_iron);
+  EXPECT_EQ(back.accel.matrix, c.accel.matrix);
+  EXPECT_EQ(back.accel.bias_mps2, c.accel.bias_mps2);
+  EXPECT_EQ(back.accel.bias_sigma_mps2, c.accel.bias_sigma_mps2);
+  EXPECT_EQ(back.accel.scale_sigma, c.accel.scale_sigma);
+  EXPECT_EQ(back.accel.observable, c.accel.observable);
+  EXPECT_EQ(back.mag.hard_iron_uT, c.mag.hard_iron_uT);
+  EXPECT_EQ(back.mag.hard_iron_sigma_uT, c.mag.hard_iron_sigma_uT);
+  EXPECT_EQ(back.mag.soft_iron, c.mag.soft_iron);
+  EXPECT_EQ(back.mag.field_uT, c.mag.field_uT);
+  EXPECT_EQ(back.mag.observable, c.mag.observable);
+  EXPECT_EQ(back.matrix, c.matrix);
+}
+
+TEST(calibration_json, keys_are_sorted_with_and_without_each_member) {
+  // GIVEN the gyro-only calibration and one with each of the accel and mag members alone
+  for (int members = 0; members < 4; ++members) {
+    Calibration c = with_every_sensor();
+    c.accel_model = members & 1 ? AccelModel::bias : AccelModel::none;
+    c.mag_model = members & 2 ? MagModel::hard_iron : MagModel::none;
+
+    // WHEN written as text
+    const std::string text = to_json_text(c);
+
+    // THEN its keys are sorted at every level, and a member is there only with its model
+    const nlohmann::json parsed = nlohmann::json::parse(text);
+    EXPECT_TRUE(sorted_at_every_level(text)) << text;
+    EXPECT_EQ(parsed.contains("accel"), (members & 1) != 0) << text;
+    EXPECT_EQ(parsed.contains("mag"), (members & 2) != 0) << text;
+    EXPECT_EQ(parsed["accel_model"], members & 1 ? "bias" : "none");
+    EXPECT_EQ(parsed["mag_model"], members & 2 ? "hard_iron" : "none");
+  }
+}
+
+TEST(calibration_json, an_object_without_the_models_reads_as_gyro_only) {
+  // GIVEN a calibration object written before the accelerometer and magnetometer were estimated
+  auto j = to_json(Calibration{});
+  j.erase("accel_model");
+  j.erase("mag_model");
+
+  // WHEN read
+  const Calibration back = calibration_from_json(j);
+
+  // THEN both models are none and their members keep their neutral values
+  EXPECT_EQ(back.accel_model, AccelModel::none);
+  EXPECT_EQ(back.mag_model, MagModel::none);
+  EXPECT_EQ(back.accel.matrix, Eigen::Matrix3d::Identity());
+  EXPECT_EQ(back.mag.hard_iron_uT, Eigen::Vector3d::Zero());
+}
+
+TEST(calibration_json, malformed_accel_or_mag_names_the_key) {
+  // GIVEN objects whose accel or mag member, or model, is broken in one way each
+  const auto broken = [](const char* pointer, const nlohmann::json& value) {
+    auto j = to_json(with_every_sensor());
+    if (value.is_null())
+      j.at(nlohmann::json::json_pointer(pointer).parent_pointer())
+          .erase(nlohmann::json::json_pointer(pointer).back());
+    else
+      j[nlohmann::json::json_pointer(pointer)] = value;
+    return j;
+  };
+  const struct {
+    nlohmann::json object;
+    const char* key;
+  } cases[] = {
+      {broken("/accel", "x"), "'accel'"},
+      {broken("/accel", nullptr), "'accel'"},
+      {broken("/accel/bias_mps2", {1.0, 2.0}), "'accel.bias_mps2'"},
+      {broken("/accel/matrix/1", {1.0, "a", 0.0}), "'accel.matrix'"},
+      {broken("/accel/observable", {true, 1, false}), "'accel.observable'"},
+      {broken("/accel_model", "wobbly"), "'accel_model'"},
+      {broken("/mag", 3), "'mag'"},
+      {broken("/mag/field_uT", "strong"), "'mag.field_uT'"},
+      {broken("/mag/hard_iron_uT", nullptr), "'mag.hard_iron_uT'"},
+      {broken("/mag/soft_iron", {{1.0, 0.0, 0.0}}), "'mag.soft_iron'"},
+      {broken("/mag_model", 1), "'mag_model'"},
+  };
+  for (const auto& k : cases) {
+    // WHEN read THEN an InputError names the key
+    try {
+      calibration_from_json(k.object);
+      ADD_FAILURE() << "no error for " << k.key;
+    } catch (const imucal::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(k.key), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(calibration_json, correct_inverts_the_accel_and_mag_error_models) {
+  // GIVEN the errors of a calibration and a true specific force and field
+  const Calibration c = with_every_sensor();
+  const Eigen::Vector3d f(0.3, -0.2, 9.81);
+  const Eigen::Vector3d m(22.0, -3.0, -41.0);
+
+  // WHEN measured through those errors and corrected
+  const Eigen::Vector3d f_back = c.accel.correct(c.accel.matrix * f + c.accel.bias_mps2);
+  const Eigen::Vector3d m_back = c.mag.correct(c.mag.soft_iron * m + c.mag.hard_iron_uT);
+
+  // THEN the true values come back
+  EXPECT_LT((f_back - f).norm(), 1e-12);
+  EXPECT_LT((m_back - m).norm(), 1e-12);
+}

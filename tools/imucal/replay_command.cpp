@@ -31,6 +31,8 @@ constexpr const char* kReplayUsage =
     "usage: imucal replay INPUT [--protocol auto|csv|mavlink|tlog|witmotion|candump|hidrec]\n"
     "                     [--layout NAME|FILE] [--options JSON] [--method robust|paper]\n"
     "                     [--model scale|scale_bias|full] [--reference attitude|accel]\n"
+    "                     [--accel-model none|bias|scale_bias|full]\n"
+    "                     [--mag-model none|hard_iron|soft_iron]\n"
     "                     [--speed max|FACTOR] [--rate-hz HZ] [--device NAME] [--json]\n"
     "                     [--trace FILE] [--trace-rate-hz HZ] [--truth TRUTH.json] [--quiet]\n"
     "  INPUT: an imucal capture, candump -l log, MAVLink .tlog, sample CSV or a raw byte\n"
@@ -55,7 +57,8 @@ struct ReplayArgs {
 constexpr OptionSpec kReplayOptions[] = {
     OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"}, OptionSpec{"--layout"},
     OptionSpec{"--options"}, OptionSpec{"--method"},
-    OptionSpec{"--model"},  OptionSpec{"--reference"}, OptionSpec{"--speed"},
+    OptionSpec{"--model"},  OptionSpec{"--reference"}, OptionSpec{"--accel-model"},
+    OptionSpec{"--mag-model"}, OptionSpec{"--speed"},
     OptionSpec{"--rate-hz"}, OptionSpec{"--device"}, OptionSpec{"--json", false},
     OptionSpec{"--quiet", false}, OptionSpec{"--trace"}, OptionSpec{"--trace-rate-hz"},
     OptionSpec{"--truth"},
@@ -104,6 +107,10 @@ ReplayArgs parse_args(int argc, char** argv) {
   choose(parsed, "--method", filter::parse_method, a.filter.method, "robust or paper");
   choose(parsed, "--model", filter::parse_model, a.filter.model, "scale, scale_bias or full");
   choose(parsed, "--reference", filter::parse_reference, a.filter.reference, "attitude or accel");
+  choose(parsed, "--accel-model", filter::parse_accel_model, a.filter.accel_model,
+         "none, bias, scale_bias or full");
+  choose(parsed, "--mag-model", filter::parse_mag_model, a.filter.mag_model,
+         "none, hard_iron or soft_iron");
   if (const auto speed = parsed.value("--speed"); speed && *speed != "max")
     a.speed = positive(parsed, "--speed", 1.0);
   a.rate_hz = positive(parsed, "--rate-hz", a.rate_hz);
@@ -190,6 +197,53 @@ void print_table(const filter::Calibration& c, const sim::SimTruth* truth) {
     std::printf("H =\n");
     for (int r = 0; r < 3; ++r)
       std::printf("  [%10.6f %10.6f %10.6f]\n", c.matrix(r, 0), c.matrix(r, 1), c.matrix(r, 2));
+  }
+  if (c.accel_model != filter::AccelModel::none) {
+    std::printf("accel (%s)\n", std::string(filter::to_string(c.accel_model)).c_str());
+    if (truth)
+      std::printf("%-4s %12s %9s %9s %10s | %10s %9s %9s %10s | %s\n", "axis", "offset m/s²",
+                  "±σ", "truth", "error", "scale", "±σ", "truth", "error", "observable");
+    else
+      std::printf("%-4s %12s %9s | %10s %9s | %s\n", "axis", "offset m/s²", "±σ", "scale",
+                  "±σ", "observable");
+    const filter::AccelCalibration& a = c.accel;
+    for (int i = 0; i < 3; ++i) {
+      const char* observable = a.observable[static_cast<std::size_t>(i)] ? "yes" : "no";
+      if (truth)
+        std::printf("%-4s %12.5f %9.1e %9.5f %+10.2e | %10.6f %9.1e %9.6f %+10.2e | %s\n",
+                    axes[i], a.bias_mps2[i], a.bias_sigma_mps2[i], truth->accel_bias_mps2[i],
+                    a.bias_mps2[i] - truth->accel_bias_mps2[i], a.matrix(i, i), a.scale_sigma[i],
+                    truth->accel_scale[i], a.matrix(i, i) - truth->accel_scale[i], observable);
+      else
+        std::printf("%-4s %12.5f %9.1e | %10.6f %9.1e | %s\n", axes[i], a.bias_mps2[i],
+                    a.bias_sigma_mps2[i], a.matrix(i, i), a.scale_sigma[i], observable);
+    }
+  }
+  if (c.mag_model != filter::MagModel::none) {
+    const filter::MagCalibration& m = c.mag;
+    std::printf("mag (%s)  field %.2f µT\n", std::string(filter::to_string(c.mag_model)).c_str(),
+                m.field_uT);
+    if (truth)
+      std::printf("%-4s %12s %9s %9s %10s | %s\n", "axis", "hard iron µT", "±σ", "truth",
+                  "error", "observable");
+    else
+      std::printf("%-4s %12s %9s | %s\n", "axis", "hard iron µT", "±σ", "observable");
+    for (int i = 0; i < 3; ++i) {
+      const char* observable = m.observable[static_cast<std::size_t>(i)] ? "yes" : "no";
+      if (truth)
+        std::printf("%-4s %12.3f %9.1e %9.3f %+10.2e | %s\n", axes[i], m.hard_iron_uT[i],
+                    m.hard_iron_sigma_uT[i], truth->hard_iron_uT[i],
+                    m.hard_iron_uT[i] - truth->hard_iron_uT[i], observable);
+      else
+        std::printf("%-4s %12.3f %9.1e | %s\n", axes[i], m.hard_iron_uT[i],
+                    m.hard_iron_sigma_uT[i], observable);
+    }
+    if (c.mag_model == filter::MagModel::soft_iron) {
+      std::printf("Sm =\n");
+      for (int r = 0; r < 3; ++r)
+        std::printf("  [%10.6f %10.6f %10.6f]\n", m.soft_iron(r, 0), m.soft_iron(r, 1),
+                    m.soft_iron(r, 2));
+    }
   }
   std::printf("converged %s  samples %llu  updates %llu  time %.1f s\n",
               c.converged ? "yes" : "no", static_cast<unsigned long long>(c.samples),

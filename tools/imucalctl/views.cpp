@@ -121,6 +121,63 @@ std::string source_of(const Json& device) {
   return out.empty() ? kMissing : out;
 }
 
+// A 3×3 matrix row by row, each element "value ± sigma" when `sigma` holds one.
+std::string matrix_rows(const Json& matrix, const Json& sigma, const std::string& indent) {
+  std::string out;
+  for (std::size_t r = 0; r < 3; ++r) {
+    std::string row = indent + " ";
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Json& m = matrix.is_array() && matrix.size() > r ? matrix[r] : Json();
+      const Json& s = sigma.is_array() && sigma.size() > r ? sigma[r] : Json();
+      const std::optional<double> v =
+          m.is_array() && m.size() > k && m[k].is_number() ? std::optional(m[k].get<double>())
+                                                           : std::nullopt;
+      const std::optional<double> e =
+          s.is_array() && s.size() > k && s[k].is_number() ? std::optional(s[k].get<double>())
+                                                           : std::nullopt;
+      row += " " + with_sigma(v, e, 6, true);
+    }
+    out += row + "\n";
+  }
+  return out;
+}
+
+// The accelerometer's offsets and scale factors, when the calibration estimates them.
+std::string accel_axes(const Json& c, const std::string& indent) {
+  const Json& accel = member(c, "accel");
+  if (!accel.is_object()) return "";
+  TextTable table({"axis", "offset (m/s²)", "scale", "observable"});
+  for (std::size_t i = 0; i < 3; ++i) {
+    table.add_row({kAxes[i],
+                   with_sigma(element(accel, "bias_mps2", i), element(accel, "bias_sigma_mps2", i),
+                              4, true),
+                   with_sigma(element(accel, "scale", i), element(accel, "scale_sigma", i), 6),
+                   flag(accel, "observable", i)});
+  }
+  std::string out = indent + "accel (" + text(c, "accel_model") + "):\n" + table.render(indent);
+  if (text(c, "accel_model") == "full")
+    out += indent + "matrix Sa:\n" + matrix_rows(member(accel, "matrix"), Json(), indent);
+  return out;
+}
+
+// The magnetometer's hard iron and the field it measures, when the calibration estimates them.
+std::string mag_axes(const Json& c, const std::string& indent) {
+  const Json& mag = member(c, "mag");
+  if (!mag.is_object()) return "";
+  TextTable table({"axis", "hard iron (µT)", "observable"});
+  for (std::size_t i = 0; i < 3; ++i) {
+    table.add_row({kAxes[i],
+                   with_sigma(element(mag, "hard_iron_uT", i),
+                              element(mag, "hard_iron_sigma_uT", i), 2, true),
+                   flag(mag, "observable", i)});
+  }
+  std::string out = indent + "mag (" + text(c, "mag_model") + "), field " +
+                    fixed(mag, "field_uT", 2) + " µT:\n" + table.render(indent);
+  if (text(c, "mag_model") == "soft_iron")
+    out += indent + "soft iron:\n" + matrix_rows(member(mag, "soft_iron"), Json(), indent);
+  return out;
+}
+
 }  // namespace
 
 std::string render_status(const Json& status) {
@@ -182,27 +239,10 @@ std::string calibration_axes(const Json& c, const std::string& indent) {
                    flag(c, "observable", i)});
   }
   std::string out = table.render(indent);
-  if (text(c, "model") == "full") {
-    const Json& matrix = member(c, "matrix");
-    const Json& sigma = member(c, "matrix_sigma");
-    out += indent + "matrix H:\n";
-    for (std::size_t r = 0; r < 3; ++r) {
-      std::string row = indent + " ";
-      for (std::size_t k = 0; k < 3; ++k) {
-        const Json& m = matrix.is_array() && matrix.size() > r ? matrix[r] : Json();
-        const Json& s = sigma.is_array() && sigma.size() > r ? sigma[r] : Json();
-        const std::optional<double> v =
-            m.is_array() && m.size() > k && m[k].is_number() ? std::optional(m[k].get<double>())
-                                                             : std::nullopt;
-        const std::optional<double> e =
-            s.is_array() && s.size() > k && s[k].is_number() ? std::optional(s[k].get<double>())
-                                                             : std::nullopt;
-        row += " " + with_sigma(v, e, 6, true);
-      }
-      out += row + "\n";
-    }
-  }
-  return out;
+  if (text(c, "model") == "full")
+    out += indent + "matrix H:\n" +
+           matrix_rows(member(c, "matrix"), member(c, "matrix_sigma"), indent);
+  return out + accel_axes(c, indent) + mag_axes(c, indent);
 }
 
 std::string render_calibration(const Json& calibration) {
@@ -247,13 +287,25 @@ std::string device_rates(const Json& d) {
 std::string calibration_line(const Json& c) {
   std::string observable;
   for (std::size_t i = 0; i < 3; ++i) observable += flag(c, "observable", i) == "yes" ? "y" : "n";
-  return fmt::format(
+  std::string out = fmt::format(
       "{} calibration time_s={} scale={} scale_sigma={} bias_dps={} bias_sigma_dps={} "
       "observable={} converged={} samples={}",
       text(c, "device"), fixed(c, "time_s", 2), vector_text(c, "scale", 1.0, 6),
       vector_text(c, "scale_sigma", 1.0, 6), vector_text(c, "bias_radps", units::kDegPerRad, 4),
       vector_text(c, "bias_sigma_radps", units::kDegPerRad, 4), observable,
       yes_no(c, "converged"), integer(c, "samples"));
+  const Json& accel = member(c, "accel");
+  if (accel.is_object())
+    out += fmt::format(
+        " accel_bias_mps2={} accel_bias_sigma_mps2={} accel_scale={} accel_scale_sigma={}",
+        vector_text(accel, "bias_mps2", 1.0, 4), vector_text(accel, "bias_sigma_mps2", 1.0, 4),
+        vector_text(accel, "scale", 1.0, 6), vector_text(accel, "scale_sigma", 1.0, 6));
+  const Json& mag = member(c, "mag");
+  if (mag.is_object())
+    out += fmt::format(" hard_iron_uT={} hard_iron_sigma_uT={} field_uT={}",
+                       vector_text(mag, "hard_iron_uT", 1.0, 2),
+                       vector_text(mag, "hard_iron_sigma_uT", 1.0, 2), fixed(mag, "field_uT", 2));
+  return out;
 }
 
 std::string sample_line(const Json& s) {
@@ -263,7 +315,11 @@ std::string sample_line(const Json& s) {
   if (s.is_object() && s.contains("gyr_calibrated_radps"))
     out += " gyr_calibrated_dps=" + vector_text(s, "gyr_calibrated_radps", units::kDegPerRad, 3);
   if (s.is_object() && s.contains("acc_mps2")) out += " acc_mps2=" + vector_text(s, "acc_mps2", 1.0, 3);
+  if (s.is_object() && s.contains("acc_calibrated_mps2"))
+    out += " acc_calibrated_mps2=" + vector_text(s, "acc_calibrated_mps2", 1.0, 3);
   if (s.is_object() && s.contains("mag_uT")) out += " mag_uT=" + vector_text(s, "mag_uT", 1.0, 2);
+  if (s.is_object() && s.contains("mag_calibrated_uT"))
+    out += " mag_calibrated_uT=" + vector_text(s, "mag_calibrated_uT", 1.0, 2);
   return out;
 }
 

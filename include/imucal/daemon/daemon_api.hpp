@@ -36,7 +36,8 @@ class DaemonApi final : public api::RpcHandler {
   std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 
-// The JSON of a `sample` notification for a snapshot (sensors absent from it are left out).
+// The JSON of a `sample` notification for a snapshot (sensors absent from it are left out;
+// acc_calibrated_mps2 and mag_calibrated_uT only when the calibration estimates those errors).
 nlohmann::json sample_notification(const std::string& device, const DeviceSnapshot& snapshot);
 
 }  // namespace imucal::daemon

@@ -27,6 +27,10 @@ struct DeviceSnapshot {
   filter::Calibration calibration;
   ImuSample last_sample{};                 // newest sample seen, raw, with its present bits
   Eigen::Vector3d gyro_calibrated_radps = Eigen::Vector3d::Zero();  // last gyro, corrected
+  // last_sample's accel and mag, corrected when the calibration estimates their errors
+  // (accel_model, mag_model not none) and the sample holds them
+  std::optional<Eigen::Vector3d> accel_calibrated_mps2;
+  std::optional<Eigen::Vector3d> mag_calibrated_uT;
   std::array<double, 3> rates_hz{0.0, 0.0, 0.0};  // measured gyro, accel, mag sample rates
   ResamplerCounters resampler{};
   std::uint64_t samples = 0;               // samples taken from the ring

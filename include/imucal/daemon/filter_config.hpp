@@ -1,6 +1,6 @@
-// The "filter" object of the configuration: method, model, reference, and the settings of
-// each method ("paper": {...}, "robust": {...}) under the field names of filter_options.hpp,
-// whose comments give each unit.
+// The "filter" object of the configuration: method, model, reference, accel_model, mag_model,
+// and the settings of each method ("paper": {...}, "robust": {...}) under the field names of
+// filter_options.hpp, whose comments give each unit.
 #pragma once
 
 #include <nlohmann/json.hpp>

@@ -37,9 +37,9 @@ struct LoadedState {
 std::size_t remove_interrupted_saves(const std::filesystem::path& state_dir);
 
 // Reads the file as a prior for `device`. A file that does not parse, or that belongs to a
-// different device identity, protocol, method or model, is renamed to PATH.corrupt and
-// reported in the outcome; this never throws. Sigmas are multiplied by sqrt(inflation), so the
-// covariance grows by `inflation`.
+// different device identity, protocol, method or model (gyro, accelerometer or magnetometer),
+// is renamed to PATH.corrupt and reported in the outcome; this never throws. Sigmas are
+// multiplied by sqrt(inflation), so the covariance grows by `inflation`.
 LoadedState load_state_file(const std::filesystem::path& path, const DeviceConfig& device,
                             double inflation);
 

@@ -1,6 +1,6 @@
 // What the user chooses about a calibration: the method, the gyro error model and the source
 // of the reference rotation. The names are the ones used on the command line, in the
-// configuration file and in the calibration object (SPEC §3, §5).
+// configuration file and in the calibration object (README).
 #pragma once
 
 #include <optional>
@@ -16,13 +16,24 @@ enum class GyroModel { scale, scale_bias, full };
 // attitude: gravity (accelerometer) and Earth field (magnetometer);
 // accel: gravity only, for devices without a magnetometer.
 enum class Reference { attitude, accel };
+// What is estimated of the accelerometer's errors, measured = Sa·f + ba (f: specific force):
+// none: taken as perfect; bias: ba; scale_bias: ba and a diagonal Sa; full: ba and a full
+// 3×3 Sa (scale and misalignment).
+enum class AccelModel { none, bias, scale_bias, full };
+// What is estimated of the magnetometer's errors, measured = Sm·m + h: none: taken as perfect;
+// hard_iron: h; soft_iron: h and a symmetric Sm.
+enum class MagModel { none, hard_iron, soft_iron };
 
 std::string_view to_string(Method method);
 std::string_view to_string(GyroModel model);
 std::string_view to_string(Reference reference);
+std::string_view to_string(AccelModel model);
+std::string_view to_string(MagModel model);
 std::optional<Method> parse_method(std::string_view text);
 std::optional<GyroModel> parse_model(std::string_view text);
 std::optional<Reference> parse_reference(std::string_view text);
+std::optional<AccelModel> parse_accel_model(std::string_view text);
+std::optional<MagModel> parse_mag_model(std::string_view text);
 
 // Settings of the paper's dual filter (eq. 8–11). Each noise is a 1-σ value in the unit named.
 struct PaperSettings {
@@ -46,6 +57,11 @@ struct RobustSettings {
   double initial_scale_sigma = 0.1;       // prior 1-σ of each scale factor
   double initial_bias_sigma_radps = 0.1;  // prior 1-σ of each offset
   double initial_misalignment_sigma = 0.02;  // prior 1-σ of each off-diagonal of H (full model)
+  // Priors of the reference errors, at the extremes of ordinary MEMS datasheets.
+  double initial_accel_bias_sigma_mps2 = 0.5;  // prior 1-σ of each accelerometer offset (~50 mg)
+  double initial_accel_scale_sigma = 0.03;     // prior 1-σ of each accelerometer scale factor
+  double initial_hard_iron_sigma_uT = 60.0;    // prior 1-σ of each hard-iron offset
+  double gravity_mps2 = 9.80665;               // |g| at the device: sets the accelerometer's scale
   double static_min_s = 0.3;         // shortest quasi-static interval that gives attitude fixes
   double fix_interval_s = 2.0;       // longest averaging of one static attitude fix
   double mag_fix_rate_hz = 20.0;     // magnetic fixes per second while moving (at most)
@@ -57,10 +73,22 @@ struct RobustSettings {
   double dip_gate_rad = 0.035;       // change of the dip angle that flags magnetic disturbance
 };
 
+struct FilterOptions;
+
+// A choice of models the robust or paper method cannot honour: the configuration key (below
+// `filter`) and why. Checked by the configuration reader and by make_calibrator alike.
+struct ModelConflict {
+  std::string key;
+  std::string reason;
+};
+std::optional<ModelConflict> find_model_conflict(const FilterOptions& options);
+
 struct FilterOptions {
   Method method = Method::robust;
   GyroModel model = GyroModel::scale_bias;
   Reference reference = Reference::attitude;
+  AccelModel accel_model = AccelModel::none;
+  MagModel mag_model = MagModel::none;
   PaperSettings paper{};
   RobustSettings robust{};
 };
