@@ -16,6 +16,16 @@ constexpr double kObservableFraction = 0.25;   // σ below this share of the pri
 constexpr double kConvergedScaleSigma = 2e-3;
 constexpr double kConvergedBiasSigma_radps = 2e-4;
 constexpr double kDirectionDof = 2.0;  // a unit-vector observation constrains two angles
+constexpr double kGravityNormFloor_mps2 = 2e-3;  // irreducible error of |f| at rest (eq. 4.4)
+constexpr double kFieldNormFloor = 2e-3;         // the same for |m|, relative to the field
+// The field becomes a reference once the sphere fit knows the hard iron to this share of the
+// field (1σ, worst axis): its direction is then off by at most about that angle (rad).
+constexpr double kHardIronHandover = 0.01;
+constexpr long kHardIronHandoverSamples = 50;
+constexpr double kSphereSampleRate_hz = 20.0;
+constexpr double kSphereSpacing = 0.05;      // of the reading's norm
+constexpr double kSphereSpacingNoises = 20.0;
+constexpr double kGateSigmas = 3.0;  // slack of the disturbance gates for the reference errors
 }  // namespace
 
 template <int kParams>
@@ -25,20 +35,54 @@ RobustCalibrator<kParams>::RobustCalibrator(const FilterOptions& options)
   bootstrap_.pending_ticks.reserve(kMaxPendingTicks);
   detector_.set_known_noise(settings_.gyro_noise_radps, settings_.accel_noise_mps2,
                             settings_.mag_noise_uT);
+  accel_estimated_ = options.accel_model != AccelModel::none;
+  accel_scale_estimated_ = options.accel_model == AccelModel::scale_bias;
+  mag_estimated_ = options.mag_model != MagModel::none && options.reference == Reference::attitude;
+  AccelCalibration accel;
+  accel.bias_sigma_mps2.setConstant(settings_.initial_accel_bias_sigma_mps2);
+  accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
+  MagCalibration mag;
+  mag.hard_iron_sigma_uT.setConstant(settings_.initial_hard_iron_sigma_uT);
   set_prior(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(),
             Eigen::Vector3d::Constant(settings_.initial_scale_sigma),
             Eigen::Vector3d::Constant(settings_.initial_bias_sigma_radps),
-            settings_.initial_misalignment_sigma);
+            settings_.initial_misalignment_sigma, accel, mag);
 }
 
 template <int kParams>
 void RobustCalibrator<kParams>::set_prior(const Eigen::Matrix3d& h, const Eigen::Vector3d& bias,
                                           const Eigen::Vector3d& scale_sigma,
                                           const Eigen::Vector3d& bias_sigma,
-                                          double misalignment_sigma) {
+                                          double misalignment_sigma,
+                                          const AccelCalibration& accel,
+                                          const MagCalibration& mag) {
   Track& t = static_;
   t.theta = Model::from_physical(h, bias);
+  t.ref.setZero();
   t.P.setZero();
+  // the reference errors (eq. 4.1, 4.2); those not estimated keep zero variance
+  for (int i = 0; i < 3; ++i) {
+    if (accel_estimated_) {
+      t.ref[RefModel::kAccelBiasAt + i] = accel.bias_mps2[i];
+      const double s = accel.bias_sigma_mps2[i];
+      t.P(kRefAt + RefModel::kAccelBiasAt + i, kRefAt + RefModel::kAccelBiasAt + i) = s * s;
+    }
+    if (accel_scale_estimated_) {
+      t.ref[RefModel::kAccelScaleAt + i] = accel.matrix(i, i) - 1.0;
+      const double s = accel.scale_sigma[i];
+      t.P(kRefAt + RefModel::kAccelScaleAt + i, kRefAt + RefModel::kAccelScaleAt + i) = s * s;
+    }
+    if (mag_estimated_) {
+      t.ref[RefModel::kHardIronAt + i] = mag.hard_iron_uT[i];
+      const double s = mag.hard_iron_sigma_uT[i];
+      t.P(kRefAt + RefModel::kHardIronAt + i, kRefAt + RefModel::kHardIronAt + i) = s * s;
+    }
+  }
+  // a prior that already knows the hard iron (a loaded state) needs no sphere fit first
+  sphere_fit_.reset(settings_.initial_hard_iron_sigma_uT);
+  hard_iron_handed_over_ =
+      mag_estimated_ && mag.hard_iron_sigma_uT.maxCoeff() <= kHardIronHandover * std::max(mag.field_uT, 1.0);
+  last_sphere_sample_time_s_ = -1e300;
   for (int i = 0; i < 3; ++i) {
     // σ(1/h) = σ(h)/h²
     const double hii = h(i, i);
@@ -57,7 +101,8 @@ void RobustCalibrator<kParams>::set_prior(const Eigen::Matrix3d& h, const Eigen:
   t.segment_updates = 0;
   t.last_process_noise_time_s = now_s_;
   prior_theta_ = t.theta;
-  prior_param_cov_ = t.P.template bottomRightCorner<kParams, kParams>();
+  prior_ref_ = t.ref;
+  prior_param_cov_ = t.P.template bottomRightCorner<kState - 3, kState - 3>();
   restart_stream();
   sync_bootstrap();
   bootstrap_active_ = true;
@@ -68,8 +113,24 @@ void RobustCalibrator<kParams>::reset(const Calibration& prior) {
   double misalignment_sigma = settings_.initial_misalignment_sigma;
   if (prior.model == GyroModel::full && prior.matrix_sigma.maxCoeff() > 0.0)
     misalignment_sigma = prior.matrix_sigma.maxCoeff();
+  AccelCalibration accel;
+  accel.bias_sigma_mps2.setConstant(settings_.initial_accel_bias_sigma_mps2);
+  accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
+  if (prior.accel_model != AccelModel::none) {
+    accel = prior.accel;
+    accel.bias_sigma_mps2 = accel.bias_sigma_mps2.cwiseMax(1e-6);
+    accel.scale_sigma = accel.scale_sigma.cwiseMax(1e-7);
+    if (prior.accel_model == AccelModel::bias)
+      accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
+  }
+  MagCalibration mag;
+  mag.hard_iron_sigma_uT.setConstant(settings_.initial_hard_iron_sigma_uT);
+  if (prior.mag_model != MagModel::none) {
+    mag = prior.mag;
+    mag.hard_iron_sigma_uT = mag.hard_iron_sigma_uT.cwiseMax(1e-4);
+  }
   set_prior(prior.matrix, prior.bias_radps, prior.scale_sigma.cwiseMax(1e-6),
-            prior.bias_sigma_radps.cwiseMax(1e-7), misalignment_sigma);
+            prior.bias_sigma_radps.cwiseMax(1e-7), misalignment_sigma, accel, mag);
 }
 
 template <int kParams>
@@ -83,6 +144,7 @@ template <int kParams>
 void RobustCalibrator<kParams>::sync_bootstrap() {
   // a copy of the static track's state; the stretch starts afresh (no tick copies)
   bootstrap_.theta = static_.theta;
+  bootstrap_.ref = static_.ref;
   bootstrap_.P = static_.P;
   bootstrap_.R_nav_from_body = static_.R_nav_from_body;
   bootstrap_.attitude_valid = static_.attitude_valid;
@@ -127,10 +189,10 @@ void RobustCalibrator<kParams>::anchor_attitude(Track& track, const StaticDirect
   track.drop_attitude();
   // The fix defines the track's navigation frame: body = nav at this moment.
   track.P.template topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * d.gravity_var;
-  track.gravity_nav = d.u_gravity;
+  track.gravity_nav = NavDirection{Eigen::Matrix3d::Identity(), d.accel_reading};
   track.has_gravity_nav = true;
   if (d.mag_ok) {
-    track.mag_nav = d.u_mag;
+    track.mag_nav = NavDirection{Eigen::Matrix3d::Identity(), d.mag_reading};
     track.has_mag_nav = true;
   }
   track.attitude_valid = true;
@@ -141,6 +203,88 @@ double RobustCalibrator<kParams>::offset_sigma_radps() const {
   if constexpr (!Model::kHasBias) return 0.0;
   const auto d = published().P.diagonal().template segment<3>(3 + Model::kBiasIndex);
   return std::sqrt(std::max(d.maxCoeff(), 0.0));
+}
+
+template <int kParams>
+bool RobustCalibrator<kParams>::mag_usable() const {
+  return options_.reference == Reference::attitude && (!mag_estimated_ || hard_iron_handed_over_);
+}
+
+template <int kParams>
+void RobustCalibrator<kParams>::observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s,
+                                                 double noise_var_uT2) {
+  if (time_s - last_sphere_sample_time_s_ < 1.0 / kSphereSampleRate_hz) return;
+  // eq. 5.1 takes m̄ as exact: readings closer together than many times their noise would fit
+  // the noise itself (a tiny sphere about a resting reading, with a tiny σ). Only readings
+  // that have moved on by kSphereSpacing of the field enter.
+  const double spacing_uT =
+      std::max(kSphereSpacing * mag_uT.norm(), kSphereSpacingNoises * std::sqrt(noise_var_uT2));
+  if (sphere_fit_.count() > 0 && (mag_uT - last_sphere_sample_uT_).norm() < spacing_uT) return;
+  last_sphere_sample_time_s_ = time_s;
+  last_sphere_sample_uT_ = mag_uT;
+  // the detector's noise until it has seen enough blocks may be far too small: the floor keeps
+  // the first samples from being taken as exact
+  const double floor_uT = kFieldNormFloor * mag_uT.norm();
+  sphere_fit_.add(mag_uT, noise_var_uT2 + floor_uT * floor_uT);
+  if (sphere_fit_.count() < kHardIronHandoverSamples ||
+      sphere_fit_.worst_sigma_uT() > kHardIronHandover * sphere_fit_.field_uT())
+    return;
+  // The fit's estimate and covariance become the tracks' prior of h: the field has not served
+  // as a reference so far, so h is uncorrelated with everything else there (eq. 5.3).
+  for (Track* track : {&static_, &bootstrap_}) {
+    track->ref.template segment<3>(RefModel::kHardIronAt) = sphere_fit_.hard_iron_uT();
+    const int at = kRefAt + RefModel::kHardIronAt;
+    track->P.template middleRows<3>(at).setZero();
+    track->P.template middleCols<3>(at).setZero();
+    track->P.template block<3, 3>(at, at) = sphere_fit_.hard_iron_covariance_uT2();
+  }
+  hard_iron_handed_over_ = true;
+}
+
+template <int kParams>
+bool RobustCalibrator<kParams>::accel_learning() const {
+  if (!accel_estimated_) return false;
+  const int needed = accel_scale_estimated_ ? kPosesForAccelScale : kPosesForAccelBias;
+  return static_cast<int>(poses_.count()) >= needed;
+}
+
+template <int kParams>
+double RobustCalibrator<kParams>::gravity_slack_mps2() const {
+  if (!accel_estimated_) return 0.0;
+  // |f| moves by ≈ u·δba + g·(u ⊙ u)·δka: bounded by the worst σ of each on every axis
+  const auto d = published().P.diagonal().template segment<kRefParams>(kRefAt);
+  const double bias_var = d.template segment<3>(RefModel::kAccelBiasAt).maxCoeff();
+  const double scale_var = d.template segment<3>(RefModel::kAccelScaleAt).maxCoeff();
+  return kGateSigmas * (std::sqrt(bias_var) + settings_.gravity_mps2 * std::sqrt(scale_var));
+}
+
+template <int kParams>
+double RobustCalibrator<kParams>::field_norm_slack_uT() const {
+  if (!mag_estimated_) return 0.0;
+  const auto d = published().P.diagonal().template segment<3>(kRefAt + RefModel::kHardIronAt);
+  return kGateSigmas * std::sqrt(2.0 * d.maxCoeff());  // both norms move with h
+}
+
+template <int kParams>
+double RobustCalibrator<kParams>::dip_slack_rad() const {
+  if (!estimates_reference_errors()) return 0.0;
+  const double g = settings_.gravity_mps2;
+  const double field = std::max(mag_norm_ref_uT(), 1.0);
+  return gravity_slack_mps2() / g + field_norm_slack_uT() / field;
+}
+
+template <int kParams>
+double RobustCalibrator<kParams>::mag_norm_ref_uT() const {
+  return has_mag_norm_ref_ ? RefModel::field(published().ref, mag_norm_ref_reading_).norm() : 0.0;
+}
+
+template <int kParams>
+double RobustCalibrator<kParams>::dip_angle_rad(const Eigen::Vector3d& accel_reading,
+                                                const Eigen::Vector3d& mag_reading) const {
+  const RefParams& r = published().ref;
+  const Eigen::Vector3d u_gravity = RefModel::specific_force(r, accel_reading).normalized();
+  const Eigen::Vector3d u_mag = RefModel::field(r, mag_reading).normalized();
+  return std::acos(std::clamp(u_gravity.dot(u_mag), -1.0, 1.0));
 }
 
 template <int kParams>
@@ -176,10 +320,13 @@ void RobustCalibrator<kParams>::step(const Tick& tick) {
     // a value repeated exactly is the sensor holding its last sample, not a new one
     const bool held = tick.mag_uT == last_mag_uT_;
     last_mag_uT_ = tick.mag_uT;
+    if (!held && mag_estimated_ && !hard_iron_handed_over_)
+      observe_hard_iron(tick.mag_uT, tick.time_s, detector_.mag_noise_var_uT2());
     // the bootstrap needs only coarse fixes: a few per second keep its iterate in the basin
     constexpr double kBootstrapFixRate_hz = 5.0;
     const double fix_rate_hz = std::min(settings_.mag_fix_rate_hz, kBootstrapFixRate_hz);
-    if (!held && bootstrap_active_ && tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz) {
+    if (!held && bootstrap_active_ && mag_usable() &&
+        tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz) {
       current_.mag_fix_ticks = current_.tick_count;
       current_.mag_fix_measured_uT = tick.mag_uT;
       current_.mag_fix_rate_radps = rate;
@@ -195,7 +342,11 @@ template <int kParams>
 void RobustCalibrator<kParams>::close_block() {
   detector_.observe(current_.stats);
   const Eigen::Vector3d mean_rate = Model::rate(published().theta, current_.stats.gyro.mean());
-  current_.candidate = detector_.is_candidate(current_.stats, mean_rate, offset_sigma_radps());
+  const double force_norm_mps2 =
+      RefModel::specific_force(published().ref, current_.stats.accel.mean()).norm();
+  current_.candidate =
+      detector_.is_candidate(current_.stats, mean_rate, offset_sigma_radps(), force_norm_mps2,
+                             settings_.gravity_mps2, gravity_slack_mps2());
   if (has_previous_) {
     const bool is_static = before_previous_candidate_ && previous_.candidate && current_.candidate;
     before_previous_candidate_ = previous_.candidate;
@@ -263,20 +414,20 @@ bool RobustCalibrator<kParams>::bootstrap_brief_stop_fix(const Block& block) {
   constexpr double kBriefStopGravity_mps2 = 0.3;
   constexpr double kBriefStopTilt_rad = 0.05;
   Track& t = bootstrap_;
-  if (options_.reference != Reference::accel || !t.attitude_valid || !t.has_gravity_nav ||
-      block.stats.accel.count == 0)
+  if (mag_usable() || !t.attitude_valid || !t.has_gravity_nav || block.stats.accel.count == 0)
     return false;
   const Eigen::Vector3d a = block.stats.accel.mean();
-  const double excess_mps2 = std::abs(a.norm() - units::kStandardGravity_mps2);
-  if (excess_mps2 > kBriefStopGravity_mps2 ||
+  const double excess_mps2 =
+      std::abs(RefModel::specific_force(t.ref, a).norm() - settings_.gravity_mps2);
+  if (excess_mps2 > kBriefStopGravity_mps2 + gravity_slack_mps2() ||
       Model::rate(t.theta, block.stats.gyro.mean()).norm() > kBriefStopRate_radps)
     return false;
   append_pending(t, block.ticks.data(), block.tick_count);
-  const double tilt_rad = excess_mps2 / units::kStandardGravity_mps2;
+  const double tilt_rad = excess_mps2 / settings_.gravity_mps2;
   const double var = kBriefStopTilt_rad * kBriefStopTilt_rad + tilt_rad * tilt_rad;
   const std::array<DirectionFix, 1> fixes{
-      DirectionFix{a.normalized(), t.gravity_nav, var, &brief_stop_scale_}};
-  segment_update<1>(t, fixes, t.theta);
+      DirectionFix{a, &t.gravity_nav, Sensor::accel, var, &brief_stop_scale_}};
+  segment_update<1>(t, fixes, t);
   return true;
 }
 
@@ -301,26 +452,30 @@ void RobustCalibrator<kParams>::bootstrap_motion_fixes(Block& block) {
   }
   append_pending(t, block.ticks.data(), block.mag_fix_ticks);
   // the field as the body saw it at the end of the fix's tick
-  const Eigen::Vector3d m =
-      so3::exp(-block.mag_fix_rate_radps * block.mag_fix_age_s) * block.mag_fix_measured_uT;
-  const double norm = m.norm();
-  if (mag_norm_ref_uT_ > 0.0 &&
-      std::abs(norm - mag_norm_ref_uT_) > settings_.field_norm_gate * mag_norm_ref_uT_) {
+  const Eigen::Matrix3d age_rotation = so3::exp(-block.mag_fix_rate_radps * block.mag_fix_age_s);
+  const Eigen::Vector3d reading = block.mag_fix_measured_uT;
+  const double norm = RefModel::field(t.ref, reading).norm();
+  const double norm_ref = mag_norm_ref_uT();
+  if (has_mag_norm_ref_ &&
+      std::abs(norm - norm_ref) > settings_.field_norm_gate * norm_ref + field_norm_slack_uT()) {
     ++counters_.gated_magnetic;
   } else if (norm > 0.0) {
     if (!t.has_mag_nav) {
       propagate_pending(t);
-      t.mag_nav = t.R_nav_from_body * (m / norm);
+      t.mag_nav = NavDirection{t.R_nav_from_body * age_rotation, reading};
       t.has_mag_nav = true;
-      if (mag_norm_ref_uT_ <= 0.0) mag_norm_ref_uT_ = norm;
+      if (!has_mag_norm_ref_) {
+        mag_norm_ref_reading_ = reading;
+        has_mag_norm_ref_ = true;
+      }
     } else {
       const double timing_rad = block.mag_fix_rate_radps.norm() * settings_.mag_timing_s;
       const double var = detector_.mag_noise_var_uT2() / (norm * norm) +
                          settings_.heading_floor_rad * settings_.heading_floor_rad +
                          timing_rad * timing_rad;
-      const std::array<DirectionFix, 1> fixes{
-          DirectionFix{m / norm, t.mag_nav, var, &motion_mag_scale_}};
-      if (segment_update<1>(t, fixes, t.theta)) ++counters_.mag_fixes;
+      const std::array<DirectionFix, 1> fixes{DirectionFix{
+          reading, &t.mag_nav, Sensor::mag, var, &motion_mag_scale_, age_rotation}};
+      if (segment_update<1>(t, fixes, t)) ++counters_.mag_fixes;
     }
     last_mag_fix_time_s_ = now_s_;
   }
@@ -336,40 +491,62 @@ void RobustCalibrator<kParams>::emit_static_fixes() {
   last_static_fix_time_s_ = now_s_;
 
   StaticDirections d;
-  const Eigen::Vector3d a = static_fix_.accel.mean();
-  d.u_gravity = a.normalized();
+  const RefParams& r = published().ref;
+  d.accel_reading = static_fix_.accel.mean();
+  const Eigen::Vector3d f = RefModel::specific_force(r, d.accel_reading);
+  poses_.observe(f.normalized());
   const double accel_var = detector_.accel_noise_var_mps4();
-  d.gravity_var = accel_var / (static_fix_.accel.count * a.squaredNorm()) +
+  d.gravity_var = accel_var / (static_fix_.accel.count * f.squaredNorm()) +
                   settings_.tilt_floor_rad * settings_.tilt_floor_rad;
+  d.gravity_norm_var =
+      accel_var / static_fix_.accel.count + kGravityNormFloor_mps2 * kGravityNormFloor_mps2;
 
   d.mag_ok = have_mag;
-  d.u_mag = Eigen::Vector3d::UnitX();
+  d.mag_reading = Eigen::Vector3d::UnitX();
   d.mag_var = 0.0;
+  d.mag_norm_var = 0.0;
   if (have_mag) {
-    const Eigen::Vector3d m = static_fix_.mag.mean();
-    const double norm = m.norm();
-    d.u_mag = m / norm;
+    d.mag_reading = static_fix_.mag.mean();
+    const double mean_var_uT2 = detector_.mag_noise_var_uT2() / static_fix_.mag.count;
+    if (mag_estimated_ && !hard_iron_handed_over_) {
+      observe_hard_iron(d.mag_reading, now_s_, mean_var_uT2);
+      d.mag_ok = mag_usable();
+    }
+  }
+  if (d.mag_ok) {
+    const double norm = RefModel::field(r, d.mag_reading).norm();
     d.mag_var = detector_.mag_noise_var_uT2() / (static_fix_.mag.count * norm * norm) +
                 settings_.heading_floor_rad * settings_.heading_floor_rad;
-    const double dip = std::acos(std::clamp(d.u_gravity.dot(d.u_mag), -1.0, 1.0));
-    if (mag_norm_ref_uT_ > 0.0 &&
-        std::abs(norm - mag_norm_ref_uT_) > settings_.field_norm_gate * mag_norm_ref_uT_)
+    const double norm_floor_uT = kFieldNormFloor * norm;
+    d.mag_norm_var = 2.0 * detector_.mag_noise_var_uT2() / static_fix_.mag.count +
+                     norm_floor_uT * norm_floor_uT;
+    const double norm_ref = mag_norm_ref_uT();
+    if (has_mag_norm_ref_ &&
+        std::abs(norm - norm_ref) > settings_.field_norm_gate * norm_ref + field_norm_slack_uT())
       d.mag_ok = false;
-    if (has_dip_ref_ && std::abs(dip - dip_ref_rad_) > settings_.dip_gate_rad) d.mag_ok = false;
+    if (has_dip_ref_ &&
+        std::abs(dip_angle_rad(d.accel_reading, d.mag_reading) -
+                 dip_angle_rad(dip_ref_accel_reading_, dip_ref_mag_reading_)) >
+            settings_.dip_gate_rad + dip_slack_rad())
+      d.mag_ok = false;
     if (!d.mag_ok) {
       ++counters_.gated_magnetic;
     } else {
-      if (mag_norm_ref_uT_ <= 0.0) mag_norm_ref_uT_ = norm;
+      if (!has_mag_norm_ref_) {
+        mag_norm_ref_reading_ = d.mag_reading;
+        has_mag_norm_ref_ = true;
+      }
       if (!has_dip_ref_) {
-        dip_ref_rad_ = dip;
+        dip_ref_accel_reading_ = d.accel_reading;
+        dip_ref_mag_reading_ = d.mag_reading;
         has_dip_ref_ = true;
       }
     }
   }
 
-  if (bootstrap_active_) static_update(bootstrap_, d, bootstrap_.theta);
+  if (bootstrap_active_) static_update(bootstrap_, d, bootstrap_);
   // the static track's iterate starts where the bootstrap stands (the same when inactive)
-  static_update(static_, d, bootstrap_.theta);
+  static_update(static_, d, bootstrap_);
   bootstrap_active_ = bootstrap_wanted();
   if (!bootstrap_active_) sync_bootstrap();
 
@@ -380,7 +557,7 @@ void RobustCalibrator<kParams>::emit_static_fixes() {
 
 template <int kParams>
 void RobustCalibrator<kParams>::static_update(Track& track, const StaticDirections& d,
-                                              const typename Model::Params& start_theta) {
+                                              const Track& start) {
   if (!track.attitude_valid) {
     anchor_attitude(track, d);
     return;
@@ -390,22 +567,42 @@ void RobustCalibrator<kParams>::static_update(Track& track, const StaticDirectio
   const bool learn = &track == &static_;  // only static fixes of the static track teach λ
   AdaptiveNoiseScale unused_gravity = gravity_scale_;
   AdaptiveNoiseScale unused_mag = mag_scale_;
-  const DirectionFix gravity{d.u_gravity, track.gravity_nav, d.gravity_var,
+  const DirectionFix gravity{d.accel_reading, &track.gravity_nav, Sensor::accel, d.gravity_var,
                              learn ? &gravity_scale_ : &unused_gravity};
-  const DirectionFix field{d.u_mag, track.mag_nav, d.mag_var, learn ? &mag_scale_ : &unused_mag};
+  const DirectionFix field{d.mag_reading, &track.mag_nav, Sensor::mag, d.mag_var,
+                           learn ? &mag_scale_ : &unused_mag};
+  // eq. 4.4 and 4.5: the norms, where the errors that change them are estimated
+  const NormFix gravity_norm{d.accel_reading, nullptr, Sensor::accel, settings_.gravity_mps2,
+                             d.gravity_norm_var};
+  const NormFix field_norm{d.mag_reading, &track.mag_nav, Sensor::mag, 0.0, d.mag_norm_var};
+  const bool gravity_norm_used = use_gravity && accel_estimated_;
+  const bool field_norm_used = use_mag && mag_estimated_;
   const bool spans_motion = track.pending.duration_s > 0.0;
   bool accepted = true;
   if (use_gravity && use_mag) {
-    accepted = segment_update<2>(track, {gravity, field}, start_theta);
+    if (gravity_norm_used && field_norm_used)
+      accepted = segment_update<2, 2>(track, {gravity, field}, start, {gravity_norm, field_norm});
+    else if (gravity_norm_used)
+      accepted = segment_update<2, 1>(track, {gravity, field}, start, {gravity_norm});
+    else if (field_norm_used)
+      accepted = segment_update<2, 1>(track, {gravity, field}, start, {field_norm});
+    else
+      accepted = segment_update<2>(track, {gravity, field}, start);
     if (accepted && learn) {
       ++counters_.gravity_fixes;
       ++counters_.mag_fixes;
     }
   } else if (use_gravity) {
-    accepted = segment_update<1>(track, {gravity}, start_theta);
+    if (gravity_norm_used)
+      accepted = segment_update<1, 1>(track, {gravity}, start, {gravity_norm});
+    else
+      accepted = segment_update<1>(track, {gravity}, start);
     if (accepted && learn) ++counters_.gravity_fixes;
   } else if (use_mag) {
-    accepted = segment_update<1>(track, {field}, start_theta);
+    if (field_norm_used)
+      accepted = segment_update<1, 1>(track, {field}, start, {field_norm});
+    else
+      accepted = segment_update<1>(track, {field}, start);
     if (accepted && learn) ++counters_.mag_fixes;
   } else {
     propagate_pending(track);
@@ -419,12 +616,15 @@ void RobustCalibrator<kParams>::static_update(Track& track, const StaticDirectio
   }
   // a reference seen for the first time is anchored where the attitude now stands
   if (!track.has_gravity_nav) {
-    track.gravity_nav = track.R_nav_from_body * d.u_gravity;
+    track.gravity_nav = NavDirection{track.R_nav_from_body, d.accel_reading};
     track.has_gravity_nav = true;
   }
   if (d.mag_ok && !track.has_mag_nav) {
-    track.mag_nav = track.R_nav_from_body * d.u_mag;
-    track.has_mag_nav = true;
+    // The field's reference direction would carry the attitude's error of this moment, which
+    // after a long stretch is large and correlated with θ; taken as exact it would turn into
+    // false information about θ at the next fix. The track starts a new navigation frame at
+    // this fix instead, where both references are exact by definition (eq. 3.4).
+    anchor_attitude(track, d);
   }
 }
 
@@ -503,7 +703,8 @@ void RobustCalibrator<kParams>::propagate_pending(Track& track) {
   if (track.attitude_valid && pending.duration_s > 0.0) {
     // δφ⁺ = ΔRᵀ δφ + J δθ + noise: F P Fᵀ with F = [ΔRᵀ J; 0 I]
     Eigen::Matrix<double, 3, kState> attitude_row;
-    attitude_row << pending.delta_R.transpose(), pending.jacobian();
+    attitude_row << pending.delta_R.transpose(), pending.jacobian(),
+        Eigen::Matrix<double, 3, kRefParams>::Zero();
     track.P = map_attitude_rows<kState>(track.P, attitude_row);
     track.P.template topLeftCorner<3, 3>().diagonal().array() += stretch_noise_var_rad2(track);
     track.R_nav_from_body = so3::orthonormalize(track.R_nav_from_body * pending.delta_R);
@@ -512,14 +713,39 @@ void RobustCalibrator<kParams>::propagate_pending(Track& track) {
 }
 
 template <int kParams>
-template <int kFixes>
+Eigen::Vector3d RobustCalibrator<kParams>::corrected(Sensor sensor, const RefParams& r,
+                                                     const Eigen::Vector3d& reading,
+                                                     RefModel::Jacobian* jacobian) const {
+  if (sensor == Sensor::accel) {
+    if (jacobian) *jacobian = RefModel::specific_force_jacobian(r, reading);
+    return RefModel::specific_force(r, reading);
+  }
+  if (jacobian) *jacobian = RefModel::field_jacobian();
+  return RefModel::field(r, reading);
+}
+
+template <int kParams>
+Eigen::Vector3d RobustCalibrator<kParams>::reference_direction(const NavDirection& reference,
+                                                               Sensor sensor, const RefParams& r,
+                                                               RefModel::Jacobian* jacobian) const {
+  // eq. 3.4: v(r) = R_anchor · x(r)/|x(r)|
+  RefModel::Jacobian dx;
+  const Eigen::Vector3d x = corrected(sensor, r, reference.reading, jacobian ? &dx : nullptr);
+  if (jacobian) *jacobian = reference.R_nav_from_anchor * RefModel::direction_jacobian(x, dx);
+  return reference.R_nav_from_anchor * x.normalized();
+}
+
+template <int kParams>
+template <int kFixes, int kNorms>
 bool RobustCalibrator<kParams>::segment_update(Track& track,
                                                const std::array<DirectionFix, kFixes>& fixes,
-                                               const typename Model::Params& start_theta) {
+                                               const Track& start,
+                                               const std::array<NormFix, kNorms>& norms) {
   add_parameter_process_noise(track);
-  // Augmented error ξ = [δφ at the stretch's start (3), δθ, n: gyro noise on the end attitude (3)]
+  // Augmented error ξ = [δφ at the stretch's start (3), δθ, δr, n: gyro noise on the end
+  // attitude (3)] (eq. 3.1)
   constexpr int kAug = kState + 3;
-  constexpr int kMeas = 3 * kFixes;
+  constexpr int kMeas = 3 * kFixes + kNorms;
   using AugVector = StateVector<kAug>;
   Covariance<kAug> P0 = Covariance<kAug>::Zero();
   P0.template topLeftCorner<kState, kState>() = track.P;
@@ -529,9 +755,11 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
   for (int k = 0; k < kFixes; ++k)
     R.template block<3, 3>(3 * k, 3 * k) =
         Eigen::Matrix3d::Identity() * (fixes[k].variance * fixes[k].scale->lambda);
+  for (int k = 0; k < kNorms; ++k) R(3 * kFixes + k, 3 * kFixes + k) = norms[k].variance;
+  const bool with_ref = estimates_reference_errors();
 
   AugVector xi = AugVector::Zero();
-  xi.template segment<kParams>(3) = start_theta - track.theta;
+  xi.template segment<kParams>(3) = start.theta - track.theta;
   // Converged once an iterate moves every component by less than this share of its prior σ:
   // Gauss–Newton converges quadratically here, so the next step would be smaller still, far
   // below anything the covariance can resolve. (Components with no prior variance never move.)
@@ -545,8 +773,8 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
   Preintegration reference = track.pending;
   typename Model::Params theta_ref = track.theta;
   if (track.pending_deferred) {
-    integrate_pending(track, start_theta, reference);
-    theta_ref = start_theta;
+    integrate_pending(track, start.theta, reference);
+    theta_ref = start.theta;
   }
   const auto preintegrate_at = [&](const typename Model::Params& theta_i, Preintegration& out) {
     const Eigen::Vector3d correction = reference.jacobian() * (theta_i - theta_ref);
@@ -569,19 +797,48 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
     return track.R_nav_from_body * so3::exp(x.template head<3>()) * p.delta_R *
            so3::exp(x.template tail<3>());
   };
+  H.setZero();
   for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
     // The stretch with the current iterate of θ (Gauss–Newton on the fix).
     preintegrate_at(track.theta + xi.template segment<kParams>(3), pre);
     const Eigen::Matrix3d R_end = end_attitude(xi, pre);
     const Eigen::Matrix<double, 3, kParams> jacobian = pre.jacobian();
+    const RefParams r_i = track.ref + xi.template segment<kRefParams>(kRefAt);
     for (int k = 0; k < kFixes; ++k) {
-      // u = Exp(−δφ_end)·R_endᵀ v ≈ û + [û]× δφ_end, δφ_end = ΔRᵀ δφ0 + J δθ + n
-      const Eigen::Vector3d predicted = R_end.transpose() * fixes[k].reference_nav;
+      // eq. 3.5: u = Exp(−δφ_end)·R_endᵀ v ≈ û + [û]× δφ_end, δφ_end = ΔRᵀ δφ0 + J δθ + n
+      const DirectionFix& fix = fixes[k];
+      RefModel::Jacobian dv, dx;
+      const Eigen::Vector3d v =
+          reference_direction(*fix.reference, fix.sensor, r_i, with_ref ? &dv : nullptr);
+      const Eigen::Vector3d x =
+          fix.rotation * corrected(fix.sensor, r_i, fix.reading, with_ref ? &dx : nullptr);
+      const Eigen::Vector3d measured = x.normalized();
+      const Eigen::Vector3d predicted = R_end.transpose() * v;
       const Eigen::Matrix3d skew = so3::skew(predicted);
       H.template block<3, 3>(3 * k, 0) = skew * pre.delta_R.transpose();
       H.template block<3, kParams>(3 * k, 3) = skew * jacobian;
+      if (with_ref) {  // eq. 3.6: both the reading and its reference move with r
+        H.template block<3, kRefParams>(3 * k, kRefAt) =
+            R_end.transpose() * dv - RefModel::direction_jacobian(x, fix.rotation * dx);
+      }
       H.template block<3, 3>(3 * k, kState) = skew;
-      residual.template segment<3>(3 * k) = fixes[k].measured_body - predicted;
+      residual.template segment<3>(3 * k) = measured - predicted;
+    }
+    for (int k = 0; k < kNorms; ++k) {
+      // eq. 4.4 (|f| = g) and eq. 4.5 (|m| = |m at the anchor|)
+      const NormFix& fix = norms[k];
+      RefModel::Jacobian dx;
+      const Eigen::Vector3d x = corrected(fix.sensor, r_i, fix.reading, &dx);
+      double value = x.norm();
+      Eigen::Matrix<double, 1, kRefParams> row = x.normalized().transpose() * dx;
+      if (fix.anchor) {
+        RefModel::Jacobian dx0;
+        const Eigen::Vector3d x0 = corrected(fix.sensor, r_i, fix.anchor->reading, &dx0);
+        value -= x0.norm();
+        row -= x0.normalized().transpose() * dx0;
+      }
+      H.template block<1, kRefParams>(3 * kFixes + k, kRefAt) = row;
+      residual[3 * kFixes + k] = fix.target - value;
     }
     PHt = P0.lazyProduct(H.transpose());
     const Covariance<kMeas> S = H.lazyProduct(PHt) + R;
@@ -594,15 +851,25 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
       // the innovation against the prior, linearised at the starting iterate
       const StateVector<kMeas> innovation = residual + H * xi;
       const double nis = innovation.dot(*S_inverse * innovation);  // once per fix
+      constexpr double kNormsPerFix = static_cast<double>(kNorms) / kFixes;
       for (int k = 0; k < kFixes; ++k)
-        fixes[k].scale->observe(nis / kFixes, kDirectionDof, settings_.chi2_gate);
-      if (!(nis <= settings_.chi2_gate * kFixes)) {
+        fixes[k].scale->observe(nis / kFixes, kDirectionDof + kNormsPerFix, settings_.chi2_gate);
+      if (!(nis <= settings_.chi2_gate * (kFixes + 0.5 * kNorms))) {
         ++counters_.gated_chi2;
         propagate_pending(track);
         return false;
       }
     }
     K = PHt.lazyProduct(*S_inverse);
+    // Schmidt's consider update (eq. 3.8): a state whose uncertainty is in S, but which this
+    // update does not move. The bootstrap's coarse fixes teach no reference error. And until
+    // the static poses span enough directions, the accelerometer's errors are not separable
+    // from θ and from each other: a linearised filter would still find information there, so
+    // they are considered only.
+    if (&track == &bootstrap_) K.template middleRows<kRefParams>(kRefAt).setZero();
+    else if (accel_estimated_ && !accel_learning())
+      K.template middleRows<6>(kRefAt + RefModel::kAccelBiasAt).setZero();
+
     // ξ_{i+1} = K (r_i + H_i ξ_i): the iterated-EKF step from the prior
     const AugVector next = K * (residual + H * xi);
     const double step_in_sigmas =
@@ -612,6 +879,7 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
   }
   // geometry at the converged iterate
   const typename Model::Params theta_new = track.theta + xi.template segment<kParams>(3);
+  track.ref += xi.template segment<kRefParams>(kRefAt);
   preintegrate_at(theta_new, pre);
   const Eigen::Matrix3d R_end = end_attitude(xi, pre);
 
@@ -619,13 +887,14 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
   const Covariance<kAug> P_aug = joseph_covariance<kAug, kMeas>(P0, PHt, K, H, R);
   // back to [δφ at the end, δθ]: δφ_end = ΔRᵀ δφ0 + J δθ + n
   Eigen::Matrix<double, 3, kAug> end_attitude_row;
-  end_attitude_row << pre.delta_R.transpose(), pre.jacobian(), Eigen::Matrix3d::Identity();
+  end_attitude_row << pre.delta_R.transpose(), pre.jacobian(),
+      Eigen::Matrix<double, 3, kRefParams>::Zero(), Eigen::Matrix3d::Identity();
   const Covariance<kState> P_end = map_attitude_rows<kState>(P_aug, end_attitude_row);
   track.P = 0.5 * (P_end + P_end.transpose());
   track.theta = theta_new;
   track.R_nav_from_body = so3::orthonormalize(R_end);
   track.clear_pending();
-  if (&track == &static_) updates_ += kFixes;
+  if (&track == &static_) updates_ += kFixes + kNorms;
   guard_numerics();
   return true;
 }
@@ -638,7 +907,7 @@ void RobustCalibrator<kParams>::zero_rate_update(Track& track,
   // At rest the gyro reads its offset: m̄ = b + noise, exactly linear. (Written as 0 = W·m̄ − W·b
   // instead, the update would pull W towards 0, since the noise of m̄ then scales with W.)
   MeasurementMatrix<3, kState> H = MeasurementMatrix<3, kState>::Zero();
-  H.template rightCols<kParams>() = Model::bias_jacobian();
+  H.template middleCols<kParams>(3) = Model::bias_jacobian();
   const StateVector<3> innovation = m - Model::bias(track.theta);
   const double var = detector_.gyro_noise_var_radps2() / block.gyro.count +
                      kZeroRateFloor_radps * kZeroRateFloor_radps;
@@ -653,7 +922,8 @@ void RobustCalibrator<kParams>::zero_rate_update(Track& track,
   }
   if (track.attitude_valid)
     track.R_nav_from_body = track.R_nav_from_body * so3::exp(error.template head<3>());
-  track.theta += error.template tail<kParams>();
+  track.theta += error.template segment<kParams>(3);
+  track.ref += error.template segment<kRefParams>(kRefAt);
   if (counted) {
     ++counters_.zero_rate_updates;
     ++updates_;
@@ -671,8 +941,9 @@ void RobustCalibrator<kParams>::guard_numerics() {
   ++numerical_resets_;
   spdlog::warn("robust filter: non-finite covariance or state; parameters reset to the prior");
   static_.theta = prior_theta_;
+  static_.ref = prior_ref_;
   static_.P.setZero();
-  static_.P.template bottomRightCorner<kParams, kParams>() = prior_param_cov_;
+  static_.P.template bottomRightCorner<kState - 3, kState - 3>() = prior_param_cov_;
   static_.segment_updates = 0;
   restart_stream();
   sync_bootstrap();
@@ -705,7 +976,7 @@ Calibration RobustCalibrator<kParams>::calibration() const {
     G.template block<3, 1>(9, p) = db;
   }
   const Eigen::Matrix<double, 12, 12> cov =
-      G * track.P.template bottomRightCorner<kParams, kParams>() * G.transpose();
+      G * track.P.template block<kParams, kParams>(3, 3) * G.transpose();
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col)
       c.matrix_sigma(r, col) = std::sqrt(std::max(cov(3 * r + col, 3 * r + col), 0.0));
@@ -720,6 +991,37 @@ Calibration RobustCalibrator<kParams>::calibration() const {
                             (Model::kHasBias && c.bias_sigma_radps[i] > kConvergedBiasSigma_radps)))
       converged = false;
   }
+  c.accel_model = options_.accel_model;
+  c.mag_model = mag_estimated_ ? options_.mag_model : MagModel::none;
+  const auto ref_var = track.P.diagonal().template segment<kRefParams>(kRefAt);
+  const auto sigma_of = [&](int at) { return std::sqrt(std::max(ref_var[at], 0.0)); };
+  for (int i = 0; i < 3; ++i) {
+    if (accel_estimated_) {
+      c.accel.bias_mps2[i] = RefModel::accel_bias_mps2(track.ref)[i];
+      c.accel.bias_sigma_mps2[i] = sigma_of(RefModel::kAccelBiasAt + i);
+      c.accel.matrix(i, i) = RefModel::accel_scale(track.ref)[i];
+      c.accel.scale_sigma[i] = sigma_of(RefModel::kAccelScaleAt + i);
+      bool observable =
+          c.accel.bias_sigma_mps2[i] < kObservableFraction * settings_.initial_accel_bias_sigma_mps2;
+      if (accel_scale_estimated_)
+        observable = observable &&
+                     c.accel.scale_sigma[i] < kObservableFraction * settings_.initial_accel_scale_sigma;
+      c.accel.observable[i] = observable;
+    }
+    if (mag_estimated_ && hard_iron_handed_over_) {
+      c.mag.hard_iron_uT[i] = RefModel::hard_iron_uT(track.ref)[i];
+      c.mag.hard_iron_sigma_uT[i] = sigma_of(RefModel::kHardIronAt + i);
+    } else if (mag_estimated_) {  // the sphere fit's, until the field serves as a reference
+      c.mag.hard_iron_uT[i] = sphere_fit_.hard_iron_uT()[i];
+      c.mag.hard_iron_sigma_uT[i] =
+          std::sqrt(std::max(sphere_fit_.hard_iron_covariance_uT2()(i, i), 0.0));
+    }
+    c.mag.observable[i] =
+        mag_estimated_ &&
+        c.mag.hard_iron_sigma_uT[i] < kObservableFraction * settings_.initial_hard_iron_sigma_uT;
+  }
+  if (mag_estimated_)
+    c.mag.field_uT = hard_iron_handed_over_ ? mag_norm_ref_uT() : sphere_fit_.field_uT();
   c.converged = converged && any_observable;
   c.samples = samples_;
   c.updates = updates_;

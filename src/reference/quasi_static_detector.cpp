@@ -45,7 +45,9 @@ void QuasiStaticDetector::set_known_noise(double gyro_radps, double accel_mps2, 
 
 bool QuasiStaticDetector::is_candidate(const BlockStatistics& block,
                                        const Eigen::Vector3d& calibrated_mean_radps,
-                                       double offset_sigma_radps) const {
+                                       double offset_sigma_radps,
+                                       double specific_force_norm_mps2, double gravity_mps2,
+                                       double gravity_slack_mps2) const {
   if (block.gyro.count < 3 || block.accel.count < 3) return false;
   const double gyro_var = gyro_noise_var_radps2();
   const double accel_var = accel_noise_var_mps4();
@@ -57,7 +59,8 @@ bool QuasiStaticDetector::is_candidate(const BlockStatistics& block,
   if (calibrated_mean_radps.norm() > rate_limit) return false;
 
   const Eigen::Vector3d accel_mean = block.accel.mean();
-  if (std::abs(accel_mean.norm() - units::kStandardGravity_mps2) > kGravityTolerance_mps2)
+  if (std::abs(specific_force_norm_mps2 - gravity_mps2) >
+      kGravityTolerance_mps2 + gravity_slack_mps2)
     return false;
 
   // consistency with the open interval (catches slow rotations)

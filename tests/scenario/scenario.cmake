@@ -1,6 +1,7 @@
 imucal_add_test(test_calibration_scenarios
   ${CMAKE_CURRENT_LIST_DIR}/scenario_runner.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_paper_method.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/test_robust_method.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/test_robust_method.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_reference_errors.cpp)
 # real recordings from ../shared/data (never copied here); skipped when absent
 imucal_add_test(test_broad_recordings ${CMAKE_CURRENT_LIST_DIR}/test_broad_recordings.cpp)

@@ -29,4 +29,16 @@ sim::SimConfig random_truth(sim::Scenario scenario, std::uint64_t seed) {
   return config;
 }
 
+sim::SimConfig random_uncalibrated_truth(sim::Scenario scenario, std::uint64_t seed) {
+  sim::SimConfig config = random_truth(scenario, seed);
+  std::mt19937_64 rng(seed * 104729u + 31u);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int i = 0; i < 3; ++i) {
+    config.accel_bias_mps2[i] = 0.5 * unit(rng);
+    config.accel_scale[i] = 1.0 + 0.03 * unit(rng);
+    config.hard_iron_uT[i] = 60.0 * unit(rng);
+  }
+  return config;
+}
+
 }  // namespace imucal::test_support

@@ -16,11 +16,24 @@ struct ScenarioResult {
   sim::SimTruth truth;
   Eigen::Vector3d scale_error() const { return calibration.scale() - truth.scale; }
   Eigen::Vector3d bias_error_radps() const { return calibration.bias_radps - truth.bias_radps; }
+  Eigen::Vector3d accel_bias_error_mps2() const {
+    return calibration.accel.bias_mps2 - truth.accel_bias_mps2;
+  }
+  Eigen::Vector3d accel_scale_error() const {
+    return calibration.accel.scale() - truth.accel_scale;
+  }
+  Eigen::Vector3d hard_iron_error_uT() const {
+    return calibration.mag.hard_iron_uT - truth.hard_iron_uT;
+  }
 };
 
 ScenarioResult run_scenario(const sim::SimConfig& config, const filter::FilterOptions& options);
 
 // Scale within ±10 % and bias within ±0.05 rad/s, drawn from the seed (the ranges).
 sim::SimConfig random_truth(sim::Scenario scenario, std::uint64_t seed);
+
+// random_truth, plus uncalibrated reference sensors drawn from the seed: accelerometer offsets
+// within ±0.5 m/s² and scale within ±3 %, hard iron within ±60 µT per axis.
+sim::SimConfig random_uncalibrated_truth(sim::Scenario scenario, std::uint64_t seed);
 
 }  // namespace imucal::test_support

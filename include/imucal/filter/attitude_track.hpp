@@ -1,4 +1,5 @@
-// One estimate of the robust filter's error state [attitude δφ (3), parameters θ] (DKF.md §7),
+// One estimate of the robust filter's error state [attitude δφ (3), gyro parameters θ, reference
+// errors r] (docs/robust_filter.md §2),
 // with the gyro stretch integrated since its last attitude update and the navigation-frame
 // directions its fixes are compared with. RobustCalibrator keeps two of them:
 //   - the static track takes attitude fixes only in quasi-static intervals, so each of its
@@ -20,6 +21,7 @@
 #include "imucal/filter/gyro_error_model.hpp"
 #include "imucal/filter/gyro_preintegration.hpp"
 #include "imucal/filter/kalman.hpp"
+#include "imucal/filter/reference_error_model.hpp"
 
 namespace imucal::filter {
 
@@ -28,19 +30,31 @@ struct GyroTick {
   double dt_s;
 };
 
+// A reference direction in the track's navigation frame, kept as the reading it was taken from
+// (eq. 3.4): v(r) = R_nav_from_anchor · x(r)/|x(r)|, with x the reading corrected by the
+// current reference errors, so that v follows every later estimate of them.
+struct NavDirection {
+  Eigen::Matrix3d R_nav_from_anchor = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d reading = Eigen::Vector3d::UnitZ();  // raw, in the body at the anchor
+};
+
 template <int kParams>
 struct AttitudeTrack {
   static constexpr int kAttitude = 0;  // δφ, rad, body frame at the stretch's end
   static constexpr int kParamsAt = 3;  // δθ, GyroErrorModel's units
-  static constexpr int kState = 3 + kParams;
+  static constexpr int kRefAt = 3 + kParams;  // δr, ReferenceErrorModel's units
+  static constexpr int kRefParams = ReferenceErrorModel::kParams;
+  static constexpr int kState = 3 + kParams + kRefParams;
   using Params = typename GyroErrorModel<kParams>::Params;
+  using RefParams = ReferenceErrorModel::Params;
 
   Params theta = Params::Zero();
+  RefParams ref = RefParams::Zero();
   Covariance<kState> P = Covariance<kState>::Zero();
   Eigen::Matrix3d R_nav_from_body = Eigen::Matrix3d::Identity();  // at the last update
   bool attitude_valid = false;
-  Eigen::Vector3d gravity_nav = Eigen::Vector3d::UnitZ();  // unit, "up"
-  Eigen::Vector3d mag_nav = Eigen::Vector3d::UnitX();      // unit
+  NavDirection gravity_nav;  // "up"
+  NavDirection mag_nav;
   bool has_gravity_nav = false;
   bool has_mag_nav = false;
 
@@ -63,9 +77,8 @@ struct AttitudeTrack {
     has_gravity_nav = false;
     has_mag_nav = false;
     R_nav_from_body.setIdentity();
-    P.template topLeftCorner<3, 3>().setZero();
-    P.template topRightCorner<3, kParams>().setZero();
-    P.template bottomLeftCorner<kParams, 3>().setZero();
+    P.template topRows<3>().setZero();
+    P.template leftCols<3>().setZero();
     clear_pending();
   }
 };

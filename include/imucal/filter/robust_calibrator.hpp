@@ -1,4 +1,4 @@
-// The robust dual filter (DKF.md §6–7), the default method.
+// The robust dual filter, the default method; its mathematics is docs/robust_filter.md.
 //
 // Filter 1 smooths the calibrated body rate ω = W·(m − b) for streaming (random walk, like
 // the paper's eq. 8–9, but on the calibrated rate).
@@ -12,7 +12,7 @@
 //     of rad) converges where a single linearised step would not;
 //   - two AttitudeTracks (attitude_track.hpp): the published static track is updated only at
 //     quasi-static intervals, so each update compares the rotation between two of them with
-//     the gyro in between (DKF.md §7; on hand-held motion, references taken while moving are
+//     the gyro in between (docs/robust_filter.md §6; on hand-held motion, references taken while moving are
 //     biased by ~1 %). While its scales are still uncertain a bootstrap track also takes coarse
 //     fixes from short stretches (magnetic fixes while moving; gravity at brief stops when there
 //     is no magnetometer), and the static track's iterated update starts from the bootstrap's
@@ -39,7 +39,10 @@
 #include "imucal/filter/calibrator.hpp"
 #include "imucal/filter/gyro_error_model.hpp"
 #include "imucal/filter/gyro_preintegration.hpp"
+#include "imucal/filter/hard_iron_sphere_fit.hpp"
 #include "imucal/filter/kalman.hpp"
+#include "imucal/filter/reference_error_model.hpp"
+#include "imucal/filter/static_pose_set.hpp"
 #include "imucal/reference/quasi_static_detector.hpp"
 
 namespace imucal::filter {
@@ -71,6 +74,8 @@ template <int kParams>
 class RobustCalibrator final : public Calibrator {
  public:
   static constexpr int kState = AttitudeTrack<kParams>::kState;
+  static constexpr int kRefParams = AttitudeTrack<kParams>::kRefParams;
+  static constexpr int kRefAt = AttitudeTrack<kParams>::kRefAt;
   static constexpr double kBlockDuration_s = 0.05;
   using Model = GyroErrorModel<kParams>;
   using Preintegration = GyroPreintegration<kParams>;
@@ -86,6 +91,8 @@ class RobustCalibrator final : public Calibrator {
 
  private:
   using Track = AttitudeTrack<kParams>;
+  using RefModel = ReferenceErrorModel;
+  using RefParams = RefModel::Params;
   static constexpr int kMaxBlockTicks = 64;
   static constexpr std::size_t kMaxPendingTicks = 1u << 15;  // 164 s at 200 Hz
   static constexpr int kMaxIterations = 8;
@@ -116,12 +123,25 @@ class RobustCalibrator final : public Calibrator {
       candidate = from.candidate;
     }
   };
-  // A direction observation: measured unit vector in body, its reference in nav.
+  enum class Sensor { accel, mag };
+  // A direction observation (eq. 3.3–3.5): a reading of `sensor` in the body at the stretch's
+  // end, turned by `rotation` (the field's age), compared with its navigation-frame reference.
   struct DirectionFix {
-    Eigen::Vector3d measured_body;
-    Eigen::Vector3d reference_nav;
+    Eigen::Vector3d reading;
+    const NavDirection* reference;
+    Sensor sensor;
     double variance;
     AdaptiveNoiseScale* scale;
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  };
+  // A norm observation (eq. 4.4, 4.5): |corrected reading| − |corrected anchor| (mag) or
+  // |specific force| (accel, anchor null) equals `target`.
+  struct NormFix {
+    Eigen::Vector3d reading;
+    const NavDirection* anchor;
+    Sensor sensor;
+    double target;
+    double variance;
   };
   struct StaticFix {  // sums over the static span not yet turned into fixes
     reference::SensorBlockStats accel;
@@ -130,11 +150,13 @@ class RobustCalibrator final : public Calibrator {
     double interval_s = 0.0;  // length of the open static interval
   };
   struct StaticDirections {  // one static fix, as both tracks use it
-    Eigen::Vector3d u_gravity;
+    Eigen::Vector3d accel_reading;  // mean, raw
     double gravity_var;
+    double gravity_norm_var;        // of |f|, m²/s⁴ (accelerometer errors estimated)
     bool mag_ok;
-    Eigen::Vector3d u_mag;
+    Eigen::Vector3d mag_reading;    // mean, raw
     double mag_var;
+    double mag_norm_var;            // of |m| − |m at the anchor|, µT² (hard iron estimated)
   };
 
   const Track& published() const;  // the static track once it has compared two intervals
@@ -144,7 +166,7 @@ class RobustCalibrator final : public Calibrator {
   bool bootstrap_brief_stop_fix(const Block& block);  // false: not a brief stop
   void emit_static_fixes();
   void static_update(Track& track, const StaticDirections& d,
-                     const typename Model::Params& start_theta);
+                     const Track& start);
   void sync_bootstrap();
   bool bootstrap_wanted() const;
   // defer: leave the stretch's geometry to its first use (a fresh stretch only)
@@ -156,17 +178,32 @@ class RobustCalibrator final : public Calibrator {
   double stretch_noise_var_rad2(const Track& track) const;  // attitude noise of the stretch (rad²)
   void add_parameter_process_noise(Track& track) const;
   // Iterated update of the track's attitude at the end of its pending stretch with kFixes
-  // direction fixes, the Gauss–Newton iterate starting at start_theta; returns false when the
+  // direction fixes, the Gauss–Newton iterate starting at start's θ; returns false when the
   // innovation gate refused it (the track is then propagated).
-  template <int kFixes>
+  template <int kFixes, int kNorms = 0>
   bool segment_update(Track& track, const std::array<DirectionFix, kFixes>& fixes,
-                      const typename Model::Params& start_theta);
+                      const Track& start, const std::array<NormFix, kNorms>& norms = {});
+  // the reading as the body at the fix saw it, corrected by r, and its Jacobian ∂x/∂r
+  Eigen::Vector3d corrected(Sensor sensor, const RefParams& r, const Eigen::Vector3d& reading,
+                            RefModel::Jacobian* jacobian) const;
+  Eigen::Vector3d reference_direction(const NavDirection& reference, Sensor sensor,
+                                      const RefParams& r, RefModel::Jacobian* jacobian) const;
+  bool estimates_reference_errors() const { return accel_estimated_ || mag_estimated_; }
+  bool mag_usable() const;
+  // the field serves as a reference (its hard iron is known enough)
+  bool accel_learning() const;  // the static poses are diverse enough to estimate the accel
+  // one reading for the sphere fit, taken if it has moved on from the last one it took
+  void observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s, double noise_var_uT2);
+  double gravity_slack_mps2() const;  // 3 σ of |f| from the accelerometer's errors
+  double field_norm_slack_uT() const;
+  double dip_slack_rad() const;
   void zero_rate_update(Track& track, const reference::BlockStatistics& block);
   void flush_zero_rate();  // the zero-rate update of the static blocks gathered so far
   void guard_numerics();
   void set_prior(const Eigen::Matrix3d& h, const Eigen::Vector3d& bias_radps,
                  const Eigen::Vector3d& scale_sigma, const Eigen::Vector3d& bias_sigma_radps,
-                 double misalignment_sigma);
+                 double misalignment_sigma, const AccelCalibration& accel,
+                 const MagCalibration& mag);
   void drop_attitude();   // both tracks' attitudes and stretches are forgotten
   void restart_stream();  // and the block pipeline too (after a gap)
   static void anchor_attitude(Track& track, const StaticDirections& d);
@@ -178,9 +215,25 @@ class RobustCalibrator final : public Calibrator {
   Track static_;     // static-to-static comparisons only: what is published
   Track bootstrap_;  // also fixes taken while moving: a starting point, never published
   bool bootstrap_active_ = true;
-  double mag_norm_ref_uT_ = 0.0;
-  double dip_ref_rad_ = 0.0;
+  // references of the disturbance gates, kept as raw readings so that they follow r
+  Eigen::Vector3d mag_norm_ref_reading_ = Eigen::Vector3d::Zero();
+  bool has_mag_norm_ref_ = false;
+  Eigen::Vector3d dip_ref_accel_reading_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dip_ref_mag_reading_ = Eigen::Vector3d::Zero();
   bool has_dip_ref_ = false;
+  double mag_norm_ref_uT() const;
+  double dip_angle_rad(const Eigen::Vector3d& accel_reading, const Eigen::Vector3d& mag_reading) const;
+  // reference errors
+  bool accel_estimated_ = false;
+  bool accel_scale_estimated_ = false;
+  bool mag_estimated_ = false;
+  HardIronSphereFit sphere_fit_;
+  StaticPoseSet poses_;  // gravity directions of the static fixes, at least 30° apart
+  static constexpr int kPosesForAccelBias = 4;
+  static constexpr int kPosesForAccelScale = 6;
+  bool hard_iron_handed_over_ = false;  // the fit's estimate now lives in the tracks
+  double last_sphere_sample_time_s_ = -1e300;
+  Eigen::Vector3d last_sphere_sample_uT_ = Eigen::Vector3d::Zero();
 
   double last_static_fix_time_s_ = -1e300;
   Block current_;
@@ -204,7 +257,8 @@ class RobustCalibrator final : public Calibrator {
 
   // prior, for numerical resets
   typename Model::Params prior_theta_;
-  Covariance<kParams> prior_param_cov_;
+  RefParams prior_ref_;
+  Covariance<kState - 3> prior_param_cov_;
 
   RobustCounters counters_;
   std::uint64_t samples_ = 0;

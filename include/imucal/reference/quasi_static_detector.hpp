@@ -1,5 +1,5 @@
 // Quasi-static detection over short blocks of ticks, with thresholds derived from the noise
-// measured in the data rather than fixed constants (DKF.md §7).
+// measured in the data rather than fixed constants (docs/robust_filter.md §6).
 //
 // A block is a static candidate when, all at once:
 //   - the spread of gyro and accelerometer samples within the block is consistent with their
@@ -8,7 +8,8 @@
 //     of the current offset estimate;
 //   - the mean specific force and field agree with the interval that is open so far (a slow
 //     rotation shows up here even when each block looks still);
-//   - |a| is within kGravityTolerance_mps2 of standard gravity.
+//   - the specific force's norm (the accelerometer corrected by its estimated errors) is within
+//     kGravityTolerance_mps2 of gravity, widened by the uncertainty of those errors.
 // The noise σ² of each sensor is the mean within-block variance over confirmed static blocks;
 // until enough of them are seen it is bootstrapped from the smallest block variance so far.
 #pragma once
@@ -48,9 +49,12 @@ class QuasiStaticDetector {
   static constexpr int kBootstrapBlocks = 10;
 
   // calibrated_mean_radps: the block's mean rate after the current calibration;
-  // offset_sigma_radps: 1-σ of the current offset estimate (largest axis).
+  // offset_sigma_radps: 1-σ of the current offset estimate (largest axis);
+  // specific_force_norm_mps2: |mean specific force| after the accelerometer's calibration;
+  // gravity_slack_mps2: how far that norm may be off through the calibration's uncertainty.
   bool is_candidate(const BlockStatistics& block, const Eigen::Vector3d& calibrated_mean_radps,
-                    double offset_sigma_radps) const;
+                    double offset_sigma_radps, double specific_force_norm_mps2,
+                    double gravity_mps2, double gravity_slack_mps2) const;
 
   // A block confirmed static: learn the noise from it and extend the open interval.
   void confirm_static(const BlockStatistics& block);
