@@ -5,6 +5,18 @@
 
 namespace imucal::filter {
 
+namespace {
+template <int kRefParams>
+std::unique_ptr<Calibrator> make_robust(const FilterOptions& options) {
+  switch (options.model) {
+    case GyroModel::scale: return std::make_unique<RobustCalibrator<3, kRefParams>>(options);
+    case GyroModel::scale_bias: return std::make_unique<RobustCalibrator<6, kRefParams>>(options);
+    case GyroModel::full: return std::make_unique<RobustCalibrator<12, kRefParams>>(options);
+  }
+  return std::make_unique<RobustCalibrator<6, kRefParams>>(options);
+}
+}  // namespace
+
 std::unique_ptr<Calibrator> make_calibrator(const FilterOptions& options) {
   if (options.method == Method::paper && options.reference == Reference::accel)
     throw ConfigError("filter.reference: the paper method needs the magnetometer ('attitude')");
@@ -18,12 +30,9 @@ std::unique_ptr<Calibrator> make_calibrator(const FilterOptions& options) {
         throw ConfigError("filter.model: the paper method estimates 'scale' or 'scale_bias' only");
     }
   }
-  switch (options.model) {
-    case GyroModel::scale: return std::make_unique<RobustCalibrator<3>>(options);
-    case GyroModel::scale_bias: return std::make_unique<RobustCalibrator<6>>(options);
-    case GyroModel::full: return std::make_unique<RobustCalibrator<12>>(options);
-  }
-  return std::make_unique<RobustCalibrator<6>>(options);
+  if (options.accel_model != AccelModel::none || options.mag_model != MagModel::none)
+    return make_robust<ReferenceErrorModel::kParams>(options);
+  return make_robust<0>(options);
 }
 
 }  // namespace imucal::filter

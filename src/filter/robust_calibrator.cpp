@@ -28,8 +28,8 @@ constexpr double kSphereSpacingNoises = 20.0;
 constexpr double kGateSigmas = 3.0;  // slack of the disturbance gates for the reference errors
 }  // namespace
 
-template <int kParams>
-RobustCalibrator<kParams>::RobustCalibrator(const FilterOptions& options)
+template <int kParams, int kRefParams>
+RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& options)
     : options_(options), settings_(options.robust) {
   static_.pending_ticks.reserve(kMaxPendingTicks);
   bootstrap_.pending_ticks.reserve(kMaxPendingTicks);
@@ -49,8 +49,8 @@ RobustCalibrator<kParams>::RobustCalibrator(const FilterOptions& options)
             settings_.initial_misalignment_sigma, accel, mag);
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::set_prior(const Eigen::Matrix3d& h, const Eigen::Vector3d& bias,
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, const Eigen::Vector3d& bias,
                                           const Eigen::Vector3d& scale_sigma,
                                           const Eigen::Vector3d& bias_sigma,
                                           double misalignment_sigma,
@@ -61,21 +61,23 @@ void RobustCalibrator<kParams>::set_prior(const Eigen::Matrix3d& h, const Eigen:
   t.ref.setZero();
   t.P.setZero();
   // the reference errors (eq. 4.1, 4.2); those not estimated keep zero variance
-  for (int i = 0; i < 3; ++i) {
-    if (accel_estimated_) {
-      t.ref[RefModel::kAccelBiasAt + i] = accel.bias_mps2[i];
-      const double s = accel.bias_sigma_mps2[i];
-      t.P(kRefAt + RefModel::kAccelBiasAt + i, kRefAt + RefModel::kAccelBiasAt + i) = s * s;
-    }
-    if (accel_scale_estimated_) {
-      t.ref[RefModel::kAccelScaleAt + i] = accel.matrix(i, i) - 1.0;
-      const double s = accel.scale_sigma[i];
-      t.P(kRefAt + RefModel::kAccelScaleAt + i, kRefAt + RefModel::kAccelScaleAt + i) = s * s;
-    }
-    if (mag_estimated_) {
-      t.ref[RefModel::kHardIronAt + i] = mag.hard_iron_uT[i];
-      const double s = mag.hard_iron_sigma_uT[i];
-      t.P(kRefAt + RefModel::kHardIronAt + i, kRefAt + RefModel::kHardIronAt + i) = s * s;
+  if constexpr (kRefParams > 0) {
+    for (int i = 0; i < 3; ++i) {
+      if (accel_estimated_) {
+        t.ref[RefModel::kAccelBiasAt + i] = accel.bias_mps2[i];
+        const double s = accel.bias_sigma_mps2[i];
+        t.P(kRefAt + RefModel::kAccelBiasAt + i, kRefAt + RefModel::kAccelBiasAt + i) = s * s;
+      }
+      if (accel_scale_estimated_) {
+        t.ref[RefModel::kAccelScaleAt + i] = accel.matrix(i, i) - 1.0;
+        const double s = accel.scale_sigma[i];
+        t.P(kRefAt + RefModel::kAccelScaleAt + i, kRefAt + RefModel::kAccelScaleAt + i) = s * s;
+      }
+      if (mag_estimated_) {
+        t.ref[RefModel::kHardIronAt + i] = mag.hard_iron_uT[i];
+        const double s = mag.hard_iron_sigma_uT[i];
+        t.P(kRefAt + RefModel::kHardIronAt + i, kRefAt + RefModel::kHardIronAt + i) = s * s;
+      }
     }
   }
   // a prior that already knows the hard iron (a loaded state) needs no sphere fit first
@@ -108,8 +110,8 @@ void RobustCalibrator<kParams>::set_prior(const Eigen::Matrix3d& h, const Eigen:
   bootstrap_active_ = true;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::reset(const Calibration& prior) {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
   double misalignment_sigma = settings_.initial_misalignment_sigma;
   if (prior.model == GyroModel::full && prior.matrix_sigma.maxCoeff() > 0.0)
     misalignment_sigma = prior.matrix_sigma.maxCoeff();
@@ -133,15 +135,15 @@ void RobustCalibrator<kParams>::reset(const Calibration& prior) {
             prior.bias_sigma_radps.cwiseMax(1e-7), misalignment_sigma, accel, mag);
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::drop_attitude() {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::drop_attitude() {
   static_.drop_attitude();
   bootstrap_.drop_attitude();
   has_dip_ref_ = false;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::sync_bootstrap() {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::sync_bootstrap() {
   // a copy of the static track's state; the stretch starts afresh (no tick copies)
   bootstrap_.theta = static_.theta;
   bootstrap_.ref = static_.ref;
@@ -157,21 +159,21 @@ void RobustCalibrator<kParams>::sync_bootstrap() {
   bootstrap_.clear_pending();
 }
 
-template <int kParams>
-const typename RobustCalibrator<kParams>::Track& RobustCalibrator<kParams>::published() const {
+template <int kParams, int kRefParams>
+const typename RobustCalibrator<kParams, kRefParams>::Track& RobustCalibrator<kParams, kRefParams>::published() const {
   return static_.segment_updates > 0 || bootstrap_.segment_updates == 0 ? static_ : bootstrap_;
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::worst_scale_sigma(const Track& track) const {
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::worst_scale_sigma(const Track& track) const {
   const auto d = track.P.diagonal().template segment<kParams>(Track::kParamsAt);
   double worst = 0.0;
   for (int i = 0; i < 3; ++i) worst = std::max(worst, d[kParams == 12 ? 4 * i : i]);
   return std::sqrt(worst);
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::restart_stream() {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::restart_stream() {
   drop_attitude();
   current_.stats = reference::BlockStatistics{};
   current_.tick_count = 0;
@@ -184,8 +186,8 @@ void RobustCalibrator<kParams>::restart_stream() {
   detector_.end_interval();
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::anchor_attitude(Track& track, const StaticDirections& d) {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::anchor_attitude(Track& track, const StaticDirections& d) {
   track.drop_attitude();
   // The fix defines the track's navigation frame: body = nav at this moment.
   track.P.template topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * d.gravity_var;
@@ -198,20 +200,20 @@ void RobustCalibrator<kParams>::anchor_attitude(Track& track, const StaticDirect
   track.attitude_valid = true;
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::offset_sigma_radps() const {
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::offset_sigma_radps() const {
   if constexpr (!Model::kHasBias) return 0.0;
   const auto d = published().P.diagonal().template segment<3>(3 + Model::kBiasIndex);
   return std::sqrt(std::max(d.maxCoeff(), 0.0));
 }
 
-template <int kParams>
-bool RobustCalibrator<kParams>::mag_usable() const {
+template <int kParams, int kRefParams>
+bool RobustCalibrator<kParams, kRefParams>::mag_usable() const {
   return options_.reference == Reference::attitude && (!mag_estimated_ || hard_iron_handed_over_);
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s,
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s,
                                                  double noise_var_uT2) {
   if (time_s - last_sphere_sample_time_s_ < 1.0 / kSphereSampleRate_hz) return;
   // eq. 5.1 takes m̄ as exact: readings closer together than many times their noise would fit
@@ -231,64 +233,73 @@ void RobustCalibrator<kParams>::observe_hard_iron(const Eigen::Vector3d& mag_uT,
     return;
   // The fit's estimate and covariance become the tracks' prior of h: the field has not served
   // as a reference so far, so h is uncorrelated with everything else there (eq. 5.3).
-  for (Track* track : {&static_, &bootstrap_}) {
-    track->ref.template segment<3>(RefModel::kHardIronAt) = sphere_fit_.hard_iron_uT();
-    const int at = kRefAt + RefModel::kHardIronAt;
-    track->P.template middleRows<3>(at).setZero();
-    track->P.template middleCols<3>(at).setZero();
-    track->P.template block<3, 3>(at, at) = sphere_fit_.hard_iron_covariance_uT2();
+  if constexpr (kRefParams > 0) {
+    for (Track* track : {&static_, &bootstrap_}) {
+      track->ref.template segment<3>(RefModel::kHardIronAt) = sphere_fit_.hard_iron_uT();
+      const int at = kRefAt + RefModel::kHardIronAt;
+      track->P.template middleRows<3>(at).setZero();
+      track->P.template middleCols<3>(at).setZero();
+      track->P.template block<3, 3>(at, at) = sphere_fit_.hard_iron_covariance_uT2();
+    }
   }
   hard_iron_handed_over_ = true;
 }
 
-template <int kParams>
-bool RobustCalibrator<kParams>::accel_learning() const {
+template <int kParams, int kRefParams>
+bool RobustCalibrator<kParams, kRefParams>::accel_learning() const {
   if (!accel_estimated_) return false;
   const int needed = accel_scale_estimated_ ? kPosesForAccelScale : kPosesForAccelBias;
   return static_cast<int>(poses_.count()) >= needed;
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::gravity_slack_mps2() const {
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::gravity_slack_mps2() const {
+  if constexpr (kRefParams == 0) return 0.0;
   if (!accel_estimated_) return 0.0;
-  // |f| moves by ≈ u·δba + g·(u ⊙ u)·δka: bounded by the worst σ of each on every axis
-  const auto d = published().P.diagonal().template segment<kRefParams>(kRefAt);
-  const double bias_var = d.template segment<3>(RefModel::kAccelBiasAt).maxCoeff();
-  const double scale_var = d.template segment<3>(RefModel::kAccelScaleAt).maxCoeff();
-  return kGateSigmas * (std::sqrt(bias_var) + settings_.gravity_mps2 * std::sqrt(scale_var));
+  else {
+    // |f| moves by ≈ u·δba + g·(u ⊙ u)·δka: bounded by the worst σ of each on every axis
+    const auto d = published().P.diagonal().template segment<kRefParams>(kRefAt);
+    const double bias_var = d.template segment<3>(RefModel::kAccelBiasAt).maxCoeff();
+    const double scale_var = d.template segment<3>(RefModel::kAccelScaleAt).maxCoeff();
+    return kGateSigmas * (std::sqrt(bias_var) + settings_.gravity_mps2 * std::sqrt(scale_var));
+  }
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::field_norm_slack_uT() const {
-  if (!mag_estimated_) return 0.0;
-  const auto d = published().P.diagonal().template segment<3>(kRefAt + RefModel::kHardIronAt);
-  return kGateSigmas * std::sqrt(2.0 * d.maxCoeff());  // both norms move with h
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::field_norm_slack_uT() const {
+  if constexpr (kRefParams == 0) {
+    return 0.0;
+  } else {
+    if (!mag_estimated_) return 0.0;
+    const auto d = published().P.diagonal().template segment<3>(kRefAt + RefModel::kHardIronAt);
+    return kGateSigmas * std::sqrt(2.0 * d.maxCoeff());  // both norms move with h
+  }
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::dip_slack_rad() const {
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::dip_slack_rad() const {
   if (!estimates_reference_errors()) return 0.0;
   const double g = settings_.gravity_mps2;
   const double field = std::max(mag_norm_ref_uT(), 1.0);
   return gravity_slack_mps2() / g + field_norm_slack_uT() / field;
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::mag_norm_ref_uT() const {
-  return has_mag_norm_ref_ ? RefModel::field(published().ref, mag_norm_ref_reading_).norm() : 0.0;
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::mag_norm_ref_uT() const {
+  return has_mag_norm_ref_ ? RefModel::field(full_ref(published().ref), mag_norm_ref_reading_).norm() : 0.0;
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::dip_angle_rad(const Eigen::Vector3d& accel_reading,
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::dip_angle_rad(const Eigen::Vector3d& accel_reading,
                                                 const Eigen::Vector3d& mag_reading) const {
-  const RefParams& r = published().ref;
+  const RefModel::Params r = full_ref(published().ref);
   const Eigen::Vector3d u_gravity = RefModel::specific_force(r, accel_reading).normalized();
   const Eigen::Vector3d u_mag = RefModel::field(r, mag_reading).normalized();
   return std::acos(std::clamp(u_gravity.dot(u_mag), -1.0, 1.0));
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::step(const Tick& tick) {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
   if (samples_ == 0) {
     first_time_s_ = tick.time_s - tick.dt_s;
     static_.last_process_noise_time_s = first_time_s_;
@@ -338,12 +349,12 @@ void RobustCalibrator<kParams>::step(const Tick& tick) {
     close_block();
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::close_block() {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::close_block() {
   detector_.observe(current_.stats);
   const Eigen::Vector3d mean_rate = Model::rate(published().theta, current_.stats.gyro.mean());
   const double force_norm_mps2 =
-      RefModel::specific_force(published().ref, current_.stats.accel.mean()).norm();
+      RefModel::specific_force(full_ref(published().ref), current_.stats.accel.mean()).norm();
   current_.candidate =
       detector_.is_candidate(current_.stats, mean_rate, offset_sigma_radps(), force_norm_mps2,
                              settings_.gravity_mps2, gravity_slack_mps2());
@@ -361,16 +372,16 @@ void RobustCalibrator<kParams>::close_block() {
   current_.candidate = false;
 }
 
-template <int kParams>
-bool RobustCalibrator<kParams>::bootstrap_wanted() const {
+template <int kParams, int kRefParams>
+bool RobustCalibrator<kParams, kRefParams>::bootstrap_wanted() const {
   // Coarse updates from short stretches while the scale is still uncertain; afterwards the
   // static-to-static comparison alone keeps the iterate in its basin.
   constexpr double kBootstrapScaleSigma = 3e-3;
   return worst_scale_sigma(static_) > kBootstrapScaleSigma;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::commit(Block& block, bool is_static) {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::commit(Block& block, bool is_static) {
   if (is_static) {
     ++counters_.static_blocks;
     detector_.confirm_static(block.stats);
@@ -405,8 +416,8 @@ void RobustCalibrator<kParams>::commit(Block& block, bool is_static) {
   if (bootstrap_active_) bootstrap_motion_fixes(block);
 }
 
-template <int kParams>
-bool RobustCalibrator<kParams>::bootstrap_brief_stop_fix(const Block& block) {
+template <int kParams, int kRefParams>
+bool RobustCalibrator<kParams, kRefParams>::bootstrap_brief_stop_fix(const Block& block) {
   // Without a magnetometer the bootstrap has only gravity: at a brief stop in the motion (low
   // rate, |a| ≈ g) the specific force is gravity up to the hand's linear acceleration, a tilt
   // error of a few degrees — coarse, but enough to keep the static track's iterate in its basin.
@@ -418,7 +429,7 @@ bool RobustCalibrator<kParams>::bootstrap_brief_stop_fix(const Block& block) {
     return false;
   const Eigen::Vector3d a = block.stats.accel.mean();
   const double excess_mps2 =
-      std::abs(RefModel::specific_force(t.ref, a).norm() - settings_.gravity_mps2);
+      std::abs(RefModel::specific_force(full_ref(t.ref), a).norm() - settings_.gravity_mps2);
   if (excess_mps2 > kBriefStopGravity_mps2 + gravity_slack_mps2() ||
       Model::rate(t.theta, block.stats.gyro.mean()).norm() > kBriefStopRate_radps)
     return false;
@@ -431,8 +442,8 @@ bool RobustCalibrator<kParams>::bootstrap_brief_stop_fix(const Block& block) {
   return true;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::flush_zero_rate() {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::flush_zero_rate() {
   if constexpr (Model::kHasBias) {
     if (zero_rate_.gyro.count > 0) {
       zero_rate_update(static_, zero_rate_);
@@ -442,8 +453,8 @@ void RobustCalibrator<kParams>::flush_zero_rate() {
   zero_rate_ = reference::BlockStatistics{};
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::bootstrap_motion_fixes(Block& block) {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::bootstrap_motion_fixes(Block& block) {
   Track& t = bootstrap_;
   if (bootstrap_brief_stop_fix(block)) return;
   if (!(block.has_mag_fix && t.attitude_valid)) {
@@ -454,7 +465,7 @@ void RobustCalibrator<kParams>::bootstrap_motion_fixes(Block& block) {
   // the field as the body saw it at the end of the fix's tick
   const Eigen::Matrix3d age_rotation = so3::exp(-block.mag_fix_rate_radps * block.mag_fix_age_s);
   const Eigen::Vector3d reading = block.mag_fix_measured_uT;
-  const double norm = RefModel::field(t.ref, reading).norm();
+  const double norm = RefModel::field(full_ref(t.ref), reading).norm();
   const double norm_ref = mag_norm_ref_uT();
   if (has_mag_norm_ref_ &&
       std::abs(norm - norm_ref) > settings_.field_norm_gate * norm_ref + field_norm_slack_uT()) {
@@ -483,15 +494,15 @@ void RobustCalibrator<kParams>::bootstrap_motion_fixes(Block& block) {
                  block.tick_count - block.mag_fix_ticks);
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::emit_static_fixes() {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::emit_static_fixes() {
   const bool have_accel = static_fix_.accel.count > 0;
   const bool have_mag = static_fix_.mag.count > 0 && options_.reference == Reference::attitude;
   if (!have_accel) return;
   last_static_fix_time_s_ = now_s_;
 
   StaticDirections d;
-  const RefParams& r = published().ref;
+  const RefModel::Params r = full_ref(published().ref);
   d.accel_reading = static_fix_.accel.mean();
   const Eigen::Vector3d f = RefModel::specific_force(r, d.accel_reading);
   poses_.observe(f.normalized());
@@ -555,8 +566,8 @@ void RobustCalibrator<kParams>::emit_static_fixes() {
   static_fix_.span_s = 0.0;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::static_update(Track& track, const StaticDirections& d,
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::static_update(Track& track, const StaticDirections& d,
                                               const Track& start) {
   if (!track.attitude_valid) {
     anchor_attitude(track, d);
@@ -628,8 +639,8 @@ void RobustCalibrator<kParams>::static_update(Track& track, const StaticDirectio
   }
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::append_pending(Track& track, const GyroTick* ticks, int count,
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::append_pending(Track& track, const GyroTick* ticks, int count,
                                                bool defer) const {
   if (!track.attitude_valid) return;
   if (defer && track.pending_ticks.empty()) track.pending_deferred = true;
@@ -649,8 +660,8 @@ void RobustCalibrator<kParams>::append_pending(Track& track, const GyroTick* tic
   }
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::ensure_integrated(Track& track) const {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::ensure_integrated(Track& track) const {
   if (!track.pending_deferred) return;
   Preintegration full;
   track.pending_deferred = false;  // integrate_pending reads the ticks, not the running state
@@ -659,8 +670,8 @@ void RobustCalibrator<kParams>::ensure_integrated(Track& track) const {
   track.pending.start_frame_jacobian = full.start_frame_jacobian;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::integrate_pending(const Track& track,
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::integrate_pending(const Track& track,
                                                   const typename Model::Params& theta,
                                                   Preintegration& out) const {
   if (track.pending_overflow) {
@@ -674,8 +685,8 @@ void RobustCalibrator<kParams>::integrate_pending(const Track& track,
   out.noise_var_rad2 = track.pending.noise_var_rad2;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::add_parameter_process_noise(Track& track) const {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::add_parameter_process_noise(Track& track) const {
   const double elapsed_s = now_s_ - track.last_process_noise_time_s;
   track.last_process_noise_time_s = now_s_;
   if constexpr (Model::kHasBias) {
@@ -687,16 +698,16 @@ void RobustCalibrator<kParams>::add_parameter_process_noise(Track& track) const 
   }
 }
 
-template <int kParams>
-double RobustCalibrator<kParams>::stretch_noise_var_rad2(const Track& track) const {
+template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::stretch_noise_var_rad2(const Track& track) const {
   // gyro white noise, plus the model error that grows with the angle turned (systematic, so it
   // adds up linearly rather than as a random walk)
   const double model_rad = settings_.rate_model_error * track.pending.rotation_rad;
   return track.pending.noise_var_rad2 + model_rad * model_rad;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::propagate_pending(Track& track) {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::propagate_pending(Track& track) {
   add_parameter_process_noise(track);
   ensure_integrated(track);
   const Preintegration& pending = track.pending;
@@ -712,8 +723,8 @@ void RobustCalibrator<kParams>::propagate_pending(Track& track) {
   track.clear_pending();
 }
 
-template <int kParams>
-Eigen::Vector3d RobustCalibrator<kParams>::corrected(Sensor sensor, const RefParams& r,
+template <int kParams, int kRefParams>
+Eigen::Vector3d RobustCalibrator<kParams, kRefParams>::corrected(Sensor sensor, const RefModel::Params& r,
                                                      const Eigen::Vector3d& reading,
                                                      RefModel::Jacobian* jacobian) const {
   if (sensor == Sensor::accel) {
@@ -724,9 +735,9 @@ Eigen::Vector3d RobustCalibrator<kParams>::corrected(Sensor sensor, const RefPar
   return RefModel::field(r, reading);
 }
 
-template <int kParams>
-Eigen::Vector3d RobustCalibrator<kParams>::reference_direction(const NavDirection& reference,
-                                                               Sensor sensor, const RefParams& r,
+template <int kParams, int kRefParams>
+Eigen::Vector3d RobustCalibrator<kParams, kRefParams>::reference_direction(const NavDirection& reference,
+                                                               Sensor sensor, const RefModel::Params& r,
                                                                RefModel::Jacobian* jacobian) const {
   // eq. 3.4: v(r) = R_anchor · x(r)/|x(r)|
   RefModel::Jacobian dx;
@@ -735,9 +746,9 @@ Eigen::Vector3d RobustCalibrator<kParams>::reference_direction(const NavDirectio
   return reference.R_nav_from_anchor * x.normalized();
 }
 
-template <int kParams>
+template <int kParams, int kRefParams>
 template <int kFixes, int kNorms>
-bool RobustCalibrator<kParams>::segment_update(Track& track,
+bool RobustCalibrator<kParams, kRefParams>::segment_update(Track& track,
                                                const std::array<DirectionFix, kFixes>& fixes,
                                                const Track& start,
                                                const std::array<NormFix, kNorms>& norms) {
@@ -803,7 +814,7 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
     preintegrate_at(track.theta + xi.template segment<kParams>(3), pre);
     const Eigen::Matrix3d R_end = end_attitude(xi, pre);
     const Eigen::Matrix<double, 3, kParams> jacobian = pre.jacobian();
-    const RefParams r_i = track.ref + xi.template segment<kRefParams>(kRefAt);
+    const RefModel::Params r_i = full_ref(track.ref + xi.template segment<kRefParams>(kRefAt));
     for (int k = 0; k < kFixes; ++k) {
       // eq. 3.5: u = Exp(−δφ_end)·R_endᵀ v ≈ û + [û]× δφ_end, δφ_end = ΔRᵀ δφ0 + J δθ + n
       const DirectionFix& fix = fixes[k];
@@ -817,28 +828,32 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
       const Eigen::Matrix3d skew = so3::skew(predicted);
       H.template block<3, 3>(3 * k, 0) = skew * pre.delta_R.transpose();
       H.template block<3, kParams>(3 * k, 3) = skew * jacobian;
-      if (with_ref) {  // eq. 3.6: both the reading and its reference move with r
-        H.template block<3, kRefParams>(3 * k, kRefAt) =
-            R_end.transpose() * dv - RefModel::direction_jacobian(x, fix.rotation * dx);
+      if constexpr (kRefParams > 0) {
+        if (with_ref) {  // eq. 3.6: both the reading and its reference move with r
+          H.template block<3, kRefParams>(3 * k, kRefAt) =
+              R_end.transpose() * dv - RefModel::direction_jacobian(x, fix.rotation * dx);
+        }
       }
       H.template block<3, 3>(3 * k, kState) = skew;
       residual.template segment<3>(3 * k) = measured - predicted;
     }
-    for (int k = 0; k < kNorms; ++k) {
-      // eq. 4.4 (|f| = g) and eq. 4.5 (|m| = |m at the anchor|)
-      const NormFix& fix = norms[k];
-      RefModel::Jacobian dx;
-      const Eigen::Vector3d x = corrected(fix.sensor, r_i, fix.reading, &dx);
-      double value = x.norm();
-      Eigen::Matrix<double, 1, kRefParams> row = x.normalized().transpose() * dx;
-      if (fix.anchor) {
-        RefModel::Jacobian dx0;
-        const Eigen::Vector3d x0 = corrected(fix.sensor, r_i, fix.anchor->reading, &dx0);
-        value -= x0.norm();
-        row -= x0.normalized().transpose() * dx0;
+    if constexpr (kRefParams > 0) {
+      for (int k = 0; k < kNorms; ++k) {
+        // eq. 4.4 (|f| = g) and eq. 4.5 (|m| = |m at the anchor|)
+        const NormFix& fix = norms[k];
+        RefModel::Jacobian dx;
+        const Eigen::Vector3d x = corrected(fix.sensor, r_i, fix.reading, &dx);
+        double value = x.norm();
+        Eigen::Matrix<double, 1, kRefParams> row = x.normalized().transpose() * dx;
+        if (fix.anchor) {
+          RefModel::Jacobian dx0;
+          const Eigen::Vector3d x0 = corrected(fix.sensor, r_i, fix.anchor->reading, &dx0);
+          value -= x0.norm();
+          row -= x0.normalized().transpose() * dx0;
+        }
+        H.template block<1, kRefParams>(3 * kFixes + k, kRefAt) = row;
+        residual[3 * kFixes + k] = fix.target - value;
       }
-      H.template block<1, kRefParams>(3 * kFixes + k, kRefAt) = row;
-      residual[3 * kFixes + k] = fix.target - value;
     }
     PHt = P0.lazyProduct(H.transpose());
     const Covariance<kMeas> S = H.lazyProduct(PHt) + R;
@@ -866,9 +881,11 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
     // the static poses span enough directions, the accelerometer's errors are not separable
     // from θ and from each other: a linearised filter would still find information there, so
     // they are considered only.
-    if (&track == &bootstrap_) K.template middleRows<kRefParams>(kRefAt).setZero();
-    else if (accel_estimated_ && !accel_learning())
-      K.template middleRows<6>(kRefAt + RefModel::kAccelBiasAt).setZero();
+    if constexpr (kRefParams > 0) {
+      if (&track == &bootstrap_) K.template middleRows<kRefParams>(kRefAt).setZero();
+      else if (accel_estimated_ && !accel_learning())
+        K.template middleRows<6>(kRefAt + RefModel::kAccelBiasAt).setZero();
+    }
 
     // ξ_{i+1} = K (r_i + H_i ξ_i): the iterated-EKF step from the prior
     const AugVector next = K * (residual + H * xi);
@@ -899,8 +916,8 @@ bool RobustCalibrator<kParams>::segment_update(Track& track,
   return true;
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::zero_rate_update(Track& track,
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::zero_rate_update(Track& track,
                                                  const reference::BlockStatistics& block) {
   add_parameter_process_noise(track);
   const Eigen::Vector3d m = block.gyro.mean();
@@ -931,8 +948,8 @@ void RobustCalibrator<kParams>::zero_rate_update(Track& track,
   guard_numerics();
 }
 
-template <int kParams>
-void RobustCalibrator<kParams>::guard_numerics() {
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::guard_numerics() {
   const auto healthy = [](const Track& t) {
     return t.P.allFinite() && t.theta.allFinite() && (t.P.diagonal().array() >= 0.0).all() &&
            t.R_nav_from_body.allFinite();
@@ -950,8 +967,8 @@ void RobustCalibrator<kParams>::guard_numerics() {
   bootstrap_active_ = true;
 }
 
-template <int kParams>
-Calibration RobustCalibrator<kParams>::calibration() const {
+template <int kParams, int kRefParams>
+Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
   Calibration c;
   c.method = Method::robust;
   c.model = kParams == 3 ? GyroModel::scale : (kParams == 6 ? GyroModel::scale_bias : GyroModel::full);
@@ -993,13 +1010,16 @@ Calibration RobustCalibrator<kParams>::calibration() const {
   }
   c.accel_model = options_.accel_model;
   c.mag_model = mag_estimated_ ? options_.mag_model : MagModel::none;
-  const auto ref_var = track.P.diagonal().template segment<kRefParams>(kRefAt);
-  const auto sigma_of = [&](int at) { return std::sqrt(std::max(ref_var[at], 0.0)); };
+  const auto sigma_of = [&](int at) {
+    if constexpr (kRefParams == 0) return 0.0 * at;
+    else return std::sqrt(std::max(track.P(kRefAt + at, kRefAt + at), 0.0));
+  };
+  const RefModel::Params r = full_ref(track.ref);
   for (int i = 0; i < 3; ++i) {
     if (accel_estimated_) {
-      c.accel.bias_mps2[i] = RefModel::accel_bias_mps2(track.ref)[i];
+      c.accel.bias_mps2[i] = RefModel::accel_bias_mps2(r)[i];
       c.accel.bias_sigma_mps2[i] = sigma_of(RefModel::kAccelBiasAt + i);
-      c.accel.matrix(i, i) = RefModel::accel_scale(track.ref)[i];
+      c.accel.matrix(i, i) = RefModel::accel_scale(r)[i];
       c.accel.scale_sigma[i] = sigma_of(RefModel::kAccelScaleAt + i);
       bool observable =
           c.accel.bias_sigma_mps2[i] < kObservableFraction * settings_.initial_accel_bias_sigma_mps2;
@@ -1009,7 +1029,7 @@ Calibration RobustCalibrator<kParams>::calibration() const {
       c.accel.observable[i] = observable;
     }
     if (mag_estimated_ && hard_iron_handed_over_) {
-      c.mag.hard_iron_uT[i] = RefModel::hard_iron_uT(track.ref)[i];
+      c.mag.hard_iron_uT[i] = RefModel::hard_iron_uT(r)[i];
       c.mag.hard_iron_sigma_uT[i] = sigma_of(RefModel::kHardIronAt + i);
     } else if (mag_estimated_) {  // the sphere fit's, until the field serves as a reference
       c.mag.hard_iron_uT[i] = sphere_fit_.hard_iron_uT()[i];
@@ -1029,8 +1049,11 @@ Calibration RobustCalibrator<kParams>::calibration() const {
   return c;
 }
 
-template class RobustCalibrator<3>;
-template class RobustCalibrator<6>;
-template class RobustCalibrator<12>;
+template class RobustCalibrator<3, 0>;
+template class RobustCalibrator<6, 0>;
+template class RobustCalibrator<12, 0>;
+template class RobustCalibrator<3, ReferenceErrorModel::kParams>;
+template class RobustCalibrator<6, ReferenceErrorModel::kParams>;
+template class RobustCalibrator<12, ReferenceErrorModel::kParams>;
 
 }  // namespace imucal::filter

@@ -38,15 +38,17 @@ struct NavDirection {
   Eigen::Vector3d reading = Eigen::Vector3d::UnitZ();  // raw, in the body at the anchor
 };
 
-template <int kParams>
+// kRef: 0 when no reference error is estimated (the state is then [δφ, δθ] only), else
+// ReferenceErrorModel::kParams.
+template <int kParams, int kRef>
 struct AttitudeTrack {
   static constexpr int kAttitude = 0;  // δφ, rad, body frame at the stretch's end
   static constexpr int kParamsAt = 3;  // δθ, GyroErrorModel's units
   static constexpr int kRefAt = 3 + kParams;  // δr, ReferenceErrorModel's units
-  static constexpr int kRefParams = ReferenceErrorModel::kParams;
+  static constexpr int kRefParams = kRef;
   static constexpr int kState = 3 + kParams + kRefParams;
   using Params = typename GyroErrorModel<kParams>::Params;
-  using RefParams = ReferenceErrorModel::Params;
+  using RefParams = Eigen::Matrix<double, kRef, 1>;
 
   Params theta = Params::Zero();
   RefParams ref = RefParams::Zero();

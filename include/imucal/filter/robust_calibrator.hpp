@@ -70,12 +70,14 @@ struct RobustCounters {
   std::uint64_t reanchors = 0;  // static fixes that replaced a disagreeing carried attitude
 };
 
-template <int kParams>
+// kRefParams: ReferenceErrorModel::kParams when the accelerometer's or magnetometer's errors
+// are estimated, else 0 (make_calibrator chooses), so that a gyro-only filter pays nothing.
+template <int kParams, int kRefParams>
 class RobustCalibrator final : public Calibrator {
  public:
-  static constexpr int kState = AttitudeTrack<kParams>::kState;
-  static constexpr int kRefParams = AttitudeTrack<kParams>::kRefParams;
-  static constexpr int kRefAt = AttitudeTrack<kParams>::kRefAt;
+  static_assert(kRefParams == 0 || kRefParams == ReferenceErrorModel::kParams);
+  static constexpr int kState = AttitudeTrack<kParams, kRefParams>::kState;
+  static constexpr int kRefAt = AttitudeTrack<kParams, kRefParams>::kRefAt;
   static constexpr double kBlockDuration_s = 0.05;
   using Model = GyroErrorModel<kParams>;
   using Preintegration = GyroPreintegration<kParams>;
@@ -90,9 +92,14 @@ class RobustCalibrator final : public Calibrator {
   const RobustCounters& counters() const { return counters_; }
 
  private:
-  using Track = AttitudeTrack<kParams>;
+  using Track = AttitudeTrack<kParams, kRefParams>;
   using RefModel = ReferenceErrorModel;
-  using RefParams = RefModel::Params;
+  using RefParams = typename Track::RefParams;
+  // the track's r as the full vector of ReferenceErrorModel (zero when none is estimated)
+  static RefModel::Params full_ref(const RefParams& r) {
+    if constexpr (kRefParams == 0) return RefModel::Params::Zero();
+    else return r;
+  }
   static constexpr int kMaxBlockTicks = 64;
   static constexpr std::size_t kMaxPendingTicks = 1u << 15;  // 164 s at 200 Hz
   static constexpr int kMaxIterations = 8;
@@ -184,10 +191,11 @@ class RobustCalibrator final : public Calibrator {
   bool segment_update(Track& track, const std::array<DirectionFix, kFixes>& fixes,
                       const Track& start, const std::array<NormFix, kNorms>& norms = {});
   // the reading as the body at the fix saw it, corrected by r, and its Jacobian ∂x/∂r
-  Eigen::Vector3d corrected(Sensor sensor, const RefParams& r, const Eigen::Vector3d& reading,
-                            RefModel::Jacobian* jacobian) const;
+  Eigen::Vector3d corrected(Sensor sensor, const RefModel::Params& r,
+                            const Eigen::Vector3d& reading, RefModel::Jacobian* jacobian) const;
   Eigen::Vector3d reference_direction(const NavDirection& reference, Sensor sensor,
-                                      const RefParams& r, RefModel::Jacobian* jacobian) const;
+                                      const RefModel::Params& r,
+                                      RefModel::Jacobian* jacobian) const;
   bool estimates_reference_errors() const { return accel_estimated_ || mag_estimated_; }
   bool mag_usable() const;
   // the field serves as a reference (its hard iron is known enough)
