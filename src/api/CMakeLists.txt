@@ -1,4 +1,4 @@
-# api sources of imucal::daemon: the JSON-RPC server (SPEC §4)
+# api sources of imucal::daemon: the JSON-RPC server (docs/contracts.md §4)
 target_sources(imucal_daemon PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/connection_manager.cpp
   ${CMAKE_CURRENT_LIST_DIR}/line_reassembler.cpp

@@ -1,4 +1,4 @@
-// One client's `watch` (SPEC §4): which streams and devices it wants, and the pacing that keeps
+// One client's `watch` (docs/contracts.md §4): which streams and devices it wants, and the pacing that keeps
 // each (stream, device) at or below its rate with the latest value winning.
 //
 // Pacing: a message offered when its (stream, device) is due is sent at once and the next due

@@ -254,9 +254,10 @@ bool RobustCalibrator<kParams, kRefParams>::accel_learning() const {
 
 template <int kParams, int kRefParams>
 double RobustCalibrator<kParams, kRefParams>::gravity_slack_mps2() const {
-  if constexpr (kRefParams == 0) return 0.0;
-  if (!accel_estimated_) return 0.0;
-  else {
+  if constexpr (kRefParams == 0) {
+    return 0.0;
+  } else {
+    if (!accel_estimated_) return 0.0;
     // |f| moves by ≈ u·δba + g·(u ⊙ u)·δka: bounded by the worst σ of each on every axis
     const auto d = published().P.diagonal().template segment<kRefParams>(kRefAt);
     const double bias_var = d.template segment<3>(RefModel::kAccelBiasAt).maxCoeff();
@@ -1010,8 +1011,9 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
   }
   c.accel_model = options_.accel_model;
   c.mag_model = mag_estimated_ ? options_.mag_model : MagModel::none;
-  const auto sigma_of = [&](int at) {
-    if constexpr (kRefParams == 0) return 0.0 * at;
+  // σ of r's component `at` (never called without r: its models are none then)
+  const auto sigma_of = [&]([[maybe_unused]] int at) {
+    if constexpr (kRefParams == 0) return 0.0;
     else return std::sqrt(std::max(track.P(kRefAt + at, kRefAt + at), 0.0));
   };
   const RefModel::Params r = full_ref(track.ref);

@@ -1,4 +1,4 @@
-// imucald: the gyroscope calibration daemon (SPEC §1).
+// imucald: the gyroscope calibration daemon (docs/contracts.md §1).
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 

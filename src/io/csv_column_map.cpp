@@ -30,7 +30,7 @@ struct SensorNames {
   std::size_t spec_unit_count;
   const Unit* fusion_units;
   std::size_t fusion_unit_count;
-  std::string_view example_unit;  // SPEC suffix used in messages
+  std::string_view example_unit;  // contract suffix used in messages
 };
 
 constexpr Unit kGyroSpecUnits[] = {{"radps", 1.0}, {"dps", units::kRadPerDeg}};
@@ -112,7 +112,7 @@ std::optional<Role> recognise(std::string_view name) {
   if (name == "time_ns" || name == "time (ns)") return Role{0, 1.0, true};
 
   for (const SensorNames& sensor : kSensors) {
-    // SPEC style: gyr_x_radps
+    // Contract style: gyr_x_radps
     const std::string_view p = sensor.spec_prefix;
     if (name.size() > p.size() + 3 && name.substr(0, p.size()) == p && name[p.size()] == '_' &&
         name[p.size() + 2] == '_') {

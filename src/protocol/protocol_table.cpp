@@ -139,7 +139,7 @@ constexpr ProtocolDescriptor kProtocols[] = {
      probe_tlog, make_tlog},
     {"witmotion", "WitMotion WT901/JY901 normal protocol (0x55 frames)", Framing::kStream, false,
      probe_witmotion, make_witmotion},
-    {"csv", "CSV lines with a header (SPEC section 2 names)", Framing::kStream, false, probe_csv,
+    {"csv", "CSV lines with a header (the sample CSV column names)", Framing::kStream, false, probe_csv,
      make_csv},
     {"candump", "candump -l log lines through a CAN signal layout", Framing::kStream, true,
      probe_candump, make_candump},

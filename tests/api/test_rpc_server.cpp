@@ -1,4 +1,4 @@
-// The JSON-RPC server (SPEC §4) against a fake handler over a Unix socket, driven by a raw
+// The JSON-RPC server (docs/contracts.md §4) against a fake handler over a Unix socket, driven by a raw
 // POSIX client: error codes, framing, limits, watch pacing and slow clients.
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 
 GIVEN the simulated paper experiment as a capture and imucald with a replay device on it
 WHEN a client talks to the daemon over its Unix socket
-THEN every SPEC §4 method answers, bad requests get their error codes on a connection that stays
+THEN every docs/contracts.md §4 method answers, bad requests get their error codes on a connection that stays
 usable, an oversize line closes only its own connection, the served calibration equals
 `imucal replay` on the same capture (same pipeline) to 1e-9 and meets the robust bar, `watch`
 streams notifications, a client that never reads is disconnected without stalling the others,

@@ -1,4 +1,4 @@
-// libFuzzer target: the daemon's configuration loader (SPEC §5). The bytes are the file, read
+// libFuzzer target: the daemon's configuration loader (docs/contracts.md §5). The bytes are the file, read
 // by load_daemon_config through a memfd, so the JSON parsing and its error handling are the
 // daemon's own. Only ConfigError may escape; anything else (another exception, a crash, a
 // sanitizer report) is a finding. A configuration that loads is written out with to_json,

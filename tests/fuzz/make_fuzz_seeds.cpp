@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
       write("tlog", k, with_split_byte(static_cast<std::uint8_t>(k * 31), t));
     }
   }
-  // CSV lines: SPEC and x-io Fusion headers.
+  // CSV lines: contract (docs/contracts.md §2) and x-io Fusion headers.
   {
     const char* texts[] = {
         "time_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2,mag_x_uT,mag_y_uT,mag_z_uT\n"
@@ -277,7 +277,7 @@ int main(int argc, char** argv) {
     std::filesystem::remove(tmp);
   }
 
-  // The API's request path: SPEC section 4 requests, one per line (the first byte sets the read
+  // The API's request path: docs/contracts.md §4 requests, one per line (the first byte sets the read
   // size), a batch, notifications and a few classic mistakes.
   {
     const char* const requests[] = {
@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
     write("rpc_request", k++, with_split_byte(3, Bytes(all.begin(), all.end())));
   }
 
-  // The configuration loader: the SPEC section 5 example and the packaged example file.
+  // The configuration loader: the docs/contracts.md §5 example and the packaged example file.
   {
     const std::string spec_example = R"({"socket": {"path": "/run/imucald/imucald.sock", "mode": "0660", "tcp": "127.0.0.1:7878"},
  "state_dir": "/var/lib/imucald",

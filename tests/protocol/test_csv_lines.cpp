@@ -1,4 +1,4 @@
-// CSV lines over a serial port: header from the stream or configured, SPEC and x-io Fusion
+// CSV lines over a serial port: header from the stream or configured, contract (docs/contracts.md §2) and x-io Fusion
 // names, arrival time without a time column, bad rows, over-long lines, board restarts, and a
 // round trip through our own sample CSV writer.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Broken configuration files (SPEC §5) against the real imucald.
+"""Broken configuration files (docs/contracts.md §5) against the real imucald.
 
 GIVEN a valid configuration with one device of every transport, and a corpus of files that
 each break it in one way (syntax, truncation, wrong types, out-of-range values, unknown or

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Malformed JSON-RPC against a running imucald (SPEC §4).
+"""Malformed JSON-RPC against a running imucald (docs/contracts.md §4).
 
 GIVEN imucald with one looping replay device, a client that sends the corpus below, and a
 second client that only watches and asks `version`
@@ -24,7 +24,7 @@ import daemon_harness as h  # noqa: E402
 PARSE, INVALID, METHOD, PARAMS, DEVICE = -32700, -32600, -32601, -32602, -32000
 OK = "ok"            # a result reply
 NO_REPLY = None      # a notification, a batch of notifications, or an empty line
-MAX_LINE = 64 * 1024  # SPEC §4: longer request lines are refused and the connection closed
+MAX_LINE = 64 * 1024  # docs/contracts.md §4: longer request lines are refused and the connection closed
 DEV = "sim"
 
 

@@ -34,7 +34,7 @@ using imucal::test_support::NotifyListener;
 using imucal::test_support::TempDir;
 using namespace std::chrono_literals;
 
-// Two seconds of a device at rest, level, at 100 Hz (SPEC §2), looped by the replay transport.
+// Two seconds of a device at rest, level, at 100 Hz (docs/contracts.md §2), looped by the replay transport.
 std::string resting_capture() {
   std::string csv = "time_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2\n";
   for (int k = 0; k < 200; ++k) {

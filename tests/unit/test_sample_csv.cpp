@@ -1,4 +1,4 @@
-// Sample CSV (SPEC section 2): header recognition, row parsing, the file reader and the writer.
+// Sample CSV (docs/contracts.md §2): header recognition, row parsing, the file reader and the writer.
 // Suite names carry "csv" so that `ctest -R csv` selects them.
 #include <fcntl.h>
 #include <sys/stat.h>

@@ -1,4 +1,4 @@
-// imucal capture: records a live serial port or hidraw node into an imucal capture file (SPEC
+// imucal capture: records a live serial port or hidraw node into an imucal capture file (docs/contracts.md
 // §6, protocols/capture/README.md): every read becomes one record stamped with CLOCK_MONOTONIC,
 // written live, so that a capture killed at any moment keeps every complete record.
 #include <fcntl.h>

@@ -1,5 +1,5 @@
 // imucal decode: runs a capture through its protocol decoder (the replay transport, as fast as
-// possible) and writes the sample CSV (SPEC §2); the decoder's counters go to standard error
+// possible) and writes the sample CSV (docs/contracts.md §2); the decoder's counters go to standard error
 // as one JSON line.
 #include <cstdio>
 #include <memory>

@@ -7,7 +7,7 @@
 TRACE is the CSV written by `imucal replay --trace` / `imucal sim`: a header naming at least
     time_s, scale_{x,y,z}, scale_sigma_{x,y,z}, bias_{x,y,z}_radps, bias_sigma_{x,y,z}_radps
 (further columns are ignored; empty cells are gaps). TRUTH is a JSON object with
-"scale": [3] and/or "bias_radps": [3]; a calibration object (SPEC section 3) works as well.
+"scale": [3] and/or "bias_radps": [3]; a calibration object (docs/contracts.md §3) works as well.
 
 One panel per estimate (scale and bias, x/y/z) with a +-K sigma band and the truth line; with a
 truth, an error panel (estimate - truth) beside each, the band centred on zero, so that an honest

@@ -1,4 +1,4 @@
-// imucal sim: writes a simulated capture (SPEC section 2 sample CSV) and its ground truth.
+// imucal sim: writes a simulated capture (docs/contracts.md §2 sample CSV) and its ground truth.
 #include <array>
 #include <cstdio>
 #include <exception>

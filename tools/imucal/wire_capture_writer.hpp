@@ -1,5 +1,5 @@
 // Encodes a stream of simulated samples in a device's wire format and writes the capture a
-// recording of that device would give (SPEC §6), for `imucal sim --protocol`:
+// recording of that device would give (docs/contracts.md §6), for `imucal sim --protocol`:
 //   csv        imucal capture (serial): a header line, then one CSV line per sample, printed
 //              as a microcontroller would (fixed decimals: time us, deg/s 1e-4, g 1e-5, uT 1e-2)
 //   mavlink    imucal capture (serial): one HIGHRES_IMU (or SCALED_IMU / RAW_IMU) v2 frame per

@@ -1,4 +1,4 @@
-# imucalctl: the socket client (SPEC §1). Shares the option parser of the imucal tool.
+# imucalctl: the socket client (docs/contracts.md §1). Shares the option parser of the imucal tool.
 add_executable(imucalctl
   ${CMAKE_CURRENT_LIST_DIR}/main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rpc_client.cpp

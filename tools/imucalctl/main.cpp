@@ -1,4 +1,4 @@
-// imucalctl: the command-line client of imucald's socket (SPEC §1, §4).
+// imucalctl: the command-line client of imucald's socket (docs/contracts.md §1, §4).
 #include <cstdio>
 #include <cstdlib>
 #include <string>

@@ -1,4 +1,4 @@
-// Human-readable renderings of the daemon's results (SPEC §4) for imucalctl. Every function is
+// Human-readable renderings of the daemon's results (docs/contracts.md §4) for imucalctl. Every function is
 // total: a missing or mistyped field shows as "-", never an exception. Rates are shown in
 // deg/s (the only place the client converts units).
 #pragma once

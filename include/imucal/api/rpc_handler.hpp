@@ -1,4 +1,4 @@
-// What the JSON-RPC server (SPEC §4) asks of the daemon. The server owns the sockets, line
+// What the JSON-RPC server (docs/contracts.md §4) asks of the daemon. The server owns the sockets, line
 // framing, limits, and the `watch`/`unwatch` subscriptions; everything else is a call here.
 //
 // Threading: every call is made on the io_context thread that runs the server.

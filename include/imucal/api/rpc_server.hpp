@@ -1,9 +1,9 @@
-// The JSON-RPC 2.0 server of SPEC §4: Unix (and optionally TCP) stream sockets, one JSON object
+// The JSON-RPC 2.0 server of docs/contracts.md §4: Unix (and optionally TCP) stream sockets, one JSON object
 // per LF-terminated line, per-client reassembly, the request size cap, a bounded output queue
 // per client, the client limit, and the `watch`/`unwatch` subscriptions. Every other method is
 // passed to the RpcHandler.
 //
-// Protocol details beyond SPEC §4:
+// Protocol details beyond docs/contracts.md §4:
 // - CRLF line ends are accepted; blank lines are ignored.
 // - Batches (a JSON array of requests) are supported as JSON-RPC 2.0 describes: one array reply
 //   holding the replies to the batch's requests (none for an all-notification batch); an empty

@@ -1,4 +1,4 @@
-// Limits and rates of the JSON-RPC server (SPEC §4). The defaults are the daemon's defaults.
+// Limits and rates of the JSON-RPC server (docs/contracts.md §4). The defaults are the daemon's defaults.
 #pragma once
 
 #include <chrono>

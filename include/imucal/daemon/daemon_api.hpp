@@ -1,4 +1,4 @@
-// The daemon's side of the socket API (SPEC §4): version, status, devices, calibration, reset
+// The daemon's side of the socket API (docs/contracts.md §4): version, status, devices, calibration, reset
 // and save, answered from the device manager and the worker. `watch` is the server's own.
 // Threading: io thread only, like the server that calls it.
 #pragma once

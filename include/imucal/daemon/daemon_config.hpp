@@ -1,4 +1,4 @@
-// The daemon's configuration (SPEC §5): what it reads at start and on SIGHUP, and what
+// The daemon's configuration (docs/contracts.md §5): what it reads at start and on SIGHUP, and what
 // `imucald --check-config` prints with every default filled in. Units are in the key names
 // or stated below; the README table lists each key.
 //

@@ -7,7 +7,7 @@ namespace imucal::daemon {
 
 // "X.Y.Z" of this build.
 std::string_view program_version() noexcept;
-// The socket API's version (SPEC §4 `version`.api).
+// The socket API's version (docs/contracts.md §4 `version`.api).
 inline constexpr int kApiVersion = 1;
 
 }  // namespace imucal::daemon

@@ -2,7 +2,7 @@
 //
 //   {"format":"imucald-state","format_version":1,"program_version":"0.1.0",
 //    "saved_at_unix_s":1765886400.5,"device":{name, transport, path|match|..., protocol, layout},
-//    "calibration":{SPEC §3 object}}
+//    "calibration":{docs/contracts.md §3 object}}
 //
 // The covariance kept is the calibration's per-parameter sigmas (its diagonal). Files are
 // replaced atomically (io/atomic_file.hpp), so a crash or kill leaves the last complete one.

@@ -1,4 +1,4 @@
-// Writes a `candump -l` log (can-utils), the capture format of SocketCAN devices (SPEC §6):
+// Writes a `candump -l` log (can-utils), the capture format of SocketCAN devices (docs/contracts.md §6):
 //   (1700000000.123456) can0 174#0011223344556677
 // one line per frame, so that canplayer replays our captures and we replay candump's. The line
 // format is the protocol's (protocol/candump_record.hpp); times are written with microseconds.

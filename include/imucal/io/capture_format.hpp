@@ -21,7 +21,7 @@ enum class CaptureKind : std::uint8_t {
   kRecords,     // imucal capture: header line + timestamped records (serial chunks, HID reports)
   kCandumpLog,  // `candump -l` log: one CAN frame per line, timed by the line
   kTlog,        // MAVLink .tlog: 8-byte big-endian microsecond timestamp before each packet
-  kSampleCsv,   // SPEC section 2 sample CSV: header, then one row per sample, timed by a column
+  kSampleCsv,   // docs/contracts.md §2 sample CSV: header, then one row per sample, timed by a column
   kRawStream,   // bytes without timing (a dump of what a serial port sent): witmotion, mavlink
 };
 

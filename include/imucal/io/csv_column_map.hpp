@@ -1,10 +1,10 @@
-// Which column of a sample CSV holds which field of ImuSample, and in which unit (SPEC section 2).
+// Which column of a sample CSV holds which field of ImuSample, and in which unit (docs/contracts.md §2).
 // Built once from the header line; afterwards parse_row() turns one data row into an ImuSample
 // in SI units. It knows nothing about files, so the same map serves SampleCsvReader and decoders
 // that receive CSV lines over a serial port.
 //
 // Recognised header names (case-insensitive, surrounding spaces and double quotes ignored):
-//   SPEC style     time_s | time_ns (integer)
+//   Contract style     time_s | time_ns (integer)
 //                  gyr_{x,y,z}_radps | _dps
 //                  acc_{x,y,z}_mps2  | _g          (1 g = 9.80665 m/s^2)
 //                  mag_{x,y,z}_uT    | _T | _gauss

@@ -1,4 +1,4 @@
-// The sample CSV of SPEC section 2: one header line, then one row per ImuSample.
+// The sample CSV of docs/contracts.md §2: one header line, then one row per ImuSample.
 //   CsvColumnMap     header -> column/unit mapping; parses one row (no files involved)
 //   SampleCsvReader  fast file reader
 //   SampleCsvWriter  buffered, atomic writer in SI units, bit-exact round trip

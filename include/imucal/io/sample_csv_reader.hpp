@@ -1,4 +1,4 @@
-// Reads a sample CSV file (SPEC section 2) row by row into ImuSample.
+// Reads a sample CSV file (docs/contracts.md §2) row by row into ImuSample.
 //
 // The whole file is mapped into memory (MappedFile: or, for pipes and other unmappable files,
 // read in one go), so that replaying a capture costs little more than parsing it: no iostreams, no

@@ -1,4 +1,4 @@
-// Writes ImuSample rows as a sample CSV (SPEC section 2) in SI units, so that SampleCsvReader
+// Writes ImuSample rows as a sample CSV (docs/contracts.md §2) in SI units, so that SampleCsvReader
 // reads back exactly the same bits: doubles in the shortest form that round-trips
 // (std::to_chars), time as integer seconds plus a nine-digit fraction taken from time_ns.
 // Cells of an absent sensor are left empty. Non-finite values are written as "nan"/"inf",

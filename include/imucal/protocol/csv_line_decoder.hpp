@@ -1,5 +1,5 @@
 // Decoder for CSV lines over a serial port (an Arduino printing one row per sample). Columns
-// and units come from a header line with the names of SPEC section 2 (the x-io Fusion style
+// and units come from a header line with the names of docs/contracts.md §2 (the x-io Fusion style
 // too, see io/csv_column_map.hpp): either configured, or the first line of the stream. A
 // header arriving again later (the board restarted) replaces the mapping. When the header has
 // no time column, samples carry the arrival time.
