@@ -1,7 +1,6 @@
 # daemon sources of imucal::daemon: configuration, devices, worker, state
 target_sources(imucal_daemon PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/program_version.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/filter_config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/daemon_config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/state_file.cpp)
 target_sources(imucal_daemon PRIVATE

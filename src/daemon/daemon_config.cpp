@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "imucal/daemon/filter_config.hpp"
+#include "imucal/filter/filter_config.hpp"
 #include "imucal/error.hpp"
 #include "imucal/io/json_text.hpp"
 #include "imucal/protocol/option_reader.hpp"
@@ -181,7 +181,7 @@ DeviceConfig read_device(const nlohmann::json& object, const std::string& contex
     if (d.fd >= 0) reader.fail("fd", "only hidraw and socketcan devices take an open descriptor");
   }
   d.ring_samples = static_cast<std::size_t>(reader.get_integer("ring_samples", 4096, 64, 1 << 20));
-  d.filter = parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
+  d.filter = filter::parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
                                   filter_defaults, reader.key_path("filter"));
   reader.finish();
   // The decoder checks its own options now, so that a typo fails at start, not at first plug.
@@ -231,7 +231,7 @@ DaemonConfig parse_daemon_config(const nlohmann::json& document, std::string_vie
     config.rate_hz = reader.get_number("rate_hz", 200.0, 10.0, 2000.0);
     config.log_level = reader.get_choice("log_level", "info",
                                          {"trace", "debug", "info", "warn", "error", "critical", "off"});
-    config.filter = parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
+    config.filter = filter::parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
                                          filter::FilterOptions{}, "filter");
     const nlohmann::json* devices = reader.raw("devices");
     if (devices != nullptr && !devices->is_array()) reader.fail("devices", "expected an array");

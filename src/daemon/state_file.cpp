@@ -92,7 +92,7 @@ LoadedState load_state_file(const std::filesystem::path& path, const DeviceConfi
       const bool finite = prior.matrix.allFinite() && prior.bias_radps.allFinite() &&
                           prior.scale_sigma.allFinite() && prior.bias_sigma_radps.allFinite() &&
                           prior.accel.matrix.allFinite() && prior.accel.bias_mps2.allFinite() &&
-                          prior.accel.scale_sigma.allFinite() &&
+                          prior.accel.scale_sigma.allFinite() && prior.accel.matrix_sigma.allFinite() &&
                           prior.accel.bias_sigma_mps2.allFinite() &&
                           prior.mag.hard_iron_uT.allFinite() &&
                           prior.mag.hard_iron_sigma_uT.allFinite() &&
@@ -104,6 +104,7 @@ LoadedState load_state_file(const std::filesystem::path& path, const DeviceConfi
         prior.bias_sigma_radps *= factor;
         prior.matrix_sigma *= factor;
         prior.accel.scale_sigma *= factor;
+        prior.accel.matrix_sigma *= factor;
         prior.accel.bias_sigma_mps2 *= factor;
         prior.mag.hard_iron_sigma_uT *= factor;
         prior.device = device.name;

@@ -180,10 +180,11 @@ Model model_from(const nlohmann::json& object, const char* key, const char* fall
   return *model;
 }
 
-void write_accel(CalibrationText& t, const AccelCalibration& a) {
+void write_accel(CalibrationText& t, const AccelCalibration& a, AccelModel model) {
   t.field("bias_mps2", a.bias_mps2);
   t.field("bias_sigma_mps2", a.bias_sigma_mps2);
   t.field("matrix", a.matrix);
+  if (model == AccelModel::full) t.field("matrix_sigma", a.matrix_sigma);
   t.field("observable", a.observable);
   t.field("scale", a.scale());
   t.field("scale_sigma", a.scale_sigma);
@@ -197,12 +198,13 @@ void write_mag(CalibrationText& t, const MagCalibration& m) {
   t.field("soft_iron", m.soft_iron);
 }
 
-AccelCalibration accel_from(const nlohmann::json& object) {
+AccelCalibration accel_from(const nlohmann::json& object, AccelModel model) {
   const std::string where = "accel.";
   AccelCalibration a;
   a.bias_mps2 = vector_from(object, "bias_mps2", where);
   a.bias_sigma_mps2 = vector_from(object, "bias_sigma_mps2", where);
   a.matrix = matrix_or_scale(object, where);
+  if (model == AccelModel::full) a.matrix_sigma = matrix_from(object, "matrix_sigma", where);
   a.scale_sigma = vector_from(object, "scale_sigma", where);
   a.observable = flags_from(object, "observable", where);
   return a;
@@ -238,7 +240,7 @@ Eigen::Vector3d MagCalibration::correct(const Eigen::Vector3d& measured_uT) cons
 
 std::string to_json_text(const Calibration& c) {
   CalibrationText t;  // keys in sorted order
-  if (c.accel_model != AccelModel::none) t.object("accel", [&] { write_accel(t, c.accel); });
+  if (c.accel_model != AccelModel::none) t.object("accel", [&] { write_accel(t, c.accel, c.accel_model); });
   t.field("accel_model", to_string(c.accel_model));
   t.field("bias_radps", c.bias_radps);
   t.field("bias_sigma_radps", c.bias_sigma_radps);
@@ -279,7 +281,7 @@ Calibration calibration_from_json(const nlohmann::json& j) {
   c.bias_sigma_radps = vector_from(j, "bias_sigma_radps");
   c.matrix = matrix_or_scale(j);
   c.observable = flags_from(j, "observable");
-  if (c.accel_model != AccelModel::none) c.accel = accel_from(object_from(j, "accel"));
+  if (c.accel_model != AccelModel::none) c.accel = accel_from(object_from(j, "accel"), c.accel_model);
   if (c.mag_model != MagModel::none) c.mag = mag_from(object_from(j, "mag"));
   c.converged = j.value("converged", false);
   c.samples = j.value("samples", std::uint64_t{0});

@@ -77,15 +77,12 @@ std::optional<ModelConflict> find_model_conflict(const FilterOptions& options) {
     return ModelConflict{"accel_model", "the paper method estimates the gyro only (\"none\")"};
   if (options.method == Method::paper && options.mag_model != MagModel::none)
     return ModelConflict{"mag_model", "the paper method estimates the gyro only (\"none\")"};
-  if (options.accel_model == AccelModel::full)
-    return ModelConflict{"accel_model", "\"full\" is not estimated yet; \"bias\" or \"scale_bias\""};
+  // The full Sa is upper triangular: the body frame is the accelerometer's, and only a full H
+  // can then hold the gyro's misalignment against it.
+  if (options.accel_model == AccelModel::full && options.model != GyroModel::full)
+    return ModelConflict{"accel_model", "\"full\" needs filter.model \"full\""};
   if (options.mag_model == MagModel::soft_iron)
     return ModelConflict{"mag_model", "\"soft_iron\" is not estimated yet; \"hard_iron\""};
-  // Measured on tumbling with stops: gravity alone, with the accelerometer's errors estimated,
-  // gives gyro scales up to 19σ off. Refused until that is solved.
-  if (options.reference == Reference::accel && options.accel_model != AccelModel::none)
-    return ModelConflict{"accel_model",
-                         "needs the magnetometer as a reference (filter.reference \"attitude\")"};
   if (options.reference == Reference::accel && options.mag_model != MagModel::none)
     return ModelConflict{"mag_model", "needs filter.reference \"attitude\""};
   return std::nullopt;

@@ -30,8 +30,10 @@ std::unique_ptr<Calibrator> make_calibrator(const FilterOptions& options) {
         throw ConfigError("filter.model: the paper method estimates 'scale' or 'scale_bias' only");
     }
   }
+  if (options.accel_model == AccelModel::full)  // find_model_conflict: with the full gyro model
+    return std::make_unique<RobustCalibrator<12, ReferenceErrorModel::kParams>>(options);
   if (options.accel_model != AccelModel::none || options.mag_model != MagModel::none)
-    return make_robust<ReferenceErrorModel::kParams>(options);
+    return make_robust<ReferenceErrorModel::kDiagonalParams>(options);
   return make_robust<0>(options);
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "imucal/math/so3.hpp"
 #include "imucal/units.hpp"
@@ -16,7 +17,6 @@ constexpr double kObservableFraction = 0.25;   // σ below this share of the pri
 constexpr double kConvergedScaleSigma = 2e-3;
 constexpr double kConvergedBiasSigma_radps = 2e-4;
 constexpr double kDirectionDof = 2.0;  // a unit-vector observation constrains two angles
-constexpr double kGravityNormFloor_mps2 = 2e-3;  // irreducible error of |f| at rest (eq. 4.4)
 constexpr double kFieldNormFloor = 2e-3;         // the same for |m|, relative to the field
 // The field becomes a reference once the sphere fit knows the hard iron to this share of the
 // field (1σ, worst axis): its direction is then off by at most about that angle (rad).
@@ -26,6 +26,20 @@ constexpr double kSphereSampleRate_hz = 20.0;
 constexpr double kSphereSpacing = 0.05;      // of the reading's norm
 constexpr double kSphereSpacingNoises = 20.0;
 constexpr double kGateSigmas = 3.0;  // slack of the disturbance gates for the reference errors
+// The accelerometer's errors go to the tracks once the pose fit knows them so well that a
+// gravity direction is off by at most this angle (1σ, worst axis; eq. 4.9): then the gyro's
+// comparisons no longer rest on the prior.
+constexpr double kAccelHandover_rad = 2e-3;
+
+// how far (rad, 1σ) the accelerometer's remaining errors can turn a gravity direction:
+// σ_ba/g + σ_ka + σ_ma, each on its worst axis
+double accel_direction_sigma_rad(const AccelCalibration& a, double gravity_mps2,
+                                 bool with_scale, bool with_misalignment) {
+  Eigen::Matrix3d off = a.matrix_sigma;
+  off.diagonal().setZero();
+  return a.bias_sigma_mps2.maxCoeff() / gravity_mps2 + (with_scale ? a.scale_sigma.maxCoeff() : 0.0) +
+         (with_misalignment ? off.maxCoeff() : 0.0);
+}
 }  // namespace
 
 template <int kParams, int kRefParams>
@@ -36,11 +50,16 @@ RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& opt
   detector_.set_known_noise(settings_.gyro_noise_radps, settings_.accel_noise_mps2,
                             settings_.mag_noise_uT);
   accel_estimated_ = options.accel_model != AccelModel::none;
-  accel_scale_estimated_ = options.accel_model == AccelModel::scale_bias;
+  accel_scale_estimated_ =
+      options.accel_model == AccelModel::scale_bias || options.accel_model == AccelModel::full;
+  accel_misalignment_estimated_ = options.accel_model == AccelModel::full;
+  if (accel_misalignment_estimated_ && kRefParams != RefModel::kParams)
+    throw std::logic_error("RobustCalibrator: the full accelerometer model needs all of r");
   mag_estimated_ = options.mag_model != MagModel::none && options.reference == Reference::attitude;
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(settings_.initial_accel_bias_sigma_mps2);
   accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
+  accel.matrix_sigma.setConstant(settings_.initial_accel_misalignment_sigma);
   MagCalibration mag;
   mag.hard_iron_sigma_uT.setConstant(settings_.initial_hard_iron_sigma_uT);
   set_prior(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(),
@@ -79,11 +98,34 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
         t.P(kRefAt + RefModel::kHardIronAt + i, kRefAt + RefModel::kHardIronAt + i) = s * s;
       }
     }
+    if constexpr (kRefParams == RefModel::kParams) {
+      for (int k = 0; k < 3; ++k) {
+        if (!accel_misalignment_estimated_) continue;
+        const int row = RefModel::misalignment_row(k), col = RefModel::misalignment_col(k);
+        t.ref[RefModel::kAccelMisalignmentAt + k] = accel.matrix(row, col);
+        const double s = accel.matrix_sigma(row, col);
+        const int at = kRefAt + RefModel::kAccelMisalignmentAt + k;
+        t.P(at, at) = s * s;
+      }
+    }
   }
+  // The pose fit starts from the same prior. A prior that already knows the accelerometer (a
+  // loaded state) needs no fit first.
+  if constexpr (kRefParams > 0) {
+    RefModel::Params sigma = RefModel::Params::Zero();
+    for (int i = 0; i < kRefParams; ++i)
+      if (i < RefModel::kHardIronAt || i >= RefModel::kAccelMisalignmentAt)
+        sigma[i] = std::sqrt(t.P(kRefAt + i, kRefAt + i));
+    accel_fit_.reset(full_ref(t.ref), sigma, settings_.gravity_mps2, settings_.gravity_norm_floor_mps2);
+  }
+  accel_handed_over_ = accel_estimated_ && accel_direction_sigma_rad(accel, settings_.gravity_mps2, accel_scale_estimated_,
+                                                   accel_misalignment_estimated_) <= kAccelHandover_rad;
   // a prior that already knows the hard iron (a loaded state) needs no sphere fit first
   sphere_fit_.reset(settings_.initial_hard_iron_sigma_uT);
   hard_iron_handed_over_ =
       mag_estimated_ && mag.hard_iron_sigma_uT.maxCoeff() <= kHardIronHandover * std::max(mag.field_uT, 1.0);
+  handed_hard_iron_uT_ = mag.hard_iron_uT;
+  handed_hard_iron_cov_uT2_ = mag.hard_iron_sigma_uT.cwiseProduct(mag.hard_iron_sigma_uT).asDiagonal();
   last_sphere_sample_time_s_ = -1e300;
   for (int i = 0; i < 3; ++i) {
     // σ(1/h) = σ(h)/h²
@@ -118,12 +160,16 @@ void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(settings_.initial_accel_bias_sigma_mps2);
   accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
+  accel.matrix_sigma.setConstant(settings_.initial_accel_misalignment_sigma);
   if (prior.accel_model != AccelModel::none) {
     accel = prior.accel;
     accel.bias_sigma_mps2 = accel.bias_sigma_mps2.cwiseMax(1e-6);
     accel.scale_sigma = accel.scale_sigma.cwiseMax(1e-7);
     if (prior.accel_model == AccelModel::bias)
       accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
+    if (prior.accel_model != AccelModel::full)
+      accel.matrix_sigma.setConstant(settings_.initial_accel_misalignment_sigma);
+    accel.matrix_sigma = accel.matrix_sigma.cwiseMax(1e-7);
   }
   MagCalibration mag;
   mag.hard_iron_sigma_uT.setConstant(settings_.initial_hard_iron_sigma_uT);
@@ -242,14 +288,101 @@ void RobustCalibrator<kParams, kRefParams>::observe_hard_iron(const Eigen::Vecto
       track->P.template block<3, 3>(at, at) = sphere_fit_.hard_iron_covariance_uT2();
     }
   }
+  handed_hard_iron_uT_ = sphere_fit_.hard_iron_uT();
+  handed_hard_iron_cov_uT2_ = sphere_fit_.hard_iron_covariance_uT2();
   hard_iron_handed_over_ = true;
 }
 
 template <int kParams, int kRefParams>
-bool RobustCalibrator<kParams, kRefParams>::accel_learning() const {
-  if (!accel_estimated_) return false;
-  const int needed = accel_scale_estimated_ ? kPosesForAccelScale : kPosesForAccelBias;
-  return static_cast<int>(poses_.count()) >= needed;
+typename ReferenceErrorModel::Params RobustCalibrator<kParams, kRefParams>::correction_ref() const {
+  RefModel::Params r = full_ref(published().ref);
+  if (accel_estimated_ && !accel_handed_over_) {
+    const RefModel::Params& fit = accel_fit_.estimate();
+    r.template segment<6>(RefModel::kAccelBiasAt) = fit.template segment<6>(RefModel::kAccelBiasAt);
+    r.template segment<3>(RefModel::kAccelMisalignmentAt) =
+        fit.template segment<3>(RefModel::kAccelMisalignmentAt);
+  }
+  return r;
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::observe_accel_pose(const Eigen::Vector3d& mean_reading_mps2,
+                                                               double mean_noise_var_mps4) {
+  accel_fit_.add(mean_reading_mps2, mean_noise_var_mps4);
+  const int needed = accel_misalignment_estimated_
+                         ? kPosesForAccelFull
+                         : (accel_scale_estimated_ ? kPosesForAccelScale : kPosesForAccelBias);
+  if (static_cast<int>(poses_.count()) < needed) return;
+  AccelCalibration fitted;
+  for (int i = 0; i < 3; ++i) {
+    fitted.bias_sigma_mps2[i] = accel_fit_.sigma(RefModel::kAccelBiasAt + i);
+    fitted.scale_sigma[i] = accel_fit_.sigma(RefModel::kAccelScaleAt + i);
+  }
+  for (int k = 0; k < 3; ++k)
+    fitted.matrix_sigma(RefModel::misalignment_row(k), RefModel::misalignment_col(k)) =
+        accel_fit_.sigma(RefModel::kAccelMisalignmentAt + k);
+  if (accel_direction_sigma_rad(fitted, settings_.gravity_mps2, accel_scale_estimated_,
+                                accel_misalignment_estimated_) > kAccelHandover_rad)
+    return;
+  accel_handed_over_ = true;
+  restart_tracks_from_prior(true);
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::restart_tracks_from_prior(bool keep_start) {
+  // Until the accelerometer's errors were known, the gyro's comparisons rested on their prior
+  // (considered, eq. 3.8): honest, but weak and linearised far from the truth. The tracks start
+  // again from the prior, with the fits' estimates and covariances as the prior of r, which
+  // are uncorrelated with θ: neither fit used the gyro (eq. 4.9, 5.3).
+  // keep_start: the means of W's diagonal and of the offset are kept, with the prior's
+  // covariance, and all of θ's estimate is where the bootstrap's iterations start (eq. 4.9).
+  // Restarted from the prior's mean in the middle of a motion, with gravity as the only
+  // reference, the iterate can settle in a wrong basin. The misalignment keeps the prior's
+  // mean: its prior σ is small, and a mean learnt against the prior accelerometer would bias it.
+  const typename Model::Params start_theta = static_.theta;
+  static_.theta = prior_theta_;
+  if (keep_start) {
+    for (int i = 0; i < 3; ++i) {
+      const int wi = kParams == 12 ? 4 * i : i;
+      static_.theta[wi] = start_theta[wi];
+    }
+    if constexpr (Model::kHasBias)
+      static_.theta.template segment<3>(Model::kBiasIndex) = start_theta.template segment<3>(Model::kBiasIndex);
+  }
+  static_.ref = prior_ref_;
+  static_.P.setZero();
+  static_.P.template bottomRightCorner<kState - 3, kState - 3>() = prior_param_cov_;
+  if constexpr (kRefParams > 0) {
+    const auto replace = [&](int at, int count, const RefModel::Params& value,
+                             const AccelPoseFit::Covariance& cov) {
+      for (int i = at; i < at + count && i < kRefParams; ++i) {
+        static_.ref[i] = value[i];
+        static_.P.row(kRefAt + i).setZero();
+        static_.P.col(kRefAt + i).setZero();
+      }
+      for (int i = at; i < at + count && i < kRefParams; ++i)
+        for (int j = 0; j < kRefParams; ++j) static_.P(kRefAt + i, kRefAt + j) = cov(i, j);
+      for (int i = at; i < at + count && i < kRefParams; ++i)
+        for (int j = 0; j < kRefParams; ++j) static_.P(kRefAt + j, kRefAt + i) = cov(j, i);
+    };
+    if (accel_estimated_ && accel_handed_over_) {
+      replace(RefModel::kAccelBiasAt, 6, accel_fit_.estimate(), accel_fit_.covariance());
+      replace(RefModel::kAccelMisalignmentAt, 3, accel_fit_.estimate(), accel_fit_.covariance());
+    }
+    if (mag_estimated_ && hard_iron_handed_over_) {
+      RefModel::Params h = RefModel::Params::Zero();
+      AccelPoseFit::Covariance cov = AccelPoseFit::Covariance::Zero();
+      h.template segment<3>(RefModel::kHardIronAt) = handed_hard_iron_uT_;
+      cov.template block<3, 3>(RefModel::kHardIronAt, RefModel::kHardIronAt) = handed_hard_iron_cov_uT2_;
+      replace(RefModel::kHardIronAt, 3, h, cov);
+    }
+  }
+  static_.segment_updates = 0;
+  static_.last_process_noise_time_s = now_s_;
+  drop_attitude();
+  sync_bootstrap();
+  if (keep_start) bootstrap_.theta = start_theta;
+  bootstrap_active_ = true;
 }
 
 template <int kParams, int kRefParams>
@@ -258,11 +391,15 @@ double RobustCalibrator<kParams, kRefParams>::gravity_slack_mps2() const {
     return 0.0;
   } else {
     if (!accel_estimated_) return 0.0;
-    // |f| moves by ≈ u·δba + g·(u ⊙ u)·δka: bounded by the worst σ of each on every axis
-    const auto d = published().P.diagonal().template segment<kRefParams>(kRefAt);
-    const double bias_var = d.template segment<3>(RefModel::kAccelBiasAt).maxCoeff();
-    const double scale_var = d.template segment<3>(RefModel::kAccelScaleAt).maxCoeff();
-    return kGateSigmas * (std::sqrt(bias_var) + settings_.gravity_mps2 * std::sqrt(scale_var));
+    // |f| moves by ≈ u·δba + g·(u ⊙ u)·δka + g·δma: bounded by the worst σ of each on every
+    // axis, the pose fit's until it hands over
+    RefModel::Params var = full_ref(published().P.diagonal().template segment<kRefParams>(kRefAt));
+    if (!accel_handed_over_) var = accel_fit_.covariance().diagonal();
+    const double bias_var = var.template segment<3>(RefModel::kAccelBiasAt).maxCoeff();
+    const double scale_var = var.template segment<3>(RefModel::kAccelScaleAt).maxCoeff();
+    const double misalignment_var = var.template segment<3>(RefModel::kAccelMisalignmentAt).maxCoeff();
+    return kGateSigmas * (std::sqrt(bias_var) + settings_.gravity_mps2 * (std::sqrt(scale_var) +
+                                                                          std::sqrt(misalignment_var)));
   }
 }
 
@@ -293,7 +430,7 @@ double RobustCalibrator<kParams, kRefParams>::mag_norm_ref_uT() const {
 template <int kParams, int kRefParams>
 double RobustCalibrator<kParams, kRefParams>::dip_angle_rad(const Eigen::Vector3d& accel_reading,
                                                 const Eigen::Vector3d& mag_reading) const {
-  const RefModel::Params r = full_ref(published().ref);
+  const RefModel::Params r = correction_ref();
   const Eigen::Vector3d u_gravity = RefModel::specific_force(r, accel_reading).normalized();
   const Eigen::Vector3d u_mag = RefModel::field(r, mag_reading).normalized();
   return std::acos(std::clamp(u_gravity.dot(u_mag), -1.0, 1.0));
@@ -355,7 +492,7 @@ void RobustCalibrator<kParams, kRefParams>::close_block() {
   detector_.observe(current_.stats);
   const Eigen::Vector3d mean_rate = Model::rate(published().theta, current_.stats.gyro.mean());
   const double force_norm_mps2 =
-      RefModel::specific_force(full_ref(published().ref), current_.stats.accel.mean()).norm();
+      RefModel::specific_force(correction_ref(), current_.stats.accel.mean()).norm();
   current_.candidate =
       detector_.is_candidate(current_.stats, mean_rate, offset_sigma_radps(), force_norm_mps2,
                              settings_.gravity_mps2, gravity_slack_mps2());
@@ -503,15 +640,19 @@ void RobustCalibrator<kParams, kRefParams>::emit_static_fixes() {
   last_static_fix_time_s_ = now_s_;
 
   StaticDirections d;
-  const RefModel::Params r = full_ref(published().ref);
+  const RefModel::Params r = correction_ref();
   d.accel_reading = static_fix_.accel.mean();
   const Eigen::Vector3d f = RefModel::specific_force(r, d.accel_reading);
   poses_.observe(f.normalized());
   const double accel_var = detector_.accel_noise_var_mps4();
+  // eq. 4.8: the pose fit, before anything else uses this fix: a handover restarts the tracks,
+  // and this fix then anchors them
+  if (accel_estimated_ && !accel_handed_over_)
+    observe_accel_pose(d.accel_reading, accel_var / static_fix_.accel.count);
   d.gravity_var = accel_var / (static_fix_.accel.count * f.squaredNorm()) +
                   settings_.tilt_floor_rad * settings_.tilt_floor_rad;
   d.gravity_norm_var =
-      accel_var / static_fix_.accel.count + kGravityNormFloor_mps2 * kGravityNormFloor_mps2;
+      accel_var / static_fix_.accel.count + settings_.gravity_norm_floor_mps2 * settings_.gravity_norm_floor_mps2;
 
   d.mag_ok = have_mag;
   d.mag_reading = Eigen::Vector3d::UnitX();
@@ -832,7 +973,8 @@ bool RobustCalibrator<kParams, kRefParams>::segment_update(Track& track,
       if constexpr (kRefParams > 0) {
         if (with_ref) {  // eq. 3.6: both the reading and its reference move with r
           H.template block<3, kRefParams>(3 * k, kRefAt) =
-              R_end.transpose() * dv - RefModel::direction_jacobian(x, fix.rotation * dx);
+              (R_end.transpose() * dv - RefModel::direction_jacobian(x, fix.rotation * dx))
+                  .template leftCols<kRefParams>();
         }
       }
       H.template block<3, 3>(3 * k, kState) = skew;
@@ -845,14 +987,14 @@ bool RobustCalibrator<kParams, kRefParams>::segment_update(Track& track,
         RefModel::Jacobian dx;
         const Eigen::Vector3d x = corrected(fix.sensor, r_i, fix.reading, &dx);
         double value = x.norm();
-        Eigen::Matrix<double, 1, kRefParams> row = x.normalized().transpose() * dx;
+        Eigen::Matrix<double, 1, RefModel::kParams> row = x.normalized().transpose() * dx;
         if (fix.anchor) {
           RefModel::Jacobian dx0;
           const Eigen::Vector3d x0 = corrected(fix.sensor, r_i, fix.anchor->reading, &dx0);
           value -= x0.norm();
           row -= x0.normalized().transpose() * dx0;
         }
-        H.template block<1, kRefParams>(3 * kFixes + k, kRefAt) = row;
+        H.template block<1, kRefParams>(3 * kFixes + k, kRefAt) = row.template leftCols<kRefParams>();
         residual[3 * kFixes + k] = fix.target - value;
       }
     }
@@ -884,8 +1026,11 @@ bool RobustCalibrator<kParams, kRefParams>::segment_update(Track& track,
     // they are considered only.
     if constexpr (kRefParams > 0) {
       if (&track == &bootstrap_) K.template middleRows<kRefParams>(kRefAt).setZero();
-      else if (accel_estimated_ && !accel_learning())
+      else if (accel_estimated_ && !accel_handed_over_) {
         K.template middleRows<6>(kRefAt + RefModel::kAccelBiasAt).setZero();
+        if constexpr (kRefParams == RefModel::kParams)
+          K.template middleRows<3>(kRefAt + RefModel::kAccelMisalignmentAt).setZero();
+      }
     }
 
     // ξ_{i+1} = K (r_i + H_i ξ_i): the iterated-EKF step from the prior
@@ -958,14 +1103,8 @@ void RobustCalibrator<kParams, kRefParams>::guard_numerics() {
   if (healthy(static_) && healthy(bootstrap_)) return;
   ++numerical_resets_;
   spdlog::warn("robust filter: non-finite covariance or state; parameters reset to the prior");
-  static_.theta = prior_theta_;
-  static_.ref = prior_ref_;
-  static_.P.setZero();
-  static_.P.template bottomRightCorner<kState - 3, kState - 3>() = prior_param_cov_;
-  static_.segment_updates = 0;
+  restart_tracks_from_prior(false);
   restart_stream();
-  sync_bootstrap();
-  bootstrap_active_ = true;
 }
 
 template <int kParams, int kRefParams>
@@ -1016,13 +1155,26 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
     if constexpr (kRefParams == 0) return 0.0;
     else return std::sqrt(std::max(track.P(kRefAt + at, kRefAt + at), 0.0));
   };
-  const RefModel::Params r = full_ref(track.ref);
+  // the pose fit's estimate and σ until it hands over (§7)
+  const bool from_fit = accel_estimated_ && !accel_handed_over_;
+  const RefModel::Params r = from_fit ? correction_ref() : full_ref(track.ref);
+  const auto accel_sigma_of = [&](int at) {
+    return from_fit ? accel_fit_.sigma(at) : sigma_of(at);
+  };
+  if (accel_estimated_) {
+    c.accel.matrix = RefModel::accel_matrix(r);
+    if (accel_misalignment_estimated_) {
+      for (int k = 0; k < 3; ++k)
+        c.accel.matrix_sigma(RefModel::misalignment_row(k), RefModel::misalignment_col(k)) =
+            accel_sigma_of(RefModel::kAccelMisalignmentAt + k);
+    }
+  }
   for (int i = 0; i < 3; ++i) {
     if (accel_estimated_) {
       c.accel.bias_mps2[i] = RefModel::accel_bias_mps2(r)[i];
-      c.accel.bias_sigma_mps2[i] = sigma_of(RefModel::kAccelBiasAt + i);
-      c.accel.matrix(i, i) = RefModel::accel_scale(r)[i];
-      c.accel.scale_sigma[i] = sigma_of(RefModel::kAccelScaleAt + i);
+      c.accel.bias_sigma_mps2[i] = accel_sigma_of(RefModel::kAccelBiasAt + i);
+      c.accel.scale_sigma[i] = accel_sigma_of(RefModel::kAccelScaleAt + i);
+      c.accel.matrix_sigma(i, i) = c.accel.scale_sigma[i];
       bool observable =
           c.accel.bias_sigma_mps2[i] < kObservableFraction * settings_.initial_accel_bias_sigma_mps2;
       if (accel_scale_estimated_)
@@ -1054,8 +1206,9 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
 template class RobustCalibrator<3, 0>;
 template class RobustCalibrator<6, 0>;
 template class RobustCalibrator<12, 0>;
-template class RobustCalibrator<3, ReferenceErrorModel::kParams>;
-template class RobustCalibrator<6, ReferenceErrorModel::kParams>;
+template class RobustCalibrator<3, ReferenceErrorModel::kDiagonalParams>;
+template class RobustCalibrator<6, ReferenceErrorModel::kDiagonalParams>;
+template class RobustCalibrator<12, ReferenceErrorModel::kDiagonalParams>;
 template class RobustCalibrator<12, ReferenceErrorModel::kParams>;
 
 }  // namespace imucal::filter

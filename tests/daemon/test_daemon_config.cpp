@@ -151,10 +151,10 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"devices": [{"name": "car", "transport": "socketcan", "protocol": "can", "layout": "bosch-mm7"}]})", "devices[0].interface"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "speed": -1}]})", "devices[0].speed"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "filter": {"method": "paper", "model": "full"}}]})", "devices[0].filter.model"},
-      // models that are named but not estimated yet, and gravity alone with accel errors
+      // the full accelerometer without the full gyro, a model named but not estimated yet, and
+      // hard iron without the field as a reference
       {R"({"filter": {"accel_model": "full"}})", "filter.accel_model"},
       {R"({"filter": {"mag_model": "soft_iron"}})", "filter.mag_model"},
-      {R"({"filter": {"reference": "accel", "accel_model": "bias"}})", "filter.accel_model"},
       {R"({"filter": {"reference": "accel", "mag_model": "hard_iron"}})", "filter.mag_model"},
   };
   for (const Case& c : cases) {

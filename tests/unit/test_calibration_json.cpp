@@ -128,6 +128,7 @@ Calibration with_every_sensor() {
   c.accel.bias_mps2 << 0.12, -0.08, 0.25;
   c.accel.bias_sigma_mps2 << 0.004, 0.005, 0.006;
   c.accel.scale_sigma << 0.0007, 0.0008, 0.0009;
+  c.accel.matrix_sigma << 0.0007, 0.0011, 0.0012, 0.0, 0.0008, 0.0013, 0.0, 0.0, 0.0009;
   c.accel.observable = {true, false, true};
   c.mag.hard_iron_uT << 12.5, -30.25, 4.0;
   c.mag.hard_iron_sigma_uT << 0.3, 0.4, 0.5;
@@ -163,12 +164,12 @@ TEST(calibration_json, accel_and_mag_members_round_trip_in_sorted_order) {
   EXPECT_EQ(parsed["accel_model"], "full");
   EXPECT_EQ(parsed["mag_model"], "soft_iron");
   for (const char* key :
-       {"bias_mps2", "bias_sigma_mps2", "matrix", "observable", "scale", "scale_sigma"})
+       {"bias_mps2", "bias_sigma_mps2", "matrix", "matrix_sigma", "observable", "scale", "scale_sigma"})
     EXPECT_TRUE(parsed["accel"].contains(key)) << key;
   for (const char* key :
        {"field_uT", "hard_iron_sigma_uT", "hard_iron_uT", "observable", "soft_iron"})
     EXPECT_TRUE(parsed["mag"].contains(key)) << key;
-  EXPECT_EQ(parsed["accel"].size(), 6u);
+  EXPECT_EQ(parsed["accel"].size(), 7u);
   EXPECT_EQ(parsed["mag"].size(), 5u);
   EXPECT_EQ(parsed["accel"]["scale"][1].get<double>(), 0.998);
   EXPECT_EQ(back.accel_model, AccelModel::full);
@@ -177,6 +178,7 @@ TEST(calibration_json, accel_and_mag_members_round_trip_in_sorted_order) {
   EXPECT_EQ(back.accel.bias_mps2, c.accel.bias_mps2);
   EXPECT_EQ(back.accel.bias_sigma_mps2, c.accel.bias_sigma_mps2);
   EXPECT_EQ(back.accel.scale_sigma, c.accel.scale_sigma);
+  EXPECT_EQ(back.accel.matrix_sigma, c.accel.matrix_sigma);
   EXPECT_EQ(back.accel.observable, c.accel.observable);
   EXPECT_EQ(back.mag.hard_iron_uT, c.mag.hard_iron_uT);
   EXPECT_EQ(back.mag.hard_iron_sigma_uT, c.mag.hard_iron_sigma_uT);

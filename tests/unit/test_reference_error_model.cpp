@@ -15,7 +15,7 @@ namespace {
 
 Model::Params some_errors() {
   Model::Params r;
-  r << 0.3, -0.2, 0.1, 0.02, -0.01, 0.03, 40.0, -25.0, 10.0;
+  r << 0.3, -0.2, 0.1, 0.02, -0.01, 0.03, 40.0, -25.0, 10.0, 0.004, -0.009, 0.015;
   return r;
 }
 
@@ -47,11 +47,26 @@ TEST(reference_error_model, corrections_invert_the_sensor_models) {
   const Eigen::Vector3d f(1.0, -2.0, 9.5);
   const Eigen::Vector3d m(20.0, 5.0, -40.0);
   // WHEN the sensors read them through eq. 4.1 and 4.2's forward models
-  const Eigen::Vector3d accel = Model::accel_scale(r).cwiseProduct(f) + Model::accel_bias_mps2(r);
+  const Eigen::Vector3d accel = Model::accel_matrix(r) * f + Model::accel_bias_mps2(r);
   const Eigen::Vector3d mag = m + Model::hard_iron_uT(r);
   // THEN the corrections give them back
   EXPECT_LE((Model::specific_force(r, accel) - f).norm(), 1e-12);
   EXPECT_LE((Model::field(r, mag) - m).norm(), 1e-12);
+}
+
+TEST(reference_error_model, accelerometer_matrix_is_upper_triangular) {
+  // GIVEN errors with misalignment (eq. 4.6)
+  const Model::Params r = some_errors();
+  // WHEN the matrix is formed
+  const Eigen::Matrix3d sa = Model::accel_matrix(r);
+  // THEN the misalignment sits above the diagonal, in the documented order, and nothing below
+  EXPECT_DOUBLE_EQ(sa(0, 1), r[Model::kAccelMisalignmentAt + 0]);
+  EXPECT_DOUBLE_EQ(sa(0, 2), r[Model::kAccelMisalignmentAt + 1]);
+  EXPECT_DOUBLE_EQ(sa(1, 2), r[Model::kAccelMisalignmentAt + 2]);
+  EXPECT_EQ(sa(1, 0), 0.0);
+  EXPECT_EQ(sa(2, 0), 0.0);
+  EXPECT_EQ(sa(2, 1), 0.0);
+  EXPECT_DOUBLE_EQ(sa(1, 1), 1.0 + r[Model::kAccelScaleAt + 1]);
 }
 
 TEST(reference_error_model, jacobians_match_central_differences) {

@@ -32,12 +32,8 @@ const std::vector<imucal::Tick>& paper_ticks(imucal::filter::GyroModel model) {
   return model == imucal::filter::GyroModel::scale ? without_offsets : with_offsets;
 }
 
-void filter_step(benchmark::State& state, imucal::filter::Method method,
-                 imucal::filter::GyroModel model) {
-  imucal::filter::FilterOptions options;
-  options.method = method;
-  options.model = model;
-  const auto& ticks = paper_ticks(model);
+void run_steps(benchmark::State& state, const imucal::filter::FilterOptions& options) {
+  const auto& ticks = paper_ticks(options.model);
   auto calibrator = imucal::filter::make_calibrator(options);
   std::size_t i = 0;
   for (auto _ : state) {
@@ -50,6 +46,26 @@ void filter_step(benchmark::State& state, imucal::filter::Method method,
     }
   }
   state.SetItemsProcessed(state.iterations());
+}
+
+void filter_step(benchmark::State& state, imucal::filter::Method method,
+                 imucal::filter::GyroModel model) {
+  imucal::filter::FilterOptions options;
+  options.method = method;
+  options.model = model;
+  run_steps(state, options);
+}
+
+// The robust method with the reference sensors' errors estimated too. The paper's experiment
+// never hands the accelerometer over (three poses): its errors are carried all the way, the
+// dearest case.
+void whole_imu_step(benchmark::State& state, imucal::filter::GyroModel model,
+                    imucal::filter::AccelModel accel, imucal::filter::MagModel mag) {
+  imucal::filter::FilterOptions options;
+  options.model = model;
+  options.accel_model = accel;
+  options.mag_model = mag;
+  run_steps(state, options);
 }
 
 void preintegration_step(benchmark::State& state) {
@@ -70,6 +86,11 @@ BENCHMARK_CAPTURE(filter_step, paper_scale_bias, Method::paper, GyroModel::scale
 BENCHMARK_CAPTURE(filter_step, robust_scale, Method::robust, GyroModel::scale);
 BENCHMARK_CAPTURE(filter_step, robust_scale_bias, Method::robust, GyroModel::scale_bias);
 BENCHMARK_CAPTURE(filter_step, robust_full, Method::robust, GyroModel::full);
+BENCHMARK_CAPTURE(whole_imu_step, robust_scale_bias_accel_scale_bias_hard_iron,
+                  GyroModel::scale_bias, imucal::filter::AccelModel::scale_bias,
+                  imucal::filter::MagModel::hard_iron);
+BENCHMARK_CAPTURE(whole_imu_step, robust_full_accel_full_hard_iron, GyroModel::full,
+                  imucal::filter::AccelModel::full, imucal::filter::MagModel::hard_iron);
 BENCHMARK(preintegration_step);
 
 }  // namespace

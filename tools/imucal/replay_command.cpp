@@ -14,6 +14,7 @@
 #include "cli_args.hpp"
 #include "command.hpp"
 #include "imucal/error.hpp"
+#include "imucal/filter/filter_config.hpp"
 #include "imucal/filter/filter_options.hpp"
 #include "imucal/io/capture_format.hpp"
 #include "imucal/io/capture_player.hpp"
@@ -30,14 +31,16 @@ namespace {
 constexpr const char* kReplayUsage =
     "usage: imucal replay INPUT [--protocol auto|csv|mavlink|tlog|witmotion|candump|hidrec]\n"
     "                     [--layout NAME|FILE] [--options JSON] [--method robust|paper]\n"
-    "                     [--model scale|scale_bias|full] [--reference attitude|accel]\n"
+    "                     [--filter JSON] [--model scale|scale_bias|full]\n"
+    "                     [--reference attitude|accel]\n"
     "                     [--accel-model none|bias|scale_bias|full]\n"
     "                     [--mag-model none|hard_iron|soft_iron]\n"
     "                     [--speed max|FACTOR] [--rate-hz HZ] [--device NAME] [--json]\n"
     "                     [--trace FILE] [--trace-rate-hz HZ] [--truth TRUTH.json] [--quiet]\n"
     "  INPUT: an imucal capture, candump -l log, MAVLink .tlog, sample CSV or a raw byte\n"
     "  dump; --protocol auto recognises it by content. --layout names the HID or CAN layout,\n"
-    "  --options gives the decoder's options object (JSON).\n";
+    "  --options gives the decoder's options object (JSON). --filter gives a \"filter\" object\n"
+    "  as in the daemon's configuration file; the single options above override it.\n";
 
 struct ReplayArgs {
   std::string input;
@@ -56,7 +59,7 @@ struct ReplayArgs {
 
 constexpr OptionSpec kReplayOptions[] = {
     OptionSpec{"--help", false, "-h"}, OptionSpec{"--protocol"}, OptionSpec{"--layout"},
-    OptionSpec{"--options"}, OptionSpec{"--method"},
+    OptionSpec{"--options"}, OptionSpec{"--filter"}, OptionSpec{"--method"},
     OptionSpec{"--model"},  OptionSpec{"--reference"}, OptionSpec{"--accel-model"},
     OptionSpec{"--mag-model"}, OptionSpec{"--speed"},
     OptionSpec{"--rate-hz"}, OptionSpec{"--device"}, OptionSpec{"--json", false},
@@ -103,6 +106,12 @@ ReplayArgs parse_args(int argc, char** argv) {
   if (const auto layout = parsed.value("--layout")) {
     if (a.decoder_options.is_null()) a.decoder_options = nlohmann::json::object();
     a.decoder_options["layout"] = std::string(*layout);
+  }
+  if (const auto text = parsed.value("--filter")) {
+    const nlohmann::json object = nlohmann::json::parse(*text, nullptr, false);
+    if (object.is_discarded() || !object.is_object())
+      throw ConfigError("--filter: expected a JSON object (the configuration's \"filter\")");
+    a.filter = filter::parse_filter_options(object, a.filter, "--filter");
   }
   choose(parsed, "--method", filter::parse_method, a.filter.method, "robust or paper");
   choose(parsed, "--model", filter::parse_model, a.filter.model, "scale, scale_bias or full");

@@ -38,8 +38,8 @@ struct NavDirection {
   Eigen::Vector3d reading = Eigen::Vector3d::UnitZ();  // raw, in the body at the anchor
 };
 
-// kRef: 0 when no reference error is estimated (the state is then [δφ, δθ] only), else
-// ReferenceErrorModel::kParams.
+// kRef: 0 when no reference error is estimated (the state is then [δφ, δθ] only), else the
+// leading kRef components of ReferenceErrorModel's r (kDiagonalParams or kParams).
 template <int kParams, int kRef>
 struct AttitudeTrack {
   static constexpr int kAttitude = 0;  // δφ, rad, body frame at the stretch's end

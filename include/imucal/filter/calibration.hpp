@@ -19,6 +19,8 @@ struct AccelCalibration {
   Eigen::Vector3d bias_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d bias_sigma_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d scale_sigma = Eigen::Vector3d::Zero();
+  // 1-σ of every entry of Sa; reported for the full model only (its diagonal is scale_sigma)
+  Eigen::Matrix3d matrix_sigma = Eigen::Matrix3d::Zero();
   std::array<bool, 3> observable{false, false, false};  // per axis: offset and scale
   Eigen::Vector3d scale() const { return matrix.diagonal(); }
   // specific force from a measured one

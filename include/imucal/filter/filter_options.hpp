@@ -60,8 +60,11 @@ struct RobustSettings {
   // Priors of the reference errors, at the extremes of ordinary MEMS datasheets.
   double initial_accel_bias_sigma_mps2 = 0.5;  // prior 1-σ of each accelerometer offset (~50 mg)
   double initial_accel_scale_sigma = 0.03;     // prior 1-σ of each accelerometer scale factor
+  double initial_accel_misalignment_sigma = 0.02;  // prior 1-σ of each off-diagonal of Sa (full)
   double initial_hard_iron_sigma_uT = 60.0;    // prior 1-σ of each hard-iron offset
   double gravity_mps2 = 9.80665;               // |g| at the device: sets the accelerometer's scale
+  double gravity_norm_floor_mps2 = 2e-3;       // irreducible error of |f| at rest (vibration,
+                                               // the accelerometer's own drift and nonlinearity)
   double static_min_s = 0.3;         // shortest quasi-static interval that gives attitude fixes
   double fix_interval_s = 2.0;       // longest averaging of one static attitude fix
   double mag_fix_rate_hz = 20.0;     // magnetic fixes per second while moving (at most)

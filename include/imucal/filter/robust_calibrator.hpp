@@ -35,6 +35,7 @@
 #include <array>
 #include <vector>
 
+#include "imucal/filter/accel_pose_fit.hpp"
 #include "imucal/filter/attitude_track.hpp"
 #include "imucal/filter/calibrator.hpp"
 #include "imucal/filter/gyro_error_model.hpp"
@@ -70,12 +71,15 @@ struct RobustCounters {
   std::uint64_t reanchors = 0;  // static fixes that replaced a disagreeing carried attitude
 };
 
-// kRefParams: ReferenceErrorModel::kParams when the accelerometer's or magnetometer's errors
-// are estimated, else 0 (make_calibrator chooses), so that a gyro-only filter pays nothing.
+// kRefParams: the leading components of ReferenceErrorModel's r the tracks carry: 0 when
+// neither the accelerometer's nor the magnetometer's errors are estimated (a gyro-only filter
+// pays nothing), kDiagonalParams, or all kParams with the accelerometer's misalignment
+// (make_calibrator chooses).
 template <int kParams, int kRefParams>
 class RobustCalibrator final : public Calibrator {
  public:
-  static_assert(kRefParams == 0 || kRefParams == ReferenceErrorModel::kParams);
+  static_assert(kRefParams == 0 || kRefParams == ReferenceErrorModel::kDiagonalParams ||
+                kRefParams == ReferenceErrorModel::kParams);
   static constexpr int kState = AttitudeTrack<kParams, kRefParams>::kState;
   static constexpr int kRefAt = AttitudeTrack<kParams, kRefParams>::kRefAt;
   static constexpr double kBlockDuration_s = 0.05;
@@ -97,8 +101,9 @@ class RobustCalibrator final : public Calibrator {
   using RefParams = typename Track::RefParams;
   // the track's r as the full vector of ReferenceErrorModel (zero when none is estimated)
   static RefModel::Params full_ref(const RefParams& r) {
-    if constexpr (kRefParams == 0) return RefModel::Params::Zero();
-    else return r;
+    RefModel::Params full = RefModel::Params::Zero();
+    if constexpr (kRefParams > 0) full.template head<kRefParams>() = r;
+    return full;
   }
   static constexpr int kMaxBlockTicks = 64;
   static constexpr std::size_t kMaxPendingTicks = 1u << 15;  // 164 s at 200 Hz
@@ -199,7 +204,14 @@ class RobustCalibrator final : public Calibrator {
   bool estimates_reference_errors() const { return accel_estimated_ || mag_estimated_; }
   bool mag_usable() const;
   // the field serves as a reference (its hard iron is known enough)
-  bool accel_learning() const;  // the static poses are diverse enough to estimate the accel
+  // r as the accelerometer's corrections see it: the pose fit's accelerometer errors until
+  // they are handed over, the published track's after
+  RefModel::Params correction_ref() const;
+  // one static fix for the pose fit; hands its estimate to the tracks once good enough
+  void observe_accel_pose(const Eigen::Vector3d& mean_reading_mps2, double mean_noise_var_mps4);
+  // both tracks restart from the prior, with the handed-over reference errors (eq. 4.9);
+  // keep_start: the iterations start from the current estimate of θ, not the prior's mean
+  void restart_tracks_from_prior(bool keep_start);
   // one reading for the sphere fit, taken if it has moved on from the last one it took
   void observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s, double noise_var_uT2);
   double gravity_slack_mps2() const;  // 3 σ of |f| from the accelerometer's errors
@@ -234,12 +246,18 @@ class RobustCalibrator final : public Calibrator {
   // reference errors
   bool accel_estimated_ = false;
   bool accel_scale_estimated_ = false;
+  bool accel_misalignment_estimated_ = false;
+  AccelPoseFit accel_fit_;
+  bool accel_handed_over_ = false;  // the fit's estimate now lives in the tracks
   bool mag_estimated_ = false;
   HardIronSphereFit sphere_fit_;
   StaticPoseSet poses_;  // gravity directions of the static fixes, at least 30° apart
   static constexpr int kPosesForAccelBias = 4;
   static constexpr int kPosesForAccelScale = 6;
+  static constexpr int kPosesForAccelFull = 9;
   bool hard_iron_handed_over_ = false;  // the fit's estimate now lives in the tracks
+  Eigen::Vector3d handed_hard_iron_uT_ = Eigen::Vector3d::Zero();   // as handed over (eq. 5.3)
+  Eigen::Matrix3d handed_hard_iron_cov_uT2_ = Eigen::Matrix3d::Zero();
   double last_sphere_sample_time_s_ = -1e300;
   Eigen::Vector3d last_sphere_sample_uT_ = Eigen::Vector3d::Zero();
 

@@ -8,13 +8,13 @@
 
 #include "imucal/filter/filter_options.hpp"
 
-namespace imucal::daemon {
+namespace imucal::filter {
 
 // Starts from `base` and applies what `object` sets (null: nothing). Throws ConfigError
 // naming `context`.key for an unknown key, a wrong type or an out-of-range value.
-filter::FilterOptions parse_filter_options(const nlohmann::json& object,
-                                           const filter::FilterOptions& base,
+FilterOptions parse_filter_options(const nlohmann::json& object,
+                                           const FilterOptions& base,
                                            const std::string& context);
-nlohmann::json to_json(const filter::FilterOptions& options);
+nlohmann::json to_json(const FilterOptions& options);
 
-}  // namespace imucal::daemon
+}  // namespace imucal::filter
