@@ -68,11 +68,15 @@ struct Tally {
 };
 
 // Runs seeds 1..8 and tallies |error|, |error|/σ and RMS(error/σ) per kind of parameter.
+// `adjust` changes each seed's simulated truth.
 std::vector<Tally> run_seeds(sim::Scenario scenario, const filter::FilterOptions& options,
-                             std::vector<ScenarioResult>* results = nullptr) {
+                             std::vector<ScenarioResult>* results = nullptr,
+                             const std::function<void(sim::SimConfig&)>& adjust = {}) {
   std::vector<Tally> tallies(kinds().size());
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
-    const auto r = run_scenario(random_uncalibrated_truth(scenario, seed), options);
+    sim::SimConfig config = random_uncalibrated_truth(scenario, seed);
+    if (adjust) adjust(config);
+    const auto r = run_scenario(config, options);
     if (results) results->push_back(r);
     for (std::size_t k = 0; k < kinds().size(); ++k) {
       for (int i = 0; i < 3; ++i) {
@@ -207,4 +211,20 @@ TEST(reference_errors, taken_as_perfect_they_would_mislead) {
   std::printf("tumble, references taken as perfect, 8 seeds\n");
   const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, filter::FilterOptions{});
   EXPECT_GT(t[0].worst_z, 5.0);
+}
+
+// A gyro offset that wanders (a random walk of 1e-4 rad/s/√s, the rate configured in the filter
+// too): the final offset must be within 3σ of its final true value.
+TEST(reference_errors, drifting_offset_is_followed_within_its_sigma) {
+  // GIVEN the whole-IMU tumble, with the gyro offsets walking by 1e-4 rad/s/√s (8 seeds)
+  filter::FilterOptions options = exact_models(whole_imu());
+  options.robust.bias_instability_radps_per_sqrt_s = 1e-4;
+  std::printf("tumble, offset random walk 1e-4 rad/s/√s, 8 seeds\n");
+  const std::vector<Tally> tallies =
+      run_seeds(sim::Scenario::tumble, options, nullptr,
+                [](sim::SimConfig& config) { config.bias_rw_radps_per_sqrt_s = 1e-4; });
+  // THEN the final offset is within 3σ of the final truth on every axis and seed
+  EXPECT_LE(tallies[1].worst_z, 3.0);
+  EXPECT_GE(tallies[1].rms(), 0.5);
+  EXPECT_LE(tallies[1].rms(), 2.0);
 }
