@@ -23,6 +23,7 @@ nlohmann::json sample_notification(const std::string& device, const DeviceSnapsh
     out["gyr_radps"] = vec(raw.gyro_radps);
     out["gyr_calibrated_radps"] = {s.gyro_calibrated_radps.x(), s.gyro_calibrated_radps.y(),
                                    s.gyro_calibrated_radps.z()};
+    out["rate_radps"] = {s.rate_radps.x(), s.rate_radps.y(), s.rate_radps.z()};
   }
   if (raw.has_accel()) out["acc_mps2"] = vec(raw.accel_mps2);
   if (const auto& a = s.accel_calibrated_mps2)

@@ -200,7 +200,8 @@ nlohmann::json DeviceManager::status_json() const {
         {"decoder", protocol::to_json(counters)},
         {"rates_hz", {{"gyro", s.rates_hz[0]}, {"accel", s.rates_hz[1]}, {"mag", s.rates_hz[2]}}},
         {"samples", s.samples},
-        {"converged", s.calibration.converged}};
+        {"converged", s.calibration.converged},
+        {"filter", filter::to_json(s.filter)}};
     if (!d->reader->last_error().empty()) entry["last_error"] = d->reader->last_error();
     const nlohmann::json details = d->reader->details();  // items() must not outlive it
     for (const auto& [key, value] : details.items()) entry[key] = value;

@@ -1108,6 +1108,16 @@ void RobustCalibrator<kParams, kRefParams>::guard_numerics() {
 }
 
 template <int kParams, int kRefParams>
+FilterCounters RobustCalibrator<kParams, kRefParams>::counters() const {
+  FilterCounters c = counters_;
+  c.accel_poses = accel_estimated_ ? poses_.count() : 0;
+  c.accel_handed_over = accel_handed_over_;
+  c.hard_iron_handed_over = hard_iron_handed_over_;
+  c.numerical_resets = numerical_resets_;
+  return c;
+}
+
+template <int kParams, int kRefParams>
 Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
   Calibration c;
   c.method = Method::robust;

@@ -30,7 +30,7 @@ target_link_options(imucal_fuzz_protocol PUBLIC -fsanitize=address,undefined)
 # parameters), instrumented likewise; only these few daemon sources, to keep the build short.
 add_library(imucal_fuzz_daemon STATIC
   ${PROJECT_SOURCE_DIR}/src/daemon/daemon_config.cpp
-  ${PROJECT_SOURCE_DIR}/src/daemon/filter_config.cpp
+  ${PROJECT_SOURCE_DIR}/src/filter/filter_config.cpp
   ${PROJECT_SOURCE_DIR}/src/filter/filter_options.cpp
   ${PROJECT_SOURCE_DIR}/src/api/line_reassembler.cpp
   ${PROJECT_SOURCE_DIR}/src/api/request_dispatcher.cpp

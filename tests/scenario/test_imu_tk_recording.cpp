@@ -102,6 +102,15 @@ TEST_F(ImuTkRecording, whole_imu_calibration_agrees_with_imu_tk) {
   pipeline.finish();
   std::filesystem::remove(csv);
   const filter::Calibration c = pipeline.calibration();
+  // (what the filter did: the accelerometer's fit found its poses and handed over, the
+  // comparisons used gravity only, and nothing went non-finite)
+  const filter::FilterCounters counters = pipeline.calibrator().counters();
+  EXPECT_TRUE(counters.accel_handed_over);
+  EXPECT_GE(counters.accel_poses, 9u);
+  EXPECT_GT(counters.gravity_fixes, 30u);
+  EXPECT_EQ(counters.mag_fixes, 0u);
+  EXPECT_GT(counters.zero_rate_updates, 0u);
+  EXPECT_EQ(counters.numerical_resets, 0u);
 
   // THEN the accelerometer agrees with imu_tk's to 2e-3 m/s² in offset and 1e-3 in every
   // entry of its matrix (measured: 5e-4 m/s², and 6e-4 on Sa(0,2), 1e-4 elsewhere)

@@ -344,6 +344,9 @@ int run_replay(int argc, char** argv) {
                    static_cast<unsigned long long>(counters.ticks),
                    static_cast<unsigned long long>(counters.gaps),
                    static_cast<unsigned long long>(counters.non_monotonic));
+    if (!args.quiet)
+      std::fprintf(stderr, "imucal replay: filter %s\n",
+                   filter::to_json(pipeline.calibrator().counters()).dump().c_str());
     if (!args.quiet && player.format() != "sample CSV") {
       nlohmann::json report = protocol::to_json(player.decoder_counters());
       report["protocol"] = std::string(player.protocol());

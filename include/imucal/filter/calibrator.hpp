@@ -3,7 +3,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "imucal/filter/calibration.hpp"
@@ -11,6 +13,24 @@
 #include "imucal/pipeline/tick.hpp"
 
 namespace imucal::filter {
+
+// What a calibrator has done with its input, for `status` and `imucal replay`. The robust
+// method fills them all; the paper method has no blocks or fixes and counts only resets.
+struct FilterCounters {
+  std::uint64_t static_blocks = 0;      // 50 ms blocks found at rest
+  std::uint64_t moving_blocks = 0;
+  std::uint64_t gravity_fixes = 0;      // static gravity fixes used by the published estimate
+  std::uint64_t mag_fixes = 0;          // static field fixes used by it
+  std::uint64_t zero_rate_updates = 0;  // offset updates at rest
+  std::uint64_t gated_chi2 = 0;         // updates refused by the innovation gate
+  std::uint64_t gated_magnetic = 0;     // field fixes refused as disturbed (norm or dip)
+  std::uint64_t gaps = 0;               // gaps in the input that restarted the attitude
+  std::uint64_t reanchors = 0;          // static fixes that replaced a disagreeing attitude
+  std::uint64_t accel_poses = 0;        // distinct poses (30° apart) of the accelerometer fit
+  bool accel_handed_over = false;       // the accelerometer's fit hands its estimate over
+  bool hard_iron_handed_over = false;   // the sphere fit hands its estimate over
+  std::uint64_t numerical_resets = 0;   // non-finite covariance: back to the prior; 0 normally
+};
 
 class Calibrator {
  public:
@@ -21,10 +41,11 @@ class Calibrator {
   virtual Eigen::Vector3d rate_estimate_radps() const = 0;
   // Starts again from a prior (e.g. a loaded state file), its sigmas as given.
   virtual void reset(const Calibration& prior) = 0;
-  // Reasons for numerical resets so far (non-finite covariance); 0 in normal operation.
-  virtual unsigned numerical_resets() const = 0;
+  virtual FilterCounters counters() const = 0;
 };
 
 std::unique_ptr<Calibrator> make_calibrator(const FilterOptions& options);
+
+nlohmann::json to_json(const FilterCounters& counters);  // every member, under its own name
 
 }  // namespace imucal::filter

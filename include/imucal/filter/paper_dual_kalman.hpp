@@ -27,7 +27,11 @@ class PaperDualKalman final : public Calibrator {
   Calibration calibration() const override;
   Eigen::Vector3d rate_estimate_radps() const override { return rate_; }
   void reset(const Calibration& prior) override;
-  unsigned numerical_resets() const override { return numerical_resets_; }
+  FilterCounters counters() const override {
+    FilterCounters c;
+    c.numerical_resets = numerical_resets_;
+    return c;
+  }
 
  private:
   void reset_parameters(const Eigen::Vector3d& scale, const Eigen::Vector3d& bias_radps,

@@ -59,17 +59,6 @@ struct AdaptiveNoiseScale {
   static constexpr double kRate = 0.05;
 };
 
-struct RobustCounters {
-  std::uint64_t static_blocks = 0;
-  std::uint64_t moving_blocks = 0;
-  std::uint64_t gravity_fixes = 0;
-  std::uint64_t mag_fixes = 0;
-  std::uint64_t zero_rate_updates = 0;
-  std::uint64_t gated_chi2 = 0;
-  std::uint64_t gated_magnetic = 0;
-  std::uint64_t gaps = 0;
-  std::uint64_t reanchors = 0;  // static fixes that replaced a disagreeing carried attitude
-};
 
 // kRefParams: the leading components of ReferenceErrorModel's r the tracks carry: 0 when
 // neither the accelerometer's nor the magnetometer's errors are estimated (a gyro-only filter
@@ -92,8 +81,7 @@ class RobustCalibrator final : public Calibrator {
   Calibration calibration() const override;
   Eigen::Vector3d rate_estimate_radps() const override { return rate_; }
   void reset(const Calibration& prior) override;
-  unsigned numerical_resets() const override { return numerical_resets_; }
-  const RobustCounters& counters() const { return counters_; }
+  FilterCounters counters() const override;
 
  private:
   using Track = AttitudeTrack<kParams, kRefParams>;
@@ -286,7 +274,7 @@ class RobustCalibrator final : public Calibrator {
   RefParams prior_ref_;
   Covariance<kState - 3> prior_param_cov_;
 
-  RobustCounters counters_;
+  FilterCounters counters_;  // numerical_resets, poses and handovers filled in by counters()
   std::uint64_t samples_ = 0;
   std::uint64_t updates_ = 0;
   double first_time_s_ = 0.0;
