@@ -27,6 +27,7 @@ void AccelPoseFit::reset(const Params& prior, const Params& prior_sigma, double 
     if (estimated_[i]) covariance_(i, i) = prior_sigma[i] * prior_sigma[i];
   }
   poses_.clear();
+  poses_.reserve(kMaxPoses);  // add() runs inside a calibrator's step, which never allocates
   normalised_residual_ = 0.0;
 }
 

@@ -355,15 +355,16 @@ void RobustCalibrator<kParams, kRefParams>::restart_tracks_from_prior(bool keep_
   if constexpr (kRefParams > 0) {
     const auto replace = [&](int at, int count, const RefModel::Params& value,
                              const AccelPoseFit::Covariance& cov) {
+      // the rows and columns of these components: the fit's, and none with θ or the attitude
       for (int i = at; i < at + count && i < kRefParams; ++i) {
         static_.ref[i] = value[i];
         static_.P.row(kRefAt + i).setZero();
         static_.P.col(kRefAt + i).setZero();
+        for (int j = 0; j < kRefParams; ++j) {
+          static_.P(kRefAt + i, kRefAt + j) = cov(i, j);
+          static_.P(kRefAt + j, kRefAt + i) = cov(j, i);
+        }
       }
-      for (int i = at; i < at + count && i < kRefParams; ++i)
-        for (int j = 0; j < kRefParams; ++j) static_.P(kRefAt + i, kRefAt + j) = cov(i, j);
-      for (int i = at; i < at + count && i < kRefParams; ++i)
-        for (int j = 0; j < kRefParams; ++j) static_.P(kRefAt + j, kRefAt + i) = cov(j, i);
     };
     if (accel_estimated_ && accel_handed_over_) {
       replace(RefModel::kAccelBiasAt, 6, accel_fit_.estimate(), accel_fit_.covariance());
