@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "imucal/filter/settle_rule.hpp"
+
 namespace imucal::filter {
 
 template <int kParams>
@@ -85,7 +87,9 @@ Calibration PaperDualKalman<kParams>::calibration() const {
   c.reference = Reference::attitude;
   c.matrix.setZero();
   const double prior_w_sigma = options_.paper.initial_scale_sigma;
-  bool converged = true;
+  // observable below half the prior σ of w; settled at a scale σ of 5e-3 (the offset, published
+  // as b/h, has no target)
+  const SettleRule rule{0.5, 5e-3};
   for (int i = 0; i < 3; ++i) {
     const double w = params_[i];
     c.matrix(i, i) = 1.0 / w;
@@ -94,10 +98,9 @@ Calibration PaperDualKalman<kParams>::calibration() const {
       c.bias_radps[i] = params_[3 + i];  // as published (really b/h, see the header)
       c.bias_sigma_radps[i] = std::sqrt(param_covariance_(3 + i, 3 + i));
     }
-    c.observable[i] = std::sqrt(param_covariance_(i, i)) < 0.5 * prior_w_sigma;
-    if (c.observable[i] && c.scale_sigma[i] > 5e-3) converged = false;
+    c.observable[i] = rule.observable(std::sqrt(param_covariance_(i, i)), prior_w_sigma);
   }
-  c.converged = converged && (c.observable[0] || c.observable[1] || c.observable[2]);
+  rule.apply_converged(c);
   c.samples = samples_;
   c.updates = updates_;
   c.time_s = samples_ ? last_time_s_ - first_time_s_ : 0.0;

@@ -6,47 +6,22 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "imucal/filter/gyro_report.hpp"
+#include "imucal/filter/robust_constants.hpp"
+#include "imucal/filter/settle_rule.hpp"
+#include "imucal/filter/stretch_update.hpp"
+#include "imucal/filter/zero_rate_update.hpp"
 #include "imucal/math/so3.hpp"
-#include "imucal/units.hpp"
 
 namespace imucal::filter {
 
-namespace {
-constexpr double kZeroRateFloor_radps = 2e-5;  // residual motion of a resting device
-constexpr double kObservableFraction = 0.25;   // σ below this share of the prior: observable
-constexpr double kConvergedScaleSigma = 2e-3;
-constexpr double kConvergedBiasSigma_radps = 2e-4;
-constexpr double kDirectionDof = 2.0;  // a unit-vector observation constrains two angles
-constexpr double kFieldNormFloor = 2e-3;         // the same for |m|, relative to the field
-// The field becomes a reference once the sphere fit knows the hard iron to this share of the
-// field (1σ, worst axis): its direction is then off by at most about that angle (rad).
-constexpr double kHardIronHandover = 0.01;
-constexpr long kHardIronHandoverSamples = 50;
-constexpr double kSphereSampleRate_hz = 20.0;
-constexpr double kSphereSpacing = 0.05;      // of the reading's norm
-constexpr double kSphereSpacingNoises = 20.0;
-constexpr double kGateSigmas = 3.0;  // slack of the disturbance gates for the reference errors
-// The accelerometer's errors go to the tracks once the pose fit knows them so well that a
-// gravity direction is off by at most this angle (1σ, worst axis; eq. 4.9): then the gyro's
-// comparisons no longer rest on the prior.
-constexpr double kAccelHandover_rad = 2e-3;
 
-// how far (rad, 1σ) the accelerometer's remaining errors can turn a gravity direction:
-// σ_ba/g + σ_ka + σ_ma, each on its worst axis
-double accel_direction_sigma_rad(const AccelCalibration& a, double gravity_mps2,
-                                 bool with_scale, bool with_misalignment) {
-  Eigen::Matrix3d off = a.matrix_sigma;
-  off.diagonal().setZero();
-  return a.bias_sigma_mps2.maxCoeff() / gravity_mps2 + (with_scale ? a.scale_sigma.maxCoeff() : 0.0) +
-         (with_misalignment ? off.maxCoeff() : 0.0);
-}
-}  // namespace
 
 template <int kParams, int kRefParams>
 RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& options)
     : options_(options), settings_(options.robust) {
-  static_.pending_ticks.reserve(kMaxPendingTicks);
-  bootstrap_.pending_ticks.reserve(kMaxPendingTicks);
+  static_.pending_ticks.reserve(robust::kMaxPendingTicks);
+  bootstrap_.pending_ticks.reserve(robust::kMaxPendingTicks);
   detector_.set_known_noise(settings_.gyro_noise_radps, settings_.accel_noise_mps2,
                             settings_.mag_noise_uT);
   accel_estimated_ = options.accel_model != AccelModel::none;
@@ -56,6 +31,9 @@ RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& opt
   if (accel_misalignment_estimated_ && kRefParams != RefModel::kParams)
     throw std::logic_error("RobustCalibrator: the full accelerometer model needs all of r");
   mag_estimated_ = options.mag_model != MagModel::none && options.reference == Reference::attitude;
+  fits_.configure({accel_estimated_, accel_scale_estimated_, accel_misalignment_estimated_, mag_estimated_},
+                  settings_.gravity_mps2, settings_.gravity_norm_floor_mps2,
+                  settings_.initial_hard_iron_sigma_uT);
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(settings_.initial_accel_bias_sigma_mps2);
   accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
@@ -109,24 +87,8 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
       }
     }
   }
-  // The pose fit starts from the same prior. A prior that already knows the accelerometer (a
-  // loaded state) needs no fit first.
-  if constexpr (kRefParams > 0) {
-    RefModel::Params sigma = RefModel::Params::Zero();
-    for (int i = 0; i < kRefParams; ++i)
-      if (i < RefModel::kHardIronAt || i >= RefModel::kAccelMisalignmentAt)
-        sigma[i] = std::sqrt(t.P(kRefAt + i, kRefAt + i));
-    accel_fit_.reset(full_ref(t.ref), sigma, settings_.gravity_mps2, settings_.gravity_norm_floor_mps2);
-  }
-  accel_handed_over_ = accel_estimated_ && accel_direction_sigma_rad(accel, settings_.gravity_mps2, accel_scale_estimated_,
-                                                   accel_misalignment_estimated_) <= kAccelHandover_rad;
-  // a prior that already knows the hard iron (a loaded state) needs no sphere fit first
-  sphere_fit_.reset(settings_.initial_hard_iron_sigma_uT);
-  hard_iron_handed_over_ =
-      mag_estimated_ && mag.hard_iron_sigma_uT.maxCoeff() <= kHardIronHandover * std::max(mag.field_uT, 1.0);
-  handed_hard_iron_uT_ = mag.hard_iron_uT;
-  handed_hard_iron_cov_uT2_ = mag.hard_iron_sigma_uT.cwiseProduct(mag.hard_iron_sigma_uT).asDiagonal();
-  last_sphere_sample_time_s_ = -1e300;
+  // the fits start from the same prior; one that already knows the errors needs no fit first
+  fits_.reset(accel, mag);
   for (int i = 0; i < 3; ++i) {
     // σ(1/h) = σ(h)/h²
     const double hii = h(i, i);
@@ -185,7 +147,7 @@ template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::drop_attitude() {
   static_.drop_attitude();
   bootstrap_.drop_attitude();
-  has_dip_ref_ = false;
+  gates_.forget_dip_reference();
 }
 
 template <int kParams, int kRefParams>
@@ -221,12 +183,7 @@ double RobustCalibrator<kParams, kRefParams>::worst_scale_sigma(const Track& tra
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::restart_stream() {
   drop_attitude();
-  current_.stats = reference::BlockStatistics{};
-  current_.tick_count = 0;
-  current_.has_mag_fix = false;
-  previous_.copy_used(current_);
-  has_previous_ = false;
-  before_previous_candidate_ = false;
+  segmenter_.restart();
   static_fix_ = StaticFix{};
   zero_rate_ = reference::BlockStatistics{};
   detector_.end_interval();
@@ -255,77 +212,29 @@ double RobustCalibrator<kParams, kRefParams>::offset_sigma_radps() const {
 
 template <int kParams, int kRefParams>
 bool RobustCalibrator<kParams, kRefParams>::mag_usable() const {
-  return options_.reference == Reference::attitude && (!mag_estimated_ || hard_iron_handed_over_);
+  return options_.reference == Reference::attitude && (!mag_estimated_ || fits_.hard_iron_handed_over());
 }
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s,
-                                                 double noise_var_uT2) {
-  if (time_s - last_sphere_sample_time_s_ < 1.0 / kSphereSampleRate_hz) return;
-  // eq. 5.1 takes m̄ as exact: readings closer together than many times their noise would fit
-  // the noise itself (a tiny sphere about a resting reading, with a tiny σ). Only readings
-  // that have moved on by kSphereSpacing of the field enter.
-  const double spacing_uT =
-      std::max(kSphereSpacing * mag_uT.norm(), kSphereSpacingNoises * std::sqrt(noise_var_uT2));
-  if (sphere_fit_.count() > 0 && (mag_uT - last_sphere_sample_uT_).norm() < spacing_uT) return;
-  last_sphere_sample_time_s_ = time_s;
-  last_sphere_sample_uT_ = mag_uT;
-  // the detector's noise until it has seen enough blocks may be far too small: the floor keeps
-  // the first samples from being taken as exact
-  const double floor_uT = kFieldNormFloor * mag_uT.norm();
-  sphere_fit_.add(mag_uT, noise_var_uT2 + floor_uT * floor_uT);
-  if (sphere_fit_.count() < kHardIronHandoverSamples ||
-      sphere_fit_.worst_sigma_uT() > kHardIronHandover * sphere_fit_.field_uT())
-    return;
+                                                              double noise_var_uT2) {
+  if (!fits_.observe_field(mag_uT, time_s, noise_var_uT2)) return;
   // The fit's estimate and covariance become the tracks' prior of h: the field has not served
   // as a reference so far, so h is uncorrelated with everything else there (eq. 5.3).
   if constexpr (kRefParams > 0) {
     for (Track* track : {&static_, &bootstrap_}) {
-      track->ref.template segment<3>(RefModel::kHardIronAt) = sphere_fit_.hard_iron_uT();
+      track->ref.template segment<3>(RefModel::kHardIronAt) = fits_.handed_hard_iron_uT();
       const int at = kRefAt + RefModel::kHardIronAt;
       track->P.template middleRows<3>(at).setZero();
       track->P.template middleCols<3>(at).setZero();
-      track->P.template block<3, 3>(at, at) = sphere_fit_.hard_iron_covariance_uT2();
+      track->P.template block<3, 3>(at, at) = fits_.handed_hard_iron_covariance_uT2();
     }
   }
-  handed_hard_iron_uT_ = sphere_fit_.hard_iron_uT();
-  handed_hard_iron_cov_uT2_ = sphere_fit_.hard_iron_covariance_uT2();
-  hard_iron_handed_over_ = true;
 }
 
 template <int kParams, int kRefParams>
 typename ReferenceErrorModel::Params RobustCalibrator<kParams, kRefParams>::correction_ref() const {
-  RefModel::Params r = full_ref(published().ref);
-  if (accel_estimated_ && !accel_handed_over_) {
-    const RefModel::Params& fit = accel_fit_.estimate();
-    r.template segment<6>(RefModel::kAccelBiasAt) = fit.template segment<6>(RefModel::kAccelBiasAt);
-    r.template segment<3>(RefModel::kAccelMisalignmentAt) =
-        fit.template segment<3>(RefModel::kAccelMisalignmentAt);
-  }
-  return r;
-}
-
-template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::observe_accel_pose(const Eigen::Vector3d& mean_reading_mps2,
-                                                               double mean_noise_var_mps4) {
-  accel_fit_.add(mean_reading_mps2, mean_noise_var_mps4);
-  const int needed = accel_misalignment_estimated_
-                         ? kPosesForAccelFull
-                         : (accel_scale_estimated_ ? kPosesForAccelScale : kPosesForAccelBias);
-  if (static_cast<int>(poses_.count()) < needed) return;
-  AccelCalibration fitted;
-  for (int i = 0; i < 3; ++i) {
-    fitted.bias_sigma_mps2[i] = accel_fit_.sigma(RefModel::kAccelBiasAt + i);
-    fitted.scale_sigma[i] = accel_fit_.sigma(RefModel::kAccelScaleAt + i);
-  }
-  for (int k = 0; k < 3; ++k)
-    fitted.matrix_sigma(RefModel::misalignment_row(k), RefModel::misalignment_col(k)) =
-        accel_fit_.sigma(RefModel::kAccelMisalignmentAt + k);
-  if (accel_direction_sigma_rad(fitted, settings_.gravity_mps2, accel_scale_estimated_,
-                                accel_misalignment_estimated_) > kAccelHandover_rad)
-    return;
-  accel_handed_over_ = true;
-  restart_tracks_from_prior(true);
+  return fits_.correction_ref(full_ref(published().ref));
 }
 
 template <int kParams, int kRefParams>
@@ -366,15 +275,17 @@ void RobustCalibrator<kParams, kRefParams>::restart_tracks_from_prior(bool keep_
         }
       }
     };
-    if (accel_estimated_ && accel_handed_over_) {
-      replace(RefModel::kAccelBiasAt, 6, accel_fit_.estimate(), accel_fit_.covariance());
-      replace(RefModel::kAccelMisalignmentAt, 3, accel_fit_.estimate(), accel_fit_.covariance());
+    if (accel_estimated_ && fits_.accel_handed_over()) {
+      const AccelPoseFit& fit = fits_.accel_fit();
+      replace(RefModel::kAccelBiasAt, 6, fit.estimate(), fit.covariance());
+      replace(RefModel::kAccelMisalignmentAt, 3, fit.estimate(), fit.covariance());
     }
-    if (mag_estimated_ && hard_iron_handed_over_) {
+    if (mag_estimated_ && fits_.hard_iron_handed_over()) {
       RefModel::Params h = RefModel::Params::Zero();
       AccelPoseFit::Covariance cov = AccelPoseFit::Covariance::Zero();
-      h.template segment<3>(RefModel::kHardIronAt) = handed_hard_iron_uT_;
-      cov.template block<3, 3>(RefModel::kHardIronAt, RefModel::kHardIronAt) = handed_hard_iron_cov_uT2_;
+      h.template segment<3>(RefModel::kHardIronAt) = fits_.handed_hard_iron_uT();
+      cov.template block<3, 3>(RefModel::kHardIronAt, RefModel::kHardIronAt) =
+          fits_.handed_hard_iron_covariance_uT2();
       replace(RefModel::kHardIronAt, 3, h, cov);
     }
   }
@@ -395,11 +306,11 @@ double RobustCalibrator<kParams, kRefParams>::gravity_slack_mps2() const {
     // |f| moves by ≈ u·δba + g·(u ⊙ u)·δka + g·δma: bounded by the worst σ of each on every
     // axis, the pose fit's until it hands over
     RefModel::Params var = full_ref(published().P.diagonal().template segment<kRefParams>(kRefAt));
-    if (!accel_handed_over_) var = accel_fit_.covariance().diagonal();
+    if (!fits_.accel_handed_over()) var = fits_.accel_fit().covariance().diagonal();
     const double bias_var = var.template segment<3>(RefModel::kAccelBiasAt).maxCoeff();
     const double scale_var = var.template segment<3>(RefModel::kAccelScaleAt).maxCoeff();
     const double misalignment_var = var.template segment<3>(RefModel::kAccelMisalignmentAt).maxCoeff();
-    return kGateSigmas * (std::sqrt(bias_var) + settings_.gravity_mps2 * (std::sqrt(scale_var) +
+    return robust::kGateSigmas * (std::sqrt(bias_var) + settings_.gravity_mps2 * (std::sqrt(scale_var) +
                                                                           std::sqrt(misalignment_var)));
   }
 }
@@ -411,7 +322,7 @@ double RobustCalibrator<kParams, kRefParams>::field_norm_slack_uT() const {
   } else {
     if (!mag_estimated_) return 0.0;
     const auto d = published().P.diagonal().template segment<3>(kRefAt + RefModel::kHardIronAt);
-    return kGateSigmas * std::sqrt(2.0 * d.maxCoeff());  // both norms move with h
+    return robust::kGateSigmas * std::sqrt(2.0 * d.maxCoeff());  // both norms move with h
   }
 }
 
@@ -425,16 +336,7 @@ double RobustCalibrator<kParams, kRefParams>::dip_slack_rad() const {
 
 template <int kParams, int kRefParams>
 double RobustCalibrator<kParams, kRefParams>::mag_norm_ref_uT() const {
-  return has_mag_norm_ref_ ? RefModel::field(full_ref(published().ref), mag_norm_ref_reading_).norm() : 0.0;
-}
-
-template <int kParams, int kRefParams>
-double RobustCalibrator<kParams, kRefParams>::dip_angle_rad(const Eigen::Vector3d& accel_reading,
-                                                const Eigen::Vector3d& mag_reading) const {
-  const RefModel::Params r = correction_ref();
-  const Eigen::Vector3d u_gravity = RefModel::specific_force(r, accel_reading).normalized();
-  const Eigen::Vector3d u_mag = RefModel::field(r, mag_reading).normalized();
-  return std::acos(std::clamp(u_gravity.dot(u_mag), -1.0, 1.0));
+  return gates_.reference_strength_uT(full_ref(published().ref));
 }
 
 template <int kParams, int kRefParams>
@@ -461,66 +363,42 @@ void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
   rate_ += gain * (rate - rate_);
   rate_var_ *= (1.0 - gain);
 
-  current_.ticks[current_.tick_count++] = GyroTick{tick.gyro_radps, tick.dt_s};
-  current_.stats.gyro.add(tick.gyro_radps);
-  current_.stats.duration_s += tick.dt_s;
-  if (tick.accel_fresh) current_.stats.accel.add(tick.accel_mps2);
+  MotionBlock& block = segmenter_.current();
+  block.add_gyro(GyroTick{tick.gyro_radps, tick.dt_s});
+  if (tick.accel_fresh) block.stats.accel.add(tick.accel_mps2);
   if (tick.mag_fresh && options_.reference == Reference::attitude) {
-    current_.stats.mag.add(tick.mag_uT);
+    block.stats.mag.add(tick.mag_uT);
     // a value repeated exactly is the sensor holding its last sample, not a new one
     const bool held = tick.mag_uT == last_mag_uT_;
     last_mag_uT_ = tick.mag_uT;
-    if (!held && mag_estimated_ && !hard_iron_handed_over_)
-      observe_hard_iron(tick.mag_uT, tick.time_s, detector_.mag_noise_var_uT2());
+    if (!held) observe_hard_iron(tick.mag_uT, tick.time_s, detector_.mag_noise_var_uT2());
     // the bootstrap needs only coarse fixes: a few per second keep its iterate in the basin
-    constexpr double kBootstrapFixRate_hz = 5.0;
-    const double fix_rate_hz = std::min(settings_.mag_fix_rate_hz, kBootstrapFixRate_hz);
+    const double fix_rate_hz = std::min(settings_.mag_fix_rate_hz, robust::kBootstrapFixRate_hz);
     if (!held && bootstrap_active_ && mag_usable() &&
-        tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz) {
-      current_.mag_fix_ticks = current_.tick_count;
-      current_.mag_fix_measured_uT = tick.mag_uT;
-      current_.mag_fix_rate_radps = rate;
-      current_.mag_fix_age_s = tick.mag_age_s;
-      current_.has_mag_fix = true;
-    }
+        tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz)
+      block.offer_mag_fix(tick.mag_uT, rate, tick.mag_age_s);
   }
-  if (current_.stats.duration_s >= kBlockDuration_s || current_.tick_count == kMaxBlockTicks)
-    close_block();
+  if (block.full()) close_block();
 }
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::close_block() {
-  detector_.observe(current_.stats);
-  const Eigen::Vector3d mean_rate = Model::rate(published().theta, current_.stats.gyro.mean());
-  const double force_norm_mps2 =
-      RefModel::specific_force(correction_ref(), current_.stats.accel.mean()).norm();
-  current_.candidate =
-      detector_.is_candidate(current_.stats, mean_rate, offset_sigma_radps(), force_norm_mps2,
-                             settings_.gravity_mps2, gravity_slack_mps2());
-  if (has_previous_) {
-    const bool is_static = before_previous_candidate_ && previous_.candidate && current_.candidate;
-    before_previous_candidate_ = previous_.candidate;
-    commit(previous_, is_static);
-  }
-  previous_.copy_used(current_);
-  has_previous_ = true;
-  current_.stats = reference::BlockStatistics{};
-  current_.tick_count = 0;
-  current_.mag_fix_ticks = 0;
-  current_.has_mag_fix = false;
-  current_.candidate = false;
+  const reference::BlockStatistics& stats = segmenter_.current().stats;
+  detector_.observe(stats);
+  const Eigen::Vector3d mean_rate = Model::rate(published().theta, stats.gyro.mean());
+  const double force_norm_mps2 = RefModel::specific_force(correction_ref(), stats.accel.mean()).norm();
+  const bool candidate = detector_.is_candidate(stats, mean_rate, offset_sigma_radps(), force_norm_mps2,
+                                                settings_.gravity_mps2, gravity_slack_mps2());
+  segmenter_.close(candidate, [this](MotionBlock& block, bool is_static) { commit(block, is_static); });
 }
 
 template <int kParams, int kRefParams>
 bool RobustCalibrator<kParams, kRefParams>::bootstrap_wanted() const {
-  // Coarse updates from short stretches while the scale is still uncertain; afterwards the
-  // static-to-static comparison alone keeps the iterate in its basin.
-  constexpr double kBootstrapScaleSigma = 3e-3;
-  return worst_scale_sigma(static_) > kBootstrapScaleSigma;
+  return worst_scale_sigma(static_) > robust::kBootstrapScaleSigma;
 }
 
 template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::commit(Block& block, bool is_static) {
+void RobustCalibrator<kParams, kRefParams>::commit(MotionBlock& block, bool is_static) {
   if (is_static) {
     ++counters_.static_blocks;
     detector_.confirm_static(block.stats);
@@ -528,7 +406,7 @@ void RobustCalibrator<kParams, kRefParams>::commit(Block& block, bool is_static)
     zero_rate_.gyro.sum += block.stats.gyro.sum;
     zero_rate_.gyro.count += block.stats.gyro.count;
     zero_rate_.duration_s += block.stats.duration_s;
-    if (zero_rate_.duration_s >= kZeroRateSpan_s) flush_zero_rate();
+    if (zero_rate_.duration_s >= robust::kZeroRateSpan_s) flush_zero_rate();
     // the attitude is held through a static block: its gyro samples served the zero-rate update
     static_fix_.accel.sum += block.stats.accel.sum;
     static_fix_.accel.count += block.stats.accel.count;
@@ -556,27 +434,24 @@ void RobustCalibrator<kParams, kRefParams>::commit(Block& block, bool is_static)
 }
 
 template <int kParams, int kRefParams>
-bool RobustCalibrator<kParams, kRefParams>::bootstrap_brief_stop_fix(const Block& block) {
+bool RobustCalibrator<kParams, kRefParams>::bootstrap_brief_stop_fix(const MotionBlock& block) {
   // Without a magnetometer the bootstrap has only gravity: at a brief stop in the motion (low
   // rate, |a| ≈ g) the specific force is gravity up to the hand's linear acceleration, a tilt
   // error of a few degrees — coarse, but enough to keep the static track's iterate in its basin.
-  constexpr double kBriefStopRate_radps = 0.3;
-  constexpr double kBriefStopGravity_mps2 = 0.3;
-  constexpr double kBriefStopTilt_rad = 0.05;
   Track& t = bootstrap_;
   if (mag_usable() || !t.attitude_valid || !t.has_gravity_nav || block.stats.accel.count == 0)
     return false;
   const Eigen::Vector3d a = block.stats.accel.mean();
   const double excess_mps2 =
       std::abs(RefModel::specific_force(full_ref(t.ref), a).norm() - settings_.gravity_mps2);
-  if (excess_mps2 > kBriefStopGravity_mps2 + gravity_slack_mps2() ||
-      Model::rate(t.theta, block.stats.gyro.mean()).norm() > kBriefStopRate_radps)
+  if (excess_mps2 > robust::kBriefStopGravity_mps2 + gravity_slack_mps2() ||
+      Model::rate(t.theta, block.stats.gyro.mean()).norm() > robust::kBriefStopRate_radps)
     return false;
   append_pending(t, block.ticks.data(), block.tick_count);
   const double tilt_rad = excess_mps2 / settings_.gravity_mps2;
-  const double var = kBriefStopTilt_rad * kBriefStopTilt_rad + tilt_rad * tilt_rad;
+  const double var = robust::kBriefStopTilt_rad * robust::kBriefStopTilt_rad + tilt_rad * tilt_rad;
   const std::array<DirectionFix, 1> fixes{
-      DirectionFix{a, &t.gravity_nav, Sensor::accel, var, &brief_stop_scale_}};
+      DirectionFix{a, &t.gravity_nav, ReferenceSensor::accel, var, &brief_stop_scale_}};
   segment_update<1>(t, fixes, t);
   return true;
 }
@@ -593,7 +468,7 @@ void RobustCalibrator<kParams, kRefParams>::flush_zero_rate() {
 }
 
 template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::bootstrap_motion_fixes(Block& block) {
+void RobustCalibrator<kParams, kRefParams>::bootstrap_motion_fixes(MotionBlock& block) {
   Track& t = bootstrap_;
   if (bootstrap_brief_stop_fix(block)) return;
   if (!(block.has_mag_fix && t.attitude_valid)) {
@@ -605,26 +480,21 @@ void RobustCalibrator<kParams, kRefParams>::bootstrap_motion_fixes(Block& block)
   const Eigen::Matrix3d age_rotation = so3::exp(-block.mag_fix_rate_radps * block.mag_fix_age_s);
   const Eigen::Vector3d reading = block.mag_fix_measured_uT;
   const double norm = RefModel::field(full_ref(t.ref), reading).norm();
-  const double norm_ref = mag_norm_ref_uT();
-  if (has_mag_norm_ref_ &&
-      std::abs(norm - norm_ref) > settings_.field_norm_gate * norm_ref + field_norm_slack_uT()) {
+  if (!gates_.strength_passes(norm, mag_norm_ref_uT(), settings_.field_norm_gate, field_norm_slack_uT())) {
     ++counters_.gated_magnetic;
   } else if (norm > 0.0) {
     if (!t.has_mag_nav) {
       propagate_pending(t);
       t.mag_nav = NavDirection{t.R_nav_from_body * age_rotation, reading};
       t.has_mag_nav = true;
-      if (!has_mag_norm_ref_) {
-        mag_norm_ref_reading_ = reading;
-        has_mag_norm_ref_ = true;
-      }
+      gates_.offer_strength_reference(reading);
     } else {
       const double timing_rad = block.mag_fix_rate_radps.norm() * settings_.mag_timing_s;
       const double var = detector_.mag_noise_var_uT2() / (norm * norm) +
                          settings_.heading_floor_rad * settings_.heading_floor_rad +
                          timing_rad * timing_rad;
       const std::array<DirectionFix, 1> fixes{DirectionFix{
-          reading, &t.mag_nav, Sensor::mag, var, &motion_mag_scale_, age_rotation}};
+          reading, &t.mag_nav, ReferenceSensor::mag, var, &motion_mag_scale_, age_rotation}};
       if (segment_update<1>(t, fixes, t)) ++counters_.mag_fixes;
     }
     last_mag_fix_time_s_ = now_s_;
@@ -635,21 +505,32 @@ void RobustCalibrator<kParams, kRefParams>::bootstrap_motion_fixes(Block& block)
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::emit_static_fixes() {
-  const bool have_accel = static_fix_.accel.count > 0;
-  const bool have_mag = static_fix_.mag.count > 0 && options_.reference == Reference::attitude;
-  if (!have_accel) return;
-  last_static_fix_time_s_ = now_s_;
+  if (static_fix_.accel.count == 0) return;
+  const StaticDirections d = static_directions();
+  if (bootstrap_active_) static_update(bootstrap_, d, bootstrap_);
+  // the static track's iterate starts where the bootstrap stands (the same when inactive)
+  static_update(static_, d, bootstrap_);
+  bootstrap_active_ = bootstrap_wanted();
+  if (!bootstrap_active_) sync_bootstrap();
 
+  static_fix_.accel = {};
+  static_fix_.mag = {};
+  static_fix_.span_s = 0.0;
+}
+
+template <int kParams, int kRefParams>
+typename RobustCalibrator<kParams, kRefParams>::StaticDirections
+RobustCalibrator<kParams, kRefParams>::static_directions() {
+  const bool have_mag = static_fix_.mag.count > 0 && options_.reference == Reference::attitude;
   StaticDirections d;
   const RefModel::Params r = correction_ref();
   d.accel_reading = static_fix_.accel.mean();
   const Eigen::Vector3d f = RefModel::specific_force(r, d.accel_reading);
-  poses_.observe(f.normalized());
   const double accel_var = detector_.accel_noise_var_mps4();
-  // eq. 4.8: the pose fit, before anything else uses this fix: a handover restarts the tracks,
-  // and this fix then anchors them
-  if (accel_estimated_ && !accel_handed_over_)
-    observe_accel_pose(d.accel_reading, accel_var / static_fix_.accel.count);
+  // eq. 4.8: the pose fit, before anything else uses this fix: a handover restarts the tracks
+  // (eq. 4.9), and this fix then anchors them
+  if (fits_.observe_static_accel(d.accel_reading, accel_var / static_fix_.accel.count, f.normalized()))
+    restart_tracks_from_prior(true);
   d.gravity_var = accel_var / (static_fix_.accel.count * f.squaredNorm()) +
                   settings_.tilt_floor_rad * settings_.tilt_floor_rad;
   d.gravity_norm_var =
@@ -662,51 +543,29 @@ void RobustCalibrator<kParams, kRefParams>::emit_static_fixes() {
   if (have_mag) {
     d.mag_reading = static_fix_.mag.mean();
     const double mean_var_uT2 = detector_.mag_noise_var_uT2() / static_fix_.mag.count;
-    if (mag_estimated_ && !hard_iron_handed_over_) {
+    if (mag_estimated_ && !fits_.hard_iron_handed_over()) {
       observe_hard_iron(d.mag_reading, now_s_, mean_var_uT2);
       d.mag_ok = mag_usable();
     }
   }
-  if (d.mag_ok) {
-    const double norm = RefModel::field(r, d.mag_reading).norm();
-    d.mag_var = detector_.mag_noise_var_uT2() / (static_fix_.mag.count * norm * norm) +
-                settings_.heading_floor_rad * settings_.heading_floor_rad;
-    const double norm_floor_uT = kFieldNormFloor * norm;
-    d.mag_norm_var = 2.0 * detector_.mag_noise_var_uT2() / static_fix_.mag.count +
-                     norm_floor_uT * norm_floor_uT;
-    const double norm_ref = mag_norm_ref_uT();
-    if (has_mag_norm_ref_ &&
-        std::abs(norm - norm_ref) > settings_.field_norm_gate * norm_ref + field_norm_slack_uT())
-      d.mag_ok = false;
-    if (has_dip_ref_ &&
-        std::abs(dip_angle_rad(d.accel_reading, d.mag_reading) -
-                 dip_angle_rad(dip_ref_accel_reading_, dip_ref_mag_reading_)) >
-            settings_.dip_gate_rad + dip_slack_rad())
-      d.mag_ok = false;
-    if (!d.mag_ok) {
-      ++counters_.gated_magnetic;
-    } else {
-      if (!has_mag_norm_ref_) {
-        mag_norm_ref_reading_ = d.mag_reading;
-        has_mag_norm_ref_ = true;
-      }
-      if (!has_dip_ref_) {
-        dip_ref_accel_reading_ = d.accel_reading;
-        dip_ref_mag_reading_ = d.mag_reading;
-        has_dip_ref_ = true;
-      }
-    }
+  if (!d.mag_ok) return d;
+  const double norm = RefModel::field(r, d.mag_reading).norm();
+  d.mag_var = detector_.mag_noise_var_uT2() / (static_fix_.mag.count * norm * norm) +
+              settings_.heading_floor_rad * settings_.heading_floor_rad;
+  const double norm_floor_uT = robust::kFieldNormFloor * norm;
+  d.mag_norm_var =
+      2.0 * detector_.mag_noise_var_uT2() / static_fix_.mag.count + norm_floor_uT * norm_floor_uT;
+  // §4.2: the disturbance gates, against the first fix that served
+  d.mag_ok = gates_.strength_passes(norm, mag_norm_ref_uT(), settings_.field_norm_gate, field_norm_slack_uT()) &&
+             gates_.dip_passes(correction_ref(), d.accel_reading, d.mag_reading, settings_.dip_gate_rad,
+                               dip_slack_rad());
+  if (!d.mag_ok) {
+    ++counters_.gated_magnetic;
+  } else {
+    gates_.offer_strength_reference(d.mag_reading);
+    gates_.offer_dip_reference(d.accel_reading, d.mag_reading);
   }
-
-  if (bootstrap_active_) static_update(bootstrap_, d, bootstrap_);
-  // the static track's iterate starts where the bootstrap stands (the same when inactive)
-  static_update(static_, d, bootstrap_);
-  bootstrap_active_ = bootstrap_wanted();
-  if (!bootstrap_active_) sync_bootstrap();
-
-  static_fix_.accel = {};
-  static_fix_.mag = {};
-  static_fix_.span_s = 0.0;
+  return d;
 }
 
 template <int kParams, int kRefParams>
@@ -721,14 +580,14 @@ void RobustCalibrator<kParams, kRefParams>::static_update(Track& track, const St
   const bool learn = &track == &static_;  // only static fixes of the static track teach λ
   AdaptiveNoiseScale unused_gravity = gravity_scale_;
   AdaptiveNoiseScale unused_mag = mag_scale_;
-  const DirectionFix gravity{d.accel_reading, &track.gravity_nav, Sensor::accel, d.gravity_var,
+  const DirectionFix gravity{d.accel_reading, &track.gravity_nav, ReferenceSensor::accel, d.gravity_var,
                              learn ? &gravity_scale_ : &unused_gravity};
-  const DirectionFix field{d.mag_reading, &track.mag_nav, Sensor::mag, d.mag_var,
+  const DirectionFix field{d.mag_reading, &track.mag_nav, ReferenceSensor::mag, d.mag_var,
                            learn ? &mag_scale_ : &unused_mag};
   // eq. 4.4 and 4.5: the norms, where the errors that change them are estimated
-  const NormFix gravity_norm{d.accel_reading, nullptr, Sensor::accel, settings_.gravity_mps2,
+  const NormFix gravity_norm{d.accel_reading, nullptr, ReferenceSensor::accel, settings_.gravity_mps2,
                              d.gravity_norm_var};
-  const NormFix field_norm{d.mag_reading, &track.mag_nav, Sensor::mag, 0.0, d.mag_norm_var};
+  const NormFix field_norm{d.mag_reading, &track.mag_nav, ReferenceSensor::mag, 0.0, d.mag_norm_var};
   const bool gravity_norm_used = use_gravity && accel_estimated_;
   const bool field_norm_used = use_mag && mag_estimated_;
   const bool spans_motion = track.pending.duration_s > 0.0;
@@ -783,281 +642,48 @@ void RobustCalibrator<kParams, kRefParams>::static_update(Track& track, const St
 }
 
 template <int kParams, int kRefParams>
+TrackNoise RobustCalibrator<kParams, kRefParams>::track_noise() const {
+  return TrackNoise{settings_.bias_instability_radps_per_sqrt_s, settings_.rate_model_error};
+}
+
+template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::append_pending(Track& track, const GyroTick* ticks, int count,
-                                               bool defer) const {
-  if (!track.attitude_valid) return;
-  if (defer && track.pending_ticks.empty()) track.pending_deferred = true;
-  if (!defer) ensure_integrated(track);
-  const double gyro_var = detector_.gyro_noise_var_radps2();
-  for (int i = 0; i < count; ++i) {
-    if (track.pending_ticks.size() >= kMaxPendingTicks) {
-      // too long to keep: from here on only the running preintegration is left
-      ensure_integrated(track);
-      track.pending_overflow = true;
-    }
-    if (track.pending_deferred)
-      track.pending.accumulate(track.theta, ticks[i].gyro_radps, ticks[i].dt_s, gyro_var);
-    else
-      track.pending.integrate(track.theta, ticks[i].gyro_radps, ticks[i].dt_s, gyro_var);
-    if (!track.pending_overflow) track.pending_ticks.push_back(ticks[i]);
-  }
+                                                           bool defer) const {
+  track.append(ticks, count, detector_.gyro_noise_var_radps2(), defer);
 }
 
 template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::ensure_integrated(Track& track) const {
-  if (!track.pending_deferred) return;
-  Preintegration full;
-  track.pending_deferred = false;  // integrate_pending reads the ticks, not the running state
-  integrate_pending(track, track.theta, full);
-  track.pending.delta_R = full.delta_R;
-  track.pending.start_frame_jacobian = full.start_frame_jacobian;
-}
-
-template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::integrate_pending(const Track& track,
-                                                  const typename Model::Params& theta,
-                                                  Preintegration& out) const {
-  if (track.pending_overflow) {
-    // first-order correction of the running preintegration
-    out = track.pending;
-    out.move_first_order(track.pending.jacobian() * (theta - track.theta));
-    return;
-  }
-  out.reset();
-  for (const GyroTick& t : track.pending_ticks) out.integrate(theta, t.gyro_radps, t.dt_s, 0.0);
-  out.noise_var_rad2 = track.pending.noise_var_rad2;
-}
-
-template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::add_parameter_process_noise(Track& track) const {
-  const double elapsed_s = now_s_ - track.last_process_noise_time_s;
-  track.last_process_noise_time_s = now_s_;
-  if constexpr (Model::kHasBias) {
-    if (elapsed_s > 0.0) {
-      const double q = settings_.bias_instability_radps_per_sqrt_s;
-      for (int i = 0; i < 3; ++i)
-        track.P(3 + Model::kBiasIndex + i, 3 + Model::kBiasIndex + i) += q * q * elapsed_s;
-    }
-  }
-}
-
-template <int kParams, int kRefParams>
-double RobustCalibrator<kParams, kRefParams>::stretch_noise_var_rad2(const Track& track) const {
-  // gyro white noise, plus the model error that grows with the angle turned (systematic, so it
-  // adds up linearly rather than as a random walk)
-  const double model_rad = settings_.rate_model_error * track.pending.rotation_rad;
-  return track.pending.noise_var_rad2 + model_rad * model_rad;
-}
-
-template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::propagate_pending(Track& track) {
-  add_parameter_process_noise(track);
-  ensure_integrated(track);
-  const Preintegration& pending = track.pending;
-  if (track.attitude_valid && pending.duration_s > 0.0) {
-    // δφ⁺ = ΔRᵀ δφ + J δθ + noise: F P Fᵀ with F = [ΔRᵀ J; 0 I]
-    Eigen::Matrix<double, 3, kState> attitude_row;
-    attitude_row << pending.delta_R.transpose(), pending.jacobian(),
-        Eigen::Matrix<double, 3, kRefParams>::Zero();
-    track.P = map_attitude_rows<kState>(track.P, attitude_row);
-    track.P.template topLeftCorner<3, 3>().diagonal().array() += stretch_noise_var_rad2(track);
-    track.R_nav_from_body = so3::orthonormalize(track.R_nav_from_body * pending.delta_R);
-  }
-  track.clear_pending();
-}
-
-template <int kParams, int kRefParams>
-Eigen::Vector3d RobustCalibrator<kParams, kRefParams>::corrected(Sensor sensor, const RefModel::Params& r,
-                                                     const Eigen::Vector3d& reading,
-                                                     RefModel::Jacobian* jacobian) const {
-  if (sensor == Sensor::accel) {
-    if (jacobian) *jacobian = RefModel::specific_force_jacobian(r, reading);
-    return RefModel::specific_force(r, reading);
-  }
-  if (jacobian) *jacobian = RefModel::field_jacobian();
-  return RefModel::field(r, reading);
-}
-
-template <int kParams, int kRefParams>
-Eigen::Vector3d RobustCalibrator<kParams, kRefParams>::reference_direction(const NavDirection& reference,
-                                                               Sensor sensor, const RefModel::Params& r,
-                                                               RefModel::Jacobian* jacobian) const {
-  // eq. 3.4: v(r) = R_anchor · x(r)/|x(r)|
-  RefModel::Jacobian dx;
-  const Eigen::Vector3d x = corrected(sensor, r, reference.reading, jacobian ? &dx : nullptr);
-  if (jacobian) *jacobian = reference.R_nav_from_anchor * RefModel::direction_jacobian(x, dx);
-  return reference.R_nav_from_anchor * x.normalized();
+void RobustCalibrator<kParams, kRefParams>::propagate_pending(Track& track) const {
+  track.propagate(now_s_, track_noise());
 }
 
 template <int kParams, int kRefParams>
 template <int kFixes, int kNorms>
 bool RobustCalibrator<kParams, kRefParams>::segment_update(Track& track,
-                                               const std::array<DirectionFix, kFixes>& fixes,
-                                               const Track& start,
-                                               const std::array<NormFix, kNorms>& norms) {
-  add_parameter_process_noise(track);
-  // Augmented error ξ = [δφ at the stretch's start (3), δθ, δr, n: gyro noise on the end
-  // attitude (3)] (eq. 3.1)
-  constexpr int kAug = kState + 3;
-  constexpr int kMeas = 3 * kFixes + kNorms;
-  using AugVector = StateVector<kAug>;
-  Covariance<kAug> P0 = Covariance<kAug>::Zero();
-  P0.template topLeftCorner<kState, kState>() = track.P;
-  P0.template bottomRightCorner<3, 3>() =
-      Eigen::Matrix3d::Identity() * std::max(stretch_noise_var_rad2(track), 1e-18);
-  Covariance<kMeas> R = Covariance<kMeas>::Zero();
-  for (int k = 0; k < kFixes; ++k)
-    R.template block<3, 3>(3 * k, 3 * k) =
-        Eigen::Matrix3d::Identity() * (fixes[k].variance * fixes[k].scale->lambda);
-  for (int k = 0; k < kNorms; ++k) R(3 * kFixes + k, 3 * kFixes + k) = norms[k].variance;
-  const bool with_ref = estimates_reference_errors();
-
-  AugVector xi = AugVector::Zero();
-  xi.template segment<kParams>(3) = start.theta - track.theta;
-  // Converged once an iterate moves every component by less than this share of its prior σ:
-  // Gauss–Newton converges quadratically here, so the next step would be smaller still, far
-  // below anything the covariance can resolve. (Components with no prior variance never move.)
-  constexpr double kConvergedStep_sigma = 1e-4;
-  const AugVector inverse_prior_sigma = P0.diagonal().unaryExpr(
-      [](double var) { return var > 0.0 ? 1.0 / std::sqrt(var) : 0.0; });
-  // The stretch at an iterate θ_i: integrated afresh only when θ_i has moved so far from the
-  // last integration that the first-order form ΔR(θ_i) ≈ ΔR(θ_ref)·Exp(J·(θ_i − θ_ref)) would
-  // be off by more than a negligible share of any fix's noise (second order in that angle).
-  constexpr double kRelinearise_rad = 1e-3;
-  Preintegration reference = track.pending;
-  typename Model::Params theta_ref = track.theta;
-  if (track.pending_deferred) {
-    integrate_pending(track, start.theta, reference);
-    theta_ref = start.theta;
+                                                           const std::array<DirectionFix, kFixes>& fixes,
+                                                           const Track& start,
+                                                           const std::array<NormFix, kNorms>& norms) {
+  track.add_process_noise(now_s_, track_noise());
+  StretchUpdateOptions<kRefParams> options;
+  options.noise = track_noise();
+  options.chi2_gate = settings_.chi2_gate;
+  options.with_ref = estimates_reference_errors();
+  // eq. 3.8: the bootstrap's coarse fixes teach no reference error. And until the static
+  // poses span enough directions, the accelerometer's errors are not separable from θ and from
+  // each other: a linearised filter would still find information there, so they are
+  // considered only.
+  for (int i = 0; i < kRefParams; ++i) {
+    const bool accel_component = i < RefModel::kHardIronAt || i >= RefModel::kAccelMisalignmentAt;
+    options.considered[i] =
+        &track == &bootstrap_ || (accel_estimated_ && !fits_.accel_handed_over() && accel_component);
   }
-  const auto preintegrate_at = [&](const typename Model::Params& theta_i, Preintegration& out) {
-    const Eigen::Vector3d correction = reference.jacobian() * (theta_i - theta_ref);
-    if (correction.norm() > kRelinearise_rad) {
-      integrate_pending(track, theta_i, reference);
-      theta_ref = theta_i;
-      out = reference;
-      return;
-    }
-    out = reference;
-    out.move_first_order(correction);
-  };
-  Preintegration pre;
-  MeasurementMatrix<kMeas, kAug> H;
-  StateVector<kMeas> residual;
-  Eigen::Matrix<double, kAug, kMeas> PHt;
-  Eigen::Matrix<double, kAug, kMeas> K;
-  // the end attitude at iterate ξ: R·Exp(δφ0)·ΔR(θ + δθ)·Exp(n)
-  const auto end_attitude = [&](const AugVector& x, const Preintegration& p) -> Eigen::Matrix3d {
-    return track.R_nav_from_body * so3::exp(x.template head<3>()) * p.delta_R *
-           so3::exp(x.template tail<3>());
-  };
-  H.setZero();
-  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
-    // The stretch with the current iterate of θ (Gauss–Newton on the fix).
-    preintegrate_at(track.theta + xi.template segment<kParams>(3), pre);
-    const Eigen::Matrix3d R_end = end_attitude(xi, pre);
-    const Eigen::Matrix<double, 3, kParams> jacobian = pre.jacobian();
-    const RefModel::Params r_i = full_ref(track.ref + xi.template segment<kRefParams>(kRefAt));
-    for (int k = 0; k < kFixes; ++k) {
-      // eq. 3.5: u = Exp(−δφ_end)·R_endᵀ v ≈ û + [û]× δφ_end, δφ_end = ΔRᵀ δφ0 + J δθ + n
-      const DirectionFix& fix = fixes[k];
-      RefModel::Jacobian dv, dx;
-      const Eigen::Vector3d v =
-          reference_direction(*fix.reference, fix.sensor, r_i, with_ref ? &dv : nullptr);
-      const Eigen::Vector3d x =
-          fix.rotation * corrected(fix.sensor, r_i, fix.reading, with_ref ? &dx : nullptr);
-      const Eigen::Vector3d measured = x.normalized();
-      const Eigen::Vector3d predicted = R_end.transpose() * v;
-      const Eigen::Matrix3d skew = so3::skew(predicted);
-      H.template block<3, 3>(3 * k, 0) = skew * pre.delta_R.transpose();
-      H.template block<3, kParams>(3 * k, 3) = skew * jacobian;
-      if constexpr (kRefParams > 0) {
-        if (with_ref) {  // eq. 3.6: both the reading and its reference move with r
-          H.template block<3, kRefParams>(3 * k, kRefAt) =
-              (R_end.transpose() * dv - RefModel::direction_jacobian(x, fix.rotation * dx))
-                  .template leftCols<kRefParams>();
-        }
-      }
-      H.template block<3, 3>(3 * k, kState) = skew;
-      residual.template segment<3>(3 * k) = measured - predicted;
-    }
-    if constexpr (kRefParams > 0) {
-      for (int k = 0; k < kNorms; ++k) {
-        // eq. 4.4 (|f| = g) and eq. 4.5 (|m| = |m at the anchor|)
-        const NormFix& fix = norms[k];
-        RefModel::Jacobian dx;
-        const Eigen::Vector3d x = corrected(fix.sensor, r_i, fix.reading, &dx);
-        double value = x.norm();
-        Eigen::Matrix<double, 1, RefModel::kParams> row = x.normalized().transpose() * dx;
-        if (fix.anchor) {
-          RefModel::Jacobian dx0;
-          const Eigen::Vector3d x0 = corrected(fix.sensor, r_i, fix.anchor->reading, &dx0);
-          value -= x0.norm();
-          row -= x0.normalized().transpose() * dx0;
-        }
-        H.template block<1, kRefParams>(3 * kFixes + k, kRefAt) = row.template leftCols<kRefParams>();
-        residual[3 * kFixes + k] = fix.target - value;
-      }
-    }
-    PHt = P0.lazyProduct(H.transpose());
-    const Covariance<kMeas> S = H.lazyProduct(PHt) + R;
-    const std::optional<Covariance<kMeas>> S_inverse = spd_inverse<kMeas>(S);
-    if (!S_inverse) {
-      propagate_pending(track);
-      return false;
-    }
-    if (iteration == 0) {
-      // the innovation against the prior, linearised at the starting iterate
-      const StateVector<kMeas> innovation = residual + H * xi;
-      const double nis = innovation.dot(*S_inverse * innovation);  // once per fix
-      constexpr double kNormsPerFix = static_cast<double>(kNorms) / kFixes;
-      for (int k = 0; k < kFixes; ++k)
-        fixes[k].scale->observe(nis / kFixes, kDirectionDof + kNormsPerFix, settings_.chi2_gate);
-      if (!(nis <= settings_.chi2_gate * (kFixes + 0.5 * kNorms))) {
-        ++counters_.gated_chi2;
-        propagate_pending(track);
-        return false;
-      }
-    }
-    K = PHt.lazyProduct(*S_inverse);
-    // Schmidt's consider update (eq. 3.8): a state whose uncertainty is in S, but which this
-    // update does not move. The bootstrap's coarse fixes teach no reference error. And until
-    // the static poses span enough directions, the accelerometer's errors are not separable
-    // from θ and from each other: a linearised filter would still find information there, so
-    // they are considered only.
-    if constexpr (kRefParams > 0) {
-      if (&track == &bootstrap_) K.template middleRows<kRefParams>(kRefAt).setZero();
-      else if (accel_estimated_ && !accel_handed_over_) {
-        K.template middleRows<6>(kRefAt + RefModel::kAccelBiasAt).setZero();
-        if constexpr (kRefParams == RefModel::kParams)
-          K.template middleRows<3>(kRefAt + RefModel::kAccelMisalignmentAt).setZero();
-      }
-    }
-
-    // ξ_{i+1} = K (r_i + H_i ξ_i): the iterated-EKF step from the prior
-    const AugVector next = K * (residual + H * xi);
-    const double step_in_sigmas =
-        (next - xi).cwiseProduct(inverse_prior_sigma).cwiseAbs().maxCoeff();
-    xi = next;
-    if (iteration > 0 && step_in_sigmas < kConvergedStep_sigma) break;
+  const StretchUpdateResult result =
+      iterated_stretch_update<kParams, kRefParams, kFixes, kNorms>(track, fixes, start.theta, norms, options);
+  if (result != StretchUpdateResult::accepted) {
+    if (result == StretchUpdateResult::gated) ++counters_.gated_chi2;
+    propagate_pending(track);
+    return false;
   }
-  // geometry at the converged iterate
-  const typename Model::Params theta_new = track.theta + xi.template segment<kParams>(3);
-  track.ref += xi.template segment<kRefParams>(kRefAt);
-  preintegrate_at(theta_new, pre);
-  const Eigen::Matrix3d R_end = end_attitude(xi, pre);
-
-  // Joseph form (eq. 7), with the gain and linearisation of the last iterate
-  const Covariance<kAug> P_aug = joseph_covariance<kAug, kMeas>(P0, PHt, K, H, R);
-  // back to [δφ at the end, δθ]: δφ_end = ΔRᵀ δφ0 + J δθ + n
-  Eigen::Matrix<double, 3, kAug> end_attitude_row;
-  end_attitude_row << pre.delta_R.transpose(), pre.jacobian(),
-      Eigen::Matrix<double, 3, kRefParams>::Zero(), Eigen::Matrix3d::Identity();
-  const Covariance<kState> P_end = map_attitude_rows<kState>(P_aug, end_attitude_row);
-  track.P = 0.5 * (P_end + P_end.transpose());
-  track.theta = theta_new;
-  track.R_nav_from_body = so3::orthonormalize(R_end);
-  track.clear_pending();
   if (&track == &static_) updates_ += kFixes + kNorms;
   guard_numerics();
   return true;
@@ -1065,29 +691,16 @@ bool RobustCalibrator<kParams, kRefParams>::segment_update(Track& track,
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::zero_rate_update(Track& track,
-                                                 const reference::BlockStatistics& block) {
-  add_parameter_process_noise(track);
-  const Eigen::Vector3d m = block.gyro.mean();
-  // At rest the gyro reads its offset: m̄ = b + noise, exactly linear. (Written as 0 = W·m̄ − W·b
-  // instead, the update would pull W towards 0, since the noise of m̄ then scales with W.)
-  MeasurementMatrix<3, kState> H = MeasurementMatrix<3, kState>::Zero();
-  H.template middleCols<kParams>(3) = Model::bias_jacobian();
-  const StateVector<3> innovation = m - Model::bias(track.theta);
-  const double var = detector_.gyro_noise_var_radps2() / block.gyro.count +
-                     kZeroRateFloor_radps * kZeroRateFloor_radps;
-  const Covariance<3> R = Covariance<3>::Identity() * var;
-  StateVector<kState> error = StateVector<kState>::Zero();
+                                                             const reference::BlockStatistics& block) {
+  track.add_process_noise(now_s_, track_noise());
   const UpdateOutcome outcome =
-      joseph_update<kState, 3>(error, track.P, innovation, H, R, settings_.chi2_gate * 4.0);
+      filter::zero_rate_update(track, block.gyro.mean(), block.gyro.count,
+                               detector_.gyro_noise_var_radps2(), settings_.chi2_gate * 4.0);
   const bool counted = &track == &static_;
   if (!outcome.applied) {
     if (counted) ++counters_.gated_chi2;
     return;
   }
-  if (track.attitude_valid)
-    track.R_nav_from_body = track.R_nav_from_body * so3::exp(error.template head<3>());
-  track.theta += error.template segment<kParams>(3);
-  track.ref += error.template segment<kRefParams>(kRefAt);
   if (counted) {
     ++counters_.zero_rate_updates;
     ++updates_;
@@ -1111,9 +724,9 @@ void RobustCalibrator<kParams, kRefParams>::guard_numerics() {
 template <int kParams, int kRefParams>
 FilterCounters RobustCalibrator<kParams, kRefParams>::counters() const {
   FilterCounters c = counters_;
-  c.accel_poses = accel_estimated_ ? poses_.count() : 0;
-  c.accel_handed_over = accel_handed_over_;
-  c.hard_iron_handed_over = hard_iron_handed_over_;
+  c.accel_poses = accel_estimated_ ? fits_.poses() : 0;
+  c.accel_handed_over = fits_.accel_handed_over();
+  c.hard_iron_handed_over = fits_.hard_iron_handed_over();
   c.numerical_resets = numerical_resets_;
   return c;
 }
@@ -1125,93 +738,62 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
   c.model = kParams == 3 ? GyroModel::scale : (kParams == 6 ? GyroModel::scale_bias : GyroModel::full);
   c.reference = options_.reference;
   const Track& track = published();
-  const Eigen::Matrix3d W = Model::inverse_scale(track.theta);
-  const Eigen::Matrix3d H = W.inverse();
-  const Eigen::Vector3d bias = Model::bias(track.theta);
-  c.matrix = H;
-  c.bias_radps = bias;
+  report_gyro<kParams>(track.theta, track.P.template block<kParams, kParams>(Track::kParamsAt, Track::kParamsAt), c);
+  const SettleRule rule{robust::kObservableFraction, robust::kConvergedScaleSigma, robust::kConvergedBiasSigma_radps};
+  for (int i = 0; i < 3; ++i) c.observable[i] = rule.observable(c.scale_sigma[i], settings_.initial_scale_sigma);
+  rule.apply_converged(c);
+  report_references(track, c);
+  c.samples = samples_;
+  c.updates = updates_;
+  c.time_s = samples_ ? now_s_ - first_time_s_ : 0.0;
+  return c;
+}
 
-  // Linear map from δθ to [vec(H) row-major (9), b (3)]: dH = −H dW H, db = db.
-  Eigen::Matrix<double, 12, kParams> G = Eigen::Matrix<double, 12, kParams>::Zero();
-  for (int p = 0; p < kParams; ++p) {
-    typename Model::Params e = Model::Params::Zero();
-    e[p] = 1.0;
-    const Eigen::Matrix3d dW = Model::inverse_scale(e);
-    const Eigen::Matrix3d dH = -H * dW * H;
-    const Eigen::Vector3d db = Model::bias(e);
-    for (int r = 0; r < 3; ++r)
-      for (int col = 0; col < 3; ++col) G(3 * r + col, p) = dH(r, col);
-    G.template block<3, 1>(9, p) = db;
-  }
-  const Eigen::Matrix<double, 12, 12> cov =
-      G * track.P.template block<kParams, kParams>(3, 3) * G.transpose();
-  for (int r = 0; r < 3; ++r)
-    for (int col = 0; col < 3; ++col)
-      c.matrix_sigma(r, col) = std::sqrt(std::max(cov(3 * r + col, 3 * r + col), 0.0));
-  bool converged = true;
-  bool any_observable = false;
-  for (int i = 0; i < 3; ++i) {
-    c.scale_sigma[i] = c.matrix_sigma(i, i);
-    c.bias_sigma_radps[i] = Model::kHasBias ? std::sqrt(std::max(cov(9 + i, 9 + i), 0.0)) : 0.0;
-    c.observable[i] = c.scale_sigma[i] < kObservableFraction * settings_.initial_scale_sigma;
-    any_observable = any_observable || c.observable[i];
-    if (c.observable[i] && (c.scale_sigma[i] > kConvergedScaleSigma ||
-                            (Model::kHasBias && c.bias_sigma_radps[i] > kConvergedBiasSigma_radps)))
-      converged = false;
-  }
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track, Calibration& c) const {
   c.accel_model = options_.accel_model;
   c.mag_model = mag_estimated_ ? options_.mag_model : MagModel::none;
+  const SettleRule rule{robust::kObservableFraction};
   // σ of r's component `at` (never called without r: its models are none then)
   const auto sigma_of = [&]([[maybe_unused]] int at) {
     if constexpr (kRefParams == 0) return 0.0;
     else return std::sqrt(std::max(track.P(kRefAt + at, kRefAt + at), 0.0));
   };
   // the pose fit's estimate and σ until it hands over (§7)
-  const bool from_fit = accel_estimated_ && !accel_handed_over_;
+  const bool from_fit = accel_estimated_ && !fits_.accel_handed_over();
   const RefModel::Params r = from_fit ? correction_ref() : full_ref(track.ref);
-  const auto accel_sigma_of = [&](int at) {
-    return from_fit ? accel_fit_.sigma(at) : sigma_of(at);
-  };
+  const auto accel_sigma_of = [&](int at) { return from_fit ? fits_.accel_fit().sigma(at) : sigma_of(at); };
   if (accel_estimated_) {
-    c.accel.matrix = RefModel::accel_matrix(r);
+    AccelCalibration& a = c.accel;
+    a.matrix = RefModel::accel_matrix(r);
     if (accel_misalignment_estimated_) {
       for (int k = 0; k < 3; ++k)
-        c.accel.matrix_sigma(RefModel::misalignment_row(k), RefModel::misalignment_col(k)) =
+        a.matrix_sigma(RefModel::misalignment_row(k), RefModel::misalignment_col(k)) =
             accel_sigma_of(RefModel::kAccelMisalignmentAt + k);
     }
+    for (int i = 0; i < 3; ++i) {
+      a.bias_mps2[i] = RefModel::accel_bias_mps2(r)[i];
+      a.bias_sigma_mps2[i] = accel_sigma_of(RefModel::kAccelBiasAt + i);
+      a.scale_sigma[i] = accel_sigma_of(RefModel::kAccelScaleAt + i);
+      a.matrix_sigma(i, i) = a.scale_sigma[i];
+      a.observable[i] = rule.observable(a.bias_sigma_mps2[i], settings_.initial_accel_bias_sigma_mps2) &&
+                        (!accel_scale_estimated_ ||
+                         rule.observable(a.scale_sigma[i], settings_.initial_accel_scale_sigma));
+    }
   }
+  if (!mag_estimated_) return;
+  MagCalibration& m = c.mag;
   for (int i = 0; i < 3; ++i) {
-    if (accel_estimated_) {
-      c.accel.bias_mps2[i] = RefModel::accel_bias_mps2(r)[i];
-      c.accel.bias_sigma_mps2[i] = accel_sigma_of(RefModel::kAccelBiasAt + i);
-      c.accel.scale_sigma[i] = accel_sigma_of(RefModel::kAccelScaleAt + i);
-      c.accel.matrix_sigma(i, i) = c.accel.scale_sigma[i];
-      bool observable =
-          c.accel.bias_sigma_mps2[i] < kObservableFraction * settings_.initial_accel_bias_sigma_mps2;
-      if (accel_scale_estimated_)
-        observable = observable &&
-                     c.accel.scale_sigma[i] < kObservableFraction * settings_.initial_accel_scale_sigma;
-      c.accel.observable[i] = observable;
+    if (fits_.hard_iron_handed_over()) {
+      m.hard_iron_uT[i] = RefModel::hard_iron_uT(r)[i];
+      m.hard_iron_sigma_uT[i] = sigma_of(RefModel::kHardIronAt + i);
+    } else {  // the sphere fit's, until the field serves as a reference
+      m.hard_iron_uT[i] = fits_.sphere_fit().hard_iron_uT()[i];
+      m.hard_iron_sigma_uT[i] = std::sqrt(std::max(fits_.sphere_fit().hard_iron_covariance_uT2()(i, i), 0.0));
     }
-    if (mag_estimated_ && hard_iron_handed_over_) {
-      c.mag.hard_iron_uT[i] = RefModel::hard_iron_uT(r)[i];
-      c.mag.hard_iron_sigma_uT[i] = sigma_of(RefModel::kHardIronAt + i);
-    } else if (mag_estimated_) {  // the sphere fit's, until the field serves as a reference
-      c.mag.hard_iron_uT[i] = sphere_fit_.hard_iron_uT()[i];
-      c.mag.hard_iron_sigma_uT[i] =
-          std::sqrt(std::max(sphere_fit_.hard_iron_covariance_uT2()(i, i), 0.0));
-    }
-    c.mag.observable[i] =
-        mag_estimated_ &&
-        c.mag.hard_iron_sigma_uT[i] < kObservableFraction * settings_.initial_hard_iron_sigma_uT;
+    m.observable[i] = rule.observable(m.hard_iron_sigma_uT[i], settings_.initial_hard_iron_sigma_uT);
   }
-  if (mag_estimated_)
-    c.mag.field_uT = hard_iron_handed_over_ ? mag_norm_ref_uT() : sphere_fit_.field_uT();
-  c.converged = converged && any_observable;
-  c.samples = samples_;
-  c.updates = updates_;
-  c.time_s = samples_ ? now_s_ - first_time_s_ : 0.0;
-  return c;
+  m.field_uT = fits_.hard_iron_handed_over() ? mag_norm_ref_uT() : fits_.sphere_fit().field_uT();
 }
 
 template class RobustCalibrator<3, 0>;

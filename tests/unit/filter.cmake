@@ -4,4 +4,11 @@ imucal_add_test(test_filter_units
   ${CMAKE_CURRENT_LIST_DIR}/test_axis_angle_reference.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_calibration_json.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_reference_error_model.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/test_accel_pose_fit.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/test_accel_pose_fit.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_motion_segmenter.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_attitude_track.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_stretch_update.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_zero_rate_update.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_disturbance_gates.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_reference_error_fits.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_report_rule.cpp)

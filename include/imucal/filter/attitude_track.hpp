@@ -11,7 +11,9 @@
 //     published estimate: the bootstrap only supplies the point where the static track's
 //     iterated update starts, so that a long stretch with large initial errors does not wrap
 //     past π.
-// Plain data; the calibrator owns the logic. Not thread-safe.
+// A track owns its stretch: ticks are appended, integrated at any θ, and propagated into the
+// state (eq. 3.2); its updates are in stretch_update.hpp and zero_rate_update.hpp, and the
+// calibrator decides which fixes each track takes. Not thread-safe.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +24,8 @@
 #include "imucal/filter/gyro_preintegration.hpp"
 #include "imucal/filter/kalman.hpp"
 #include "imucal/filter/reference_error_model.hpp"
+#include "imucal/filter/robust_constants.hpp"
+#include "imucal/math/so3.hpp"
 
 namespace imucal::filter {
 
@@ -36,6 +40,12 @@ struct GyroTick {
 struct NavDirection {
   Eigen::Matrix3d R_nav_from_anchor = Eigen::Matrix3d::Identity();
   Eigen::Vector3d reading = Eigen::Vector3d::UnitZ();  // raw, in the body at the anchor
+};
+
+// The noise a track's state gains with time and with the stretch.
+struct TrackNoise {
+  double offset_random_walk_radps_per_sqrt_s = 0.0;  // the gyro offset's drift
+  double rate_model_error = 0.0;  // attitude error per radian turned, beyond the gyro's noise
 };
 
 // kRef: 0 when no reference error is estimated (the state is then [δφ, δθ] only), else the
@@ -72,6 +82,80 @@ struct AttitudeTrack {
     pending_ticks.clear();
     pending_overflow = false;
     pending_deferred = false;
+  }
+  // Appends ticks to the stretch, integrated at theta. defer (a fresh stretch only): keep only
+  // noise, duration and angle for now, the geometry at its first use (ensure_integrated or an
+  // update that integrates it elsewhere). Past robust::kMaxPendingTicks only the running
+  // preintegration is kept. Nothing happens without an attitude.
+  void append(const GyroTick* ticks, int count, double gyro_noise_var_radps2, bool defer = false) {
+    if (!attitude_valid) return;
+    if (defer && pending_ticks.empty()) pending_deferred = true;
+    if (!defer) ensure_integrated();
+    for (int i = 0; i < count; ++i) {
+      if (pending_ticks.size() >= robust::kMaxPendingTicks) {
+        ensure_integrated();
+        pending_overflow = true;
+      }
+      if (pending_deferred)
+        pending.accumulate(theta, ticks[i].gyro_radps, ticks[i].dt_s, gyro_noise_var_radps2);
+      else
+        pending.integrate(theta, ticks[i].gyro_radps, ticks[i].dt_s, gyro_noise_var_radps2);
+      if (!pending_overflow) pending_ticks.push_back(ticks[i]);
+    }
+  }
+  // a deferred stretch integrated at theta
+  void ensure_integrated() {
+    if (!pending_deferred) return;
+    GyroPreintegration<kParams> full;
+    pending_deferred = false;  // integrate_stretch reads the ticks, not the running state
+    integrate_stretch(theta, full);
+    pending.delta_R = full.delta_R;
+    pending.start_frame_jacobian = full.start_frame_jacobian;
+  }
+  // the stretch integrated at another θ: afresh from its ticks, or to first order where only
+  // the running preintegration is left (eq. 3.2)
+  void integrate_stretch(const Params& at_theta, GyroPreintegration<kParams>& out) const {
+    if (pending_overflow) {
+      out = pending;
+      out.move_first_order(pending.jacobian() * (at_theta - theta));
+      return;
+    }
+    out.reset();
+    for (const GyroTick& t : pending_ticks) out.integrate(at_theta, t.gyro_radps, t.dt_s, 0.0);
+    out.noise_var_rad2 = pending.noise_var_rad2;
+  }
+  // the stretch's attitude noise (rad²): gyro white noise, plus the model error that grows
+  // with the angle turned (systematic, so it adds up linearly rather than as a random walk)
+  double stretch_noise_var_rad2(const TrackNoise& noise) const {
+    const double model_rad = noise.rate_model_error * pending.rotation_rad;
+    return pending.noise_var_rad2 + model_rad * model_rad;
+  }
+  // the offset's random walk since the last call (eq. 6.2)
+  void add_process_noise(double now_s, const TrackNoise& noise) {
+    const double elapsed_s = now_s - last_process_noise_time_s;
+    last_process_noise_time_s = now_s;
+    if constexpr (GyroErrorModel<kParams>::kHasBias) {
+      if (elapsed_s > 0.0) {
+        const double q = noise.offset_random_walk_radps_per_sqrt_s;
+        constexpr int at = kParamsAt + GyroErrorModel<kParams>::kBiasIndex;
+        for (int i = 0; i < 3; ++i) P(at + i, at + i) += q * q * elapsed_s;
+      }
+    }
+  }
+  // The stretch carried into the state without a fix: δφ⁺ = ΔRᵀ δφ + J δθ + noise, so
+  // P ← F P Fᵀ with F = [ΔRᵀ J 0; 0 I] (eq. 3.2); the stretch is then empty.
+  void propagate(double now_s, const TrackNoise& noise) {
+    add_process_noise(now_s, noise);
+    ensure_integrated();
+    if (attitude_valid && pending.duration_s > 0.0) {
+      Eigen::Matrix<double, 3, kState> attitude_row;
+      attitude_row << pending.delta_R.transpose(), pending.jacobian(),
+          Eigen::Matrix<double, 3, kRefParams>::Zero();
+      P = map_attitude_rows<kState>(P, attitude_row);
+      P.template topLeftCorner<3, 3>().diagonal().array() += stretch_noise_var_rad2(noise);
+      R_nav_from_body = so3::orthonormalize(R_nav_from_body * pending.delta_R);
+    }
+    clear_pending();
   }
   // forget the attitude (and the stretch), keep the parameters
   void drop_attitude() {

@@ -46,7 +46,7 @@ std::optional<Covariance<M>> spd_inverse(const Covariance<M>& S) {
   return Covariance<M>(S.inverse());
 }
 
-// The Joseph form (I − KC) P (I − KC)ᵀ + K R Kᵀ (eq. 7), right for any gain K, evaluated with
+// The Joseph form (I − KC) P (I − KC)ᵀ + K R Kᵀ (docs/robust_filter.md eq. 3.9), right for any gain K, evaluated with
 // I − KC as the identity minus a rank-M term: X = (I − KC) P = P − K (P Cᵀ)ᵀ for a symmetric
 // P, then X (I − KC)ᵀ + K R Kᵀ = X + (K R − X Cᵀ) Kᵀ. O(N²M) products instead of O(N³).
 template <int N, int M>

@@ -1,0 +1,79 @@
+// The reference sensors' own fits, before their errors may enter the attitude tracks
+// (docs/robust_filter.md §4.3, §5): the accelerometer's multi-position fit over the static
+// poses (eq. 4.8), and the hard-iron sphere fit over readings spread on the field's sphere
+// (eq. 5.1). Each decides when its estimate is good enough to hand over (eq. 4.9, 5.3); the
+// calibrator then writes it into the tracks. Until then the tracks only consider the
+// accelerometer's errors, and the field is no reference. Not thread-safe; nothing allocates
+// after configure().
+#pragma once
+
+#include <Eigen/Core>
+
+#include "imucal/filter/accel_pose_fit.hpp"
+#include "imucal/filter/calibration.hpp"
+#include "imucal/filter/hard_iron_sphere_fit.hpp"
+#include "imucal/filter/reference_error_model.hpp"
+#include "imucal/filter/static_pose_set.hpp"
+
+namespace imucal::filter {
+
+class ReferenceErrorFits {
+ public:
+  using Params = ReferenceErrorModel::Params;
+  struct Models {  // what the user estimates
+    bool accel = false;
+    bool accel_scale = false;
+    bool accel_misalignment = false;
+    bool mag = false;
+  };
+
+  void configure(const Models& models, double gravity_mps2, double gravity_norm_floor_mps2,
+                 double initial_hard_iron_sigma_uT);
+  // Starts again from a prior: its accelerometer and magnetometer errors with their σ. A prior
+  // that already knows them well enough (a loaded state) counts as handed over.
+  void reset(const AccelCalibration& accel, const MagCalibration& mag);
+
+  // One static fix's mean accelerometer reading, and the noise variance of that mean; `up` is
+  // its gravity direction (unit), for the pose count. True when the fit hands over now.
+  bool observe_static_accel(const Eigen::Vector3d& mean_reading_mps2, double mean_noise_var_mps4,
+                            const Eigen::Vector3d& up);
+  // One magnetometer reading (a sample or a mean) at time_s with its per-axis noise variance,
+  // taken by the sphere fit if it has moved on far enough from the last one taken. True when
+  // the fit hands over now.
+  bool observe_field(const Eigen::Vector3d& mag_uT, double time_s, double noise_var_uT2);
+
+  bool accel_handed_over() const { return accel_handed_over_; }
+  bool hard_iron_handed_over() const { return hard_iron_handed_over_; }
+  std::size_t poses() const { return poses_.count(); }  // gravity directions 30° apart
+
+  // r as the accelerometer's corrections should see it: `tracks` (the published track's r)
+  // with the pose fit's accelerometer errors until they are handed over
+  Params correction_ref(const Params& tracks) const;
+  const AccelPoseFit& accel_fit() const { return accel_fit_; }
+  const HardIronSphereFit& sphere_fit() const { return sphere_fit_; }
+  // the hard iron as handed over (or as the prior knew it), and its covariance
+  const Eigen::Vector3d& handed_hard_iron_uT() const { return handed_hard_iron_uT_; }
+  const Eigen::Matrix3d& handed_hard_iron_covariance_uT2() const { return handed_hard_iron_cov_uT2_; }
+
+ private:
+  Models models_;
+  double gravity_mps2_ = 9.80665;
+  double gravity_norm_floor_mps2_ = 2e-3;
+  double initial_hard_iron_sigma_uT_ = 60.0;
+  AccelPoseFit accel_fit_;
+  StaticPoseSet poses_;
+  bool accel_handed_over_ = false;
+  HardIronSphereFit sphere_fit_;
+  bool hard_iron_handed_over_ = false;
+  Eigen::Vector3d handed_hard_iron_uT_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d handed_hard_iron_cov_uT2_ = Eigen::Matrix3d::Zero();
+  double last_sphere_sample_time_s_ = -1e300;
+  Eigen::Vector3d last_sphere_sample_uT_ = Eigen::Vector3d::Zero();
+};
+
+// How far (rad, 1σ) an accelerometer's remaining errors can turn a gravity direction:
+// σ_ba/g + σ_ka + σ_ma, each on its worst axis (eq. 4.9)
+double accel_direction_sigma_rad(const AccelCalibration& accel, double gravity_mps2, bool with_scale,
+                                 bool with_misalignment);
+
+}  // namespace imucal::filter

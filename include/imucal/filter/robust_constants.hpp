@@ -1,0 +1,67 @@
+// The robust filter's fixed constants, in one place. Everything a user may want to tune is a
+// RobustSettings key instead (filter_options.hpp); these are the choices of the method itself,
+// each with the reason for its value. Sections refer to docs/robust_filter.md.
+#pragma once
+
+#include <cstddef>
+
+namespace imucal::filter::robust {
+
+// --- blocks and static intervals (§6) -------------------------------------------------------
+inline constexpr double kBlockDuration_s = 0.05;  // a block: the unit the detector classifies
+inline constexpr int kMaxBlockTicks = 64;         // a block closes early at this many ticks
+// zero-rate updates are made over this much rest at once: the same information as one per
+// block, a tenth of the updates
+inline constexpr double kZeroRateSpan_s = 0.5;
+inline constexpr double kZeroRateFloor_radps = 2e-5;  // residual motion of a resting device
+
+// --- the stretch and the iterated update (§3) -------------------------------------------------
+inline constexpr std::size_t kMaxPendingTicks = 1u << 15;  // 164 s at 200 Hz; longer: first order
+inline constexpr int kMaxIterations = 8;
+// Converged once an iterate moves every component by less than this share of its prior σ:
+// Gauss–Newton converges quadratically here, so the next step would be smaller still, far
+// below anything the covariance can resolve. (Components with no prior variance never move.)
+inline constexpr double kConvergedStep_sigma = 1e-4;
+// The stretch at an iterate is integrated afresh only when the first-order form
+// ΔR(θ_i) ≈ ΔR(θ_ref)·Exp(J·(θ_i − θ_ref)) moves it by more than this angle: its error is
+// second order in it, a negligible share of any fix's noise.
+inline constexpr double kRelinearise_rad = 1e-3;
+inline constexpr double kDirectionDof = 2.0;  // a unit-vector observation constrains two angles
+
+// --- the bootstrap track (§6) -----------------------------------------------------------------
+// Coarse fixes from short stretches while the worst scale σ is above this; afterwards the
+// static-to-static comparison alone keeps the iterate in its basin.
+inline constexpr double kBootstrapScaleSigma = 3e-3;
+inline constexpr double kBootstrapFixRate_hz = 5.0;  // magnetic fixes while moving, at most
+// A brief stop: gravity at a low rate and |f| ≈ g is gravity up to the hand's linear
+// acceleration, a tilt error of a few degrees.
+inline constexpr double kBriefStopRate_radps = 0.3;
+inline constexpr double kBriefStopGravity_mps2 = 0.3;
+inline constexpr double kBriefStopTilt_rad = 0.05;
+
+// --- the reference errors (§4, §5) ------------------------------------------------------------
+inline constexpr double kFieldNormFloor = 2e-3;  // noise floor of |m|, relative to the field
+inline constexpr double kGateSigmas = 3.0;  // slack of the disturbance gates for r's σ
+// The accelerometer's errors go to the tracks once the pose fit knows them so well that a
+// gravity direction is off by at most this angle (1σ, worst axis; eq. 4.9).
+inline constexpr double kAccelHandover_rad = 2e-3;
+// poses (30° apart) the pose fit needs before it may hand over: bias, scale and bias, full
+inline constexpr int kPosesForAccelBias = 4;
+inline constexpr int kPosesForAccelScale = 6;
+inline constexpr int kPosesForAccelFull = 9;
+// The field becomes a reference once the sphere fit knows the hard iron to this share of the
+// field (1σ, worst axis), from at least kHardIronHandoverSamples readings (eq. 5.3).
+inline constexpr double kHardIronHandover = 0.01;
+inline constexpr long kHardIronHandoverSamples = 50;
+// The sphere fit takes readings at most at this rate, and only once they have moved on by
+// the larger of kSphereSpacing of the field and kSphereSpacingNoises of their noise (eq. 5.1).
+inline constexpr double kSphereSampleRate_hz = 20.0;
+inline constexpr double kSphereSpacing = 0.05;
+inline constexpr double kSphereSpacingNoises = 20.0;
+
+// --- reporting (§7) ---------------------------------------------------------------------------
+inline constexpr double kObservableFraction = 0.25;  // σ below this share of the prior
+inline constexpr double kConvergedScaleSigma = 2e-3;
+inline constexpr double kConvergedBiasSigma_radps = 2e-4;
+
+}  // namespace imucal::filter::robust

@@ -1,0 +1,135 @@
+// The reference sensors' own fits and their handover (docs/robust_filter.md §4.3, §5).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "imucal/filter/reference_error_fits.hpp"
+#include "imucal/filter/robust_constants.hpp"
+
+using namespace imucal::filter;
+using Ref = ReferenceErrorModel;
+
+namespace {
+
+constexpr double kFitsGravity_mps2 = 9.80665;
+
+ReferenceErrorFits configured(bool scale, bool mag) {
+  ReferenceErrorFits fits;
+  fits.configure({true, scale, false, mag}, kFitsGravity_mps2, 2e-3, 60.0);
+  AccelCalibration accel;
+  accel.bias_sigma_mps2.setConstant(0.5);
+  accel.scale_sigma.setConstant(0.03);
+  MagCalibration mag_prior;
+  mag_prior.hard_iron_sigma_uT.setConstant(60.0);
+  fits.reset(accel, mag_prior);
+  return fits;
+}
+
+// the 6 faces of a cube, then the 8 corners: directions at least 35° apart
+std::vector<Eigen::Vector3d> pose_directions() {
+  std::vector<Eigen::Vector3d> up;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double sign : {1.0, -1.0}) up.push_back(sign * Eigen::Vector3d::Unit(axis));
+  for (double x : {1.0, -1.0})
+    for (double y : {1.0, -1.0})
+      for (double z : {1.0, -1.0}) up.push_back(Eigen::Vector3d(x, y, z).normalized());
+  return up;
+}
+
+}  // namespace
+
+TEST(reference_error_fits, the_accelerometer_hands_over_at_six_poses_for_scale_and_offset) {
+  // GIVEN an accelerometer 0.3 m/s² and 2 % off, resting in the 6 face poses, each averaged to
+  // 1e-3 m/s² (noise-free means: the test is of the rule, not of the noise)
+  ReferenceErrorFits fits = configured(true, false);
+  const Eigen::Vector3d bias(0.3, -0.2, 0.1);
+  const Eigen::Vector3d scale(1.02, 0.99, 1.01);
+  const std::vector<Eigen::Vector3d> up = pose_directions();
+  // WHEN the poses arrive one by one
+  int handed_at = -1;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Vector3d reading = scale.cwiseProduct(kFitsGravity_mps2 * up[k]) + bias;
+    if (fits.observe_static_accel(reading, 1e-6, up[k])) handed_at = k + 1;
+    // THEN until it hands over, the corrections use the fit's estimate, not the tracks' r
+    if (!fits.accel_handed_over()) {
+      const Ref::Params r = fits.correction_ref(Ref::Params::Zero());
+      EXPECT_TRUE(r.segment<6>(Ref::kAccelBiasAt) == fits.accel_fit().estimate().segment<6>(Ref::kAccelBiasAt));
+    }
+  }
+  // THEN it hands over exactly at the 6th pose, with the errors recovered within 3σ
+  EXPECT_EQ(handed_at, robust::kPosesForAccelScale);
+  EXPECT_EQ(fits.poses(), 6u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(fits.accel_fit().estimate()[Ref::kAccelBiasAt + i], bias[i],
+                3.0 * fits.accel_fit().sigma(Ref::kAccelBiasAt + i));
+    EXPECT_NEAR(fits.accel_fit().estimate()[Ref::kAccelScaleAt + i], scale[i] - 1.0,
+                3.0 * fits.accel_fit().sigma(Ref::kAccelScaleAt + i));
+  }
+  // AND afterwards the corrections use the tracks' r
+  Ref::Params tracks = Ref::Params::Constant(0.123);
+  EXPECT_TRUE(fits.correction_ref(tracks) == tracks);
+}
+
+TEST(reference_error_fits, poses_closer_than_30_degrees_count_once) {
+  // GIVEN the same face offered again, slightly tilted (10°)
+  ReferenceErrorFits fits = configured(true, false);
+  const Eigen::Vector3d up(0.0, 0.0, 1.0);
+  const Eigen::Vector3d tilted = Eigen::Vector3d(std::sin(0.17), 0.0, std::cos(0.17));
+  fits.observe_static_accel(kFitsGravity_mps2 * up, 1e-6, up);
+  fits.observe_static_accel(kFitsGravity_mps2 * tilted, 1e-6, tilted);
+  // THEN the pose count is 1, and no handover happens however many times it repeats
+  for (int k = 0; k < 20; ++k) EXPECT_FALSE(fits.observe_static_accel(kFitsGravity_mps2 * up, 1e-6, up));
+  EXPECT_EQ(fits.poses(), 1u);
+  EXPECT_FALSE(fits.accel_handed_over());
+}
+
+TEST(reference_error_fits, a_prior_that_knows_the_accelerometer_is_handed_over_at_once) {
+  // GIVEN a loaded state whose accelerometer is known to 1e-3 m/s² and 1e-4
+  ReferenceErrorFits fits;
+  fits.configure({true, true, false, false}, kFitsGravity_mps2, 2e-3, 60.0);
+  AccelCalibration accel;
+  accel.bias_sigma_mps2.setConstant(1e-3);
+  accel.scale_sigma.setConstant(1e-4);
+  fits.reset(accel, MagCalibration{});
+  // THEN it needs no poses first
+  EXPECT_TRUE(fits.accel_handed_over());
+}
+
+TEST(reference_error_fits, the_sphere_fit_takes_only_readings_that_have_moved_on) {
+  // GIVEN the fit, a resting field reading repeated for 10 s at 100 Hz
+  ReferenceErrorFits fits = configured(false, true);
+  const Eigen::Vector3d field(25.0, 0.0, -43.3);
+  for (int k = 0; k < 1000; ++k) fits.observe_field(field, 0.01 * k, 0.04);
+  // THEN it took one: a resting device would otherwise fit a tiny sphere to its own noise
+  EXPECT_EQ(fits.sphere_fit().count(), 1);
+  EXPECT_FALSE(fits.hard_iron_handed_over());
+}
+
+TEST(reference_error_fits, the_hard_iron_hands_over_once_known_to_1_percent_of_the_field) {
+  // GIVEN a field of 50 µT with 40 µT of hard iron, read while the device turns through every
+  // direction (a reading every 0.1 s, each 0.2 µT noisy)
+  ReferenceErrorFits fits = configured(false, true);
+  const Eigen::Vector3d hard_iron(40.0, -25.0, 10.0);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  bool handed = false;
+  int readings = 0;
+  for (; readings < 2000 && !handed; ++readings) {
+    const Eigen::Vector3d direction = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d noise = 0.2 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    handed = fits.observe_field(50.0 * direction + hard_iron + noise, 0.1 * readings, 0.04);
+  }
+  // THEN it hands over, after at least 50 readings, with σ ≤ 1 % of the field and the hard
+  // iron within 3σ on every axis
+  ASSERT_TRUE(handed);
+  EXPECT_GE(fits.sphere_fit().count(), robust::kHardIronHandoverSamples);
+  const Eigen::Matrix3d cov = fits.handed_hard_iron_covariance_uT2();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(std::sqrt(cov(i, i)), 0.01 * fits.sphere_fit().field_uT());
+    EXPECT_NEAR(fits.handed_hard_iron_uT()[i], hard_iron[i], 3.0 * std::sqrt(cov(i, i)));
+  }
+  // AND it takes nothing more
+  EXPECT_FALSE(fits.observe_field(hard_iron + Eigen::Vector3d(50.0, 0.0, 0.0), 1e6, 0.04));
+}
