@@ -6,5 +6,6 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/calibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/paper_dual_kalman.cpp
   ${CMAKE_CURRENT_LIST_DIR}/reference_error_fits.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/soft_iron_ellipsoid_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/robust_calibrator.cpp
   ${CMAKE_CURRENT_LIST_DIR}/make_calibrator.cpp)

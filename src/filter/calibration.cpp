@@ -190,12 +190,13 @@ void write_accel(CalibrationText& t, const AccelCalibration& a, AccelModel model
   t.field("scale_sigma", a.scale_sigma);
 }
 
-void write_mag(CalibrationText& t, const MagCalibration& m) {
+void write_mag(CalibrationText& t, const MagCalibration& m, MagModel model) {
   t.field("field_uT", m.field_uT);
   t.field("hard_iron_sigma_uT", m.hard_iron_sigma_uT);
   t.field("hard_iron_uT", m.hard_iron_uT);
   t.field("observable", m.observable);
   t.field("soft_iron", m.soft_iron);
+  if (model == MagModel::soft_iron) t.field("soft_iron_sigma", m.soft_iron_sigma);
 }
 
 AccelCalibration accel_from(const nlohmann::json& object, AccelModel model) {
@@ -210,7 +211,7 @@ AccelCalibration accel_from(const nlohmann::json& object, AccelModel model) {
   return a;
 }
 
-MagCalibration mag_from(const nlohmann::json& object) {
+MagCalibration mag_from(const nlohmann::json& object, MagModel model) {
   const std::string where = "mag.";
   MagCalibration m;
   const auto field = object.find("field_uT");
@@ -220,6 +221,7 @@ MagCalibration mag_from(const nlohmann::json& object) {
   m.hard_iron_uT = vector_from(object, "hard_iron_uT", where);
   m.hard_iron_sigma_uT = vector_from(object, "hard_iron_sigma_uT", where);
   m.soft_iron = matrix_from(object, "soft_iron", where);
+  if (model == MagModel::soft_iron) m.soft_iron_sigma = matrix_from(object, "soft_iron_sigma", where);
   m.observable = flags_from(object, "observable", where);
   return m;
 }
@@ -246,7 +248,7 @@ std::string to_json_text(const Calibration& c) {
   t.field("bias_sigma_radps", c.bias_sigma_radps);
   t.field("converged", c.converged);
   t.field("device", c.device);
-  if (c.mag_model != MagModel::none) t.object("mag", [&] { write_mag(t, c.mag); });
+  if (c.mag_model != MagModel::none) t.object("mag", [&] { write_mag(t, c.mag, c.mag_model); });
   t.field("mag_model", to_string(c.mag_model));
   t.field("matrix", c.matrix);
   if (c.model == GyroModel::full) t.field("matrix_sigma", c.matrix_sigma);
@@ -282,7 +284,7 @@ Calibration calibration_from_json(const nlohmann::json& j) {
   c.matrix = matrix_or_scale(j);
   c.observable = flags_from(j, "observable");
   if (c.accel_model != AccelModel::none) c.accel = accel_from(object_from(j, "accel"), c.accel_model);
-  if (c.mag_model != MagModel::none) c.mag = mag_from(object_from(j, "mag"));
+  if (c.mag_model != MagModel::none) c.mag = mag_from(object_from(j, "mag"), c.mag_model);
   c.converged = j.value("converged", false);
   c.samples = j.value("samples", std::uint64_t{0});
   c.updates = j.value("updates", std::uint64_t{0});

@@ -81,8 +81,6 @@ std::optional<ModelConflict> find_model_conflict(const FilterOptions& options) {
   // can then hold the gyro's misalignment against it.
   if (options.accel_model == AccelModel::full && options.model != GyroModel::full)
     return ModelConflict{"accel_model", "\"full\" needs filter.model \"full\""};
-  if (options.mag_model == MagModel::soft_iron)
-    return ModelConflict{"mag_model", "\"soft_iron\" is not estimated yet; \"hard_iron\""};
   if (options.reference == Reference::accel && options.mag_model != MagModel::none)
     return ModelConflict{"mag_model", "needs filter.reference \"attitude\""};
   return std::nullopt;

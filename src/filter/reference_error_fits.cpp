@@ -20,8 +20,11 @@ double accel_direction_sigma_rad(const AccelCalibration& a, double gravity_mps2,
 }
 
 void ReferenceErrorFits::configure(const Models& models, double gravity_mps2,
-                                   double gravity_norm_floor_mps2, double initial_hard_iron_sigma_uT) {
+                                   double gravity_norm_floor_mps2, double initial_hard_iron_sigma_uT,
+                                   double initial_soft_iron_sigma) {
   models_ = models;
+  models_.soft_iron = models.mag && models.soft_iron;
+  initial_soft_iron_sigma_ = initial_soft_iron_sigma;
   gravity_mps2_ = gravity_mps2;
   gravity_norm_floor_mps2_ = gravity_norm_floor_mps2;
   initial_hard_iron_sigma_uT_ = initial_hard_iron_sigma_uT;
@@ -51,10 +54,23 @@ void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibrati
   accel_handed_over_ = models_.accel && accel_direction_sigma_rad(accel, gravity_mps2_, models_.accel_scale,
                                                                   models_.accel_misalignment) <= robust::kAccelHandover_rad;
   sphere_fit_.reset(initial_hard_iron_sigma_uT_);
+  ellipsoid_fit_.reset(initial_hard_iron_sigma_uT_, initial_soft_iron_sigma_);
+  // a prior that knows the hard iron (and the soft iron) well enough: no fit first
   hard_iron_handed_over_ =
-      models_.mag && mag.hard_iron_sigma_uT.maxCoeff() <= robust::kHardIronHandover * std::max(mag.field_uT, 1.0);
-  handed_hard_iron_uT_ = mag.hard_iron_uT;
-  handed_hard_iron_cov_uT2_ = mag.hard_iron_sigma_uT.cwiseProduct(mag.hard_iron_sigma_uT).asDiagonal();
+      models_.mag && mag.hard_iron_sigma_uT.maxCoeff() <= robust::kHardIronHandover * std::max(mag.field_uT, 1.0) &&
+      (!models_.soft_iron || mag.soft_iron_sigma.maxCoeff() <= robust::kSoftIronHandover);
+  soft_iron_ = models_.soft_iron ? mag.soft_iron : Eigen::Matrix3d::Identity();
+  soft_iron_sigma_ = models_.soft_iron ? mag.soft_iron_sigma : Eigen::Matrix3d::Zero();
+  soft_iron_inverse_ = soft_iron_.inverse();
+  handed_hard_iron_uT_ = soft_iron_inverse_ * mag.hard_iron_uT;
+  handed_hard_iron_cov_uT2_ = soft_iron_inverse_ *
+                              Eigen::Matrix3d(mag.hard_iron_sigma_uT.cwiseProduct(mag.hard_iron_sigma_uT).asDiagonal()) *
+                              soft_iron_inverse_.transpose();
+  if (!hard_iron_handed_over_) {  // the fit's corrections start at the identity
+    soft_iron_.setIdentity();
+    soft_iron_inverse_.setIdentity();
+    soft_iron_sigma_.setZero();
+  }
   last_sphere_sample_time_s_ = -1e300;
 }
 
@@ -90,20 +106,58 @@ bool ReferenceErrorFits::observe_field(const Eigen::Vector3d& mag_uT, double tim
   // that have moved on by robust::kSphereSpacing of the field enter.
   const double spacing_uT =
       std::max(robust::kSphereSpacing * mag_uT.norm(), robust::kSphereSpacingNoises * std::sqrt(noise_var_uT2));
-  if (sphere_fit_.count() > 0 && (mag_uT - last_sphere_sample_uT_).norm() < spacing_uT) return false;
+  if (fit_readings() > 0 && (mag_uT - last_sphere_sample_uT_).norm() < spacing_uT) return false;
   last_sphere_sample_time_s_ = time_s;
   last_sphere_sample_uT_ = mag_uT;
   // the detector's noise until it has seen enough blocks may be far too small: the floor keeps
   // the first samples from being taken as exact
   const double floor_uT = robust::kFieldNormFloor * mag_uT.norm();
-  sphere_fit_.add(mag_uT, noise_var_uT2 + floor_uT * floor_uT);
-  if (sphere_fit_.count() < robust::kHardIronHandoverSamples ||
-      sphere_fit_.worst_sigma_uT() > robust::kHardIronHandover * sphere_fit_.field_uT())
+  if (models_.soft_iron) {
+    ellipsoid_fit_.add(mag_uT, noise_var_uT2, floor_uT);
+    if (!ellipsoid_fit_.solved_at_last_reading()) return false;  // nothing new to hand over
+  } else {
+    sphere_fit_.add(mag_uT, noise_var_uT2 + floor_uT * floor_uT);
+  }
+  // eq. 5.3: known to a share of the field, from enough readings, and the model fits them
+  // (eq. 5.4); the soft iron known to kSoftIronHandover
+  const Eigen::Matrix3d hard_iron_cov = fit_hard_iron_covariance_uT2();
+  if (fit_readings() < robust::kHardIronHandoverSamples || fit_misfit() > robust::kFieldMisfitHandover ||
+      std::sqrt(hard_iron_cov.diagonal().maxCoeff()) > robust::kHardIronHandover * fit_field_uT())
     return false;
-  handed_hard_iron_uT_ = sphere_fit_.hard_iron_uT();
-  handed_hard_iron_cov_uT2_ = sphere_fit_.hard_iron_covariance_uT2();
+  if (models_.soft_iron) {
+    const Eigen::Matrix3d sigma = ellipsoid_fit_.soft_iron_sigma();
+    if (sigma.maxCoeff() > robust::kSoftIronHandover) return false;
+    soft_iron_ = ellipsoid_fit_.soft_iron();
+    soft_iron_sigma_ = sigma;
+    soft_iron_inverse_ = soft_iron_.inverse();
+  }
+  // in the corrected readings Sm⁻¹·m̄ = m + Sm⁻¹·h (eq. 5.5)
+  handed_hard_iron_uT_ = soft_iron_inverse_ * fit_hard_iron_uT();
+  handed_hard_iron_cov_uT2_ = soft_iron_inverse_ * hard_iron_cov * soft_iron_inverse_.transpose();
   hard_iron_handed_over_ = true;
   return true;
+}
+
+Eigen::Vector3d ReferenceErrorFits::fit_hard_iron_uT() const {
+  return models_.soft_iron ? ellipsoid_fit_.hard_iron_uT() : sphere_fit_.hard_iron_uT();
+}
+Eigen::Matrix3d ReferenceErrorFits::fit_hard_iron_covariance_uT2() const {
+  return models_.soft_iron ? ellipsoid_fit_.hard_iron_covariance_uT2() : sphere_fit_.hard_iron_covariance_uT2();
+}
+Eigen::Matrix3d ReferenceErrorFits::fit_soft_iron() const {
+  return models_.soft_iron ? ellipsoid_fit_.soft_iron() : Eigen::Matrix3d::Identity();
+}
+Eigen::Matrix3d ReferenceErrorFits::fit_soft_iron_sigma() const {
+  return models_.soft_iron ? ellipsoid_fit_.soft_iron_sigma() : Eigen::Matrix3d::Zero();
+}
+double ReferenceErrorFits::fit_field_uT() const {
+  return models_.soft_iron ? ellipsoid_fit_.field_uT() : sphere_fit_.field_uT();
+}
+double ReferenceErrorFits::fit_misfit() const {
+  return models_.soft_iron ? ellipsoid_fit_.normalised_residual() : sphere_fit_.mean_nis();
+}
+long ReferenceErrorFits::fit_readings() const {
+  return models_.soft_iron ? ellipsoid_fit_.count() : sphere_fit_.count();
 }
 
 ReferenceErrorFits::Params ReferenceErrorFits::correction_ref(const Params& tracks) const {

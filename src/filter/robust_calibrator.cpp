@@ -31,15 +31,17 @@ RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& opt
   if (accel_misalignment_estimated_ && kRefParams != RefModel::kParams)
     throw std::logic_error("RobustCalibrator: the full accelerometer model needs all of r");
   mag_estimated_ = options.mag_model != MagModel::none && options.reference == Reference::attitude;
-  fits_.configure({accel_estimated_, accel_scale_estimated_, accel_misalignment_estimated_, mag_estimated_},
+  fits_.configure({accel_estimated_, accel_scale_estimated_, accel_misalignment_estimated_, mag_estimated_,
+                   options.mag_model == MagModel::soft_iron},
                   settings_.gravity_mps2, settings_.gravity_norm_floor_mps2,
-                  settings_.initial_hard_iron_sigma_uT);
+                  settings_.initial_hard_iron_sigma_uT, settings_.initial_soft_iron_sigma);
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(settings_.initial_accel_bias_sigma_mps2);
   accel.scale_sigma.setConstant(settings_.initial_accel_scale_sigma);
   accel.matrix_sigma.setConstant(settings_.initial_accel_misalignment_sigma);
   MagCalibration mag;
   mag.hard_iron_sigma_uT.setConstant(settings_.initial_hard_iron_sigma_uT);
+  mag.soft_iron_sigma.setConstant(settings_.initial_soft_iron_sigma);
   set_prior(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(),
             Eigen::Vector3d::Constant(settings_.initial_scale_sigma),
             Eigen::Vector3d::Constant(settings_.initial_bias_sigma_radps),
@@ -135,9 +137,15 @@ void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
   }
   MagCalibration mag;
   mag.hard_iron_sigma_uT.setConstant(settings_.initial_hard_iron_sigma_uT);
+  mag.soft_iron_sigma.setConstant(settings_.initial_soft_iron_sigma);
   if (prior.mag_model != MagModel::none) {
     mag = prior.mag;
     mag.hard_iron_sigma_uT = mag.hard_iron_sigma_uT.cwiseMax(1e-4);
+    if (prior.mag_model != MagModel::soft_iron) {  // a soft iron it never estimated
+      mag.soft_iron.setIdentity();
+      mag.soft_iron_sigma.setConstant(settings_.initial_soft_iron_sigma);
+    }
+    mag.soft_iron_sigma = mag.soft_iron_sigma.cwiseMax(1e-6);
   }
   set_prior(prior.matrix, prior.bias_radps, prior.scale_sigma.cwiseMax(1e-6),
             prior.bias_sigma_radps.cwiseMax(1e-7), misalignment_sigma, accel, mag);
@@ -211,6 +219,11 @@ double RobustCalibrator<kParams, kRefParams>::offset_sigma_radps() const {
 }
 
 template <int kParams, int kRefParams>
+Eigen::Vector3d RobustCalibrator<kParams, kRefParams>::corrected_field_reading(const Eigen::Vector3d& mag_uT) const {
+  return fits_.corrects_soft_iron() ? Eigen::Vector3d(fits_.soft_iron_inverse() * mag_uT) : mag_uT;
+}
+
+template <int kParams, int kRefParams>
 bool RobustCalibrator<kParams, kRefParams>::mag_usable() const {
   return options_.reference == Reference::attitude && (!mag_estimated_ || fits_.hard_iron_handed_over());
 }
@@ -230,6 +243,9 @@ void RobustCalibrator<kParams, kRefParams>::observe_hard_iron(const Eigen::Vecto
       track->P.template block<3, 3>(at, at) = fits_.handed_hard_iron_covariance_uT2();
     }
   }
+  // From here on every reading is corrected by the soft iron (eq. 5.5): the blocks and
+  // attitudes gathered from uncorrected ones are dropped.
+  if (fits_.corrects_soft_iron()) restart_stream();
 }
 
 template <int kParams, int kRefParams>
@@ -367,16 +383,18 @@ void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
   block.add_gyro(GyroTick{tick.gyro_radps, tick.dt_s});
   if (tick.accel_fresh) block.stats.accel.add(tick.accel_mps2);
   if (tick.mag_fresh && options_.reference == Reference::attitude) {
-    block.stats.mag.add(tick.mag_uT);
     // a value repeated exactly is the sensor holding its last sample, not a new one
     const bool held = tick.mag_uT == last_mag_uT_;
     last_mag_uT_ = tick.mag_uT;
+    // (a soft-iron handover restarts the stream, and the block with it)
     if (!held) observe_hard_iron(tick.mag_uT, tick.time_s, detector_.mag_noise_var_uT2());
+    const Eigen::Vector3d mag_uT = corrected_field_reading(tick.mag_uT);
+    block.stats.mag.add(mag_uT);
     // the bootstrap needs only coarse fixes: a few per second keep its iterate in the basin
     const double fix_rate_hz = std::min(settings_.mag_fix_rate_hz, robust::kBootstrapFixRate_hz);
     if (!held && bootstrap_active_ && mag_usable() &&
         tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz)
-      block.offer_mag_fix(tick.mag_uT, rate, tick.mag_age_s);
+      block.offer_mag_fix(mag_uT, rate, tick.mag_age_s);
   }
   if (block.full()) close_block();
 }
@@ -492,7 +510,7 @@ void RobustCalibrator<kParams, kRefParams>::bootstrap_motion_fixes(MotionBlock& 
       const double timing_rad = block.mag_fix_rate_radps.norm() * settings_.mag_timing_s;
       const double var = detector_.mag_noise_var_uT2() / (norm * norm) +
                          settings_.heading_floor_rad * settings_.heading_floor_rad +
-                         timing_rad * timing_rad;
+                         timing_rad * timing_rad + fits_.soft_iron_direction_var();
       const std::array<DirectionFix, 1> fixes{DirectionFix{
           reading, &t.mag_nav, ReferenceSensor::mag, var, &motion_mag_scale_, age_rotation}};
       if (segment_update<1>(t, fixes, t)) ++counters_.mag_fixes;
@@ -550,11 +568,13 @@ RobustCalibrator<kParams, kRefParams>::static_directions() {
   }
   if (!d.mag_ok) return d;
   const double norm = RefModel::field(r, d.mag_reading).norm();
+  // the soft iron's remaining σ turns the field's direction and changes its norm (eq. 5.5)
+  const double soft_iron_var = fits_.soft_iron_direction_var();
   d.mag_var = detector_.mag_noise_var_uT2() / (static_fix_.mag.count * norm * norm) +
-              settings_.heading_floor_rad * settings_.heading_floor_rad;
+              settings_.heading_floor_rad * settings_.heading_floor_rad + soft_iron_var;
   const double norm_floor_uT = robust::kFieldNormFloor * norm;
-  d.mag_norm_var =
-      2.0 * detector_.mag_noise_var_uT2() / static_fix_.mag.count + norm_floor_uT * norm_floor_uT;
+  d.mag_norm_var = 2.0 * detector_.mag_noise_var_uT2() / static_fix_.mag.count + norm_floor_uT * norm_floor_uT +
+                   2.0 * soft_iron_var * norm * norm;
   // §4.2: the disturbance gates, against the first fix that served
   d.mag_ok = gates_.strength_passes(norm, mag_norm_ref_uT(), settings_.field_norm_gate, field_norm_slack_uT()) &&
              gates_.dip_passes(correction_ref(), d.accel_reading, d.mag_reading, settings_.dip_gate_rad,
@@ -754,11 +774,12 @@ void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track
   c.accel_model = options_.accel_model;
   c.mag_model = mag_estimated_ ? options_.mag_model : MagModel::none;
   const SettleRule rule{robust::kObservableFraction};
-  // σ of r's component `at` (never called without r: its models are none then)
-  const auto sigma_of = [&]([[maybe_unused]] int at) {
+  // covariance and σ of r's components (never called without r: its models are none then)
+  const auto cov_of = [&]([[maybe_unused]] int at, [[maybe_unused]] int other) {
     if constexpr (kRefParams == 0) return 0.0;
-    else return std::sqrt(std::max(track.P(kRefAt + at, kRefAt + at), 0.0));
+    else return track.P(kRefAt + at, kRefAt + other);
   };
+  const auto sigma_of = [&](int at) { return std::sqrt(std::max(cov_of(at, at), 0.0)); };
   // the pose fit's estimate and σ until it hands over (§7)
   const bool from_fit = accel_estimated_ && !fits_.accel_handed_over();
   const RefModel::Params r = from_fit ? correction_ref() : full_ref(track.ref);
@@ -783,17 +804,36 @@ void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track
   }
   if (!mag_estimated_) return;
   MagCalibration& m = c.mag;
-  for (int i = 0; i < 3; ++i) {
-    if (fits_.hard_iron_handed_over()) {
-      m.hard_iron_uT[i] = RefModel::hard_iron_uT(r)[i];
-      m.hard_iron_sigma_uT[i] = sigma_of(RefModel::kHardIronAt + i);
-    } else {  // the sphere fit's, until the field serves as a reference
-      m.hard_iron_uT[i] = fits_.sphere_fit().hard_iron_uT()[i];
-      m.hard_iron_sigma_uT[i] = std::sqrt(std::max(fits_.sphere_fit().hard_iron_covariance_uT2()(i, i), 0.0));
-    }
-    m.observable[i] = rule.observable(m.hard_iron_sigma_uT[i], settings_.initial_hard_iron_sigma_uT);
+  Eigen::Matrix3d hard_iron_cov_uT2;
+  if (fits_.hard_iron_handed_over()) {
+    // the tracks carry Sm⁻¹·h (eq. 5.5)
+    const Eigen::Matrix3d& sm = fits_.soft_iron();
+    Eigen::Matrix3d tracks_cov = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) tracks_cov(i, j) = cov_of(RefModel::kHardIronAt + i, RefModel::kHardIronAt + j);
+    const Eigen::Vector3d corrected_hard_iron = RefModel::hard_iron_uT(r);
+    m.hard_iron_uT = sm * corrected_hard_iron;
+    hard_iron_cov_uT2 = sm * tracks_cov * sm.transpose();
+    // h = Sm·h': Sm's own σ adds Σ_j (σ_ij·h'_j)² to row i (eq. 5.5)
+    const Eigen::Matrix3d& sm_sigma = fits_.soft_iron_sigma();
+    for (int i = 0; i < 3; ++i)
+      hard_iron_cov_uT2(i, i) += sm_sigma.row(i).cwiseProduct(corrected_hard_iron.transpose()).squaredNorm();
+    m.soft_iron = sm;
+    m.soft_iron_sigma = fits_.soft_iron_sigma();
+    m.field_uT = mag_norm_ref_uT();
+  } else {  // the field fit's, until the field serves as a reference
+    m.hard_iron_uT = fits_.fit_hard_iron_uT();
+    hard_iron_cov_uT2 = fits_.fit_hard_iron_covariance_uT2();
+    m.soft_iron = fits_.fit_soft_iron();
+    m.soft_iron_sigma = fits_.fit_soft_iron_sigma();
+    m.field_uT = fits_.fit_field_uT();
   }
-  m.field_uT = fits_.hard_iron_handed_over() ? mag_norm_ref_uT() : fits_.sphere_fit().field_uT();
+  for (int i = 0; i < 3; ++i) {
+    m.hard_iron_sigma_uT[i] = std::sqrt(std::max(hard_iron_cov_uT2(i, i), 0.0));
+    m.observable[i] = rule.observable(m.hard_iron_sigma_uT[i], settings_.initial_hard_iron_sigma_uT) &&
+                      (options_.mag_model != MagModel::soft_iron ||
+                       rule.observable(m.soft_iron_sigma.row(i).maxCoeff(), settings_.initial_soft_iron_sigma));
+  }
 }
 
 template class RobustCalibrator<3, 0>;

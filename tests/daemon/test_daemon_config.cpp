@@ -151,11 +151,12 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"devices": [{"name": "car", "transport": "socketcan", "protocol": "can", "layout": "bosch-mm7"}]})", "devices[0].interface"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "speed": -1}]})", "devices[0].speed"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "filter": {"method": "paper", "model": "full"}}]})", "devices[0].filter.model"},
-      // the full accelerometer without the full gyro, a model named but not estimated yet, and
-      // hard iron without the field as a reference
+      // the full accelerometer without the full gyro, and the magnetometer's errors without the
+      // field as a reference
       {R"({"filter": {"accel_model": "full"}})", "filter.accel_model"},
-      {R"({"filter": {"mag_model": "soft_iron"}})", "filter.mag_model"},
       {R"({"filter": {"reference": "accel", "mag_model": "hard_iron"}})", "filter.mag_model"},
+      {R"({"filter": {"reference": "accel", "mag_model": "soft_iron"}})", "filter.mag_model"},
+      {R"({"filter": {"robust": {"initial_soft_iron_sigma": 0}}})", "filter.robust.initial_soft_iron_sigma"},
   };
   for (const Case& c : cases) {
     json doc = minimal();

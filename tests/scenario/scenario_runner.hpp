@@ -2,6 +2,8 @@
 // calibration with the simulator's truth.
 #pragma once
 
+#include <Eigen/LU>
+#include <cmath>
 #include <cstdint>
 
 #include "imucal/filter/calibration.hpp"
@@ -24,6 +26,10 @@ struct ScenarioResult {
   }
   Eigen::Vector3d hard_iron_error_uT() const {
     return calibration.mag.hard_iron_uT - truth.hard_iron_uT;
+  }
+  // against the simulated Sm normalised to determinant 1, as the calibration reports it
+  Eigen::Matrix3d soft_iron_error() const {
+    return calibration.mag.soft_iron - truth.soft_iron / std::cbrt(truth.soft_iron.determinant());
   }
 };
 

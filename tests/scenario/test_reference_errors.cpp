@@ -55,6 +55,11 @@ const std::vector<Kind>& kinds() {
        [](const auto& r, int i) { return r.calibration.accel.scale_sigma[i]; }},
       {"hard iron", [](const auto& r, int i) { return r.hard_iron_error_uT()[i]; },
        [](const auto& r, int i) { return r.calibration.mag.hard_iron_sigma_uT[i]; }},
+      // Sm's diagonal, and the entry right of it (0,1), (1,2), (2,0)
+      {"soft iron, diagonal", [](const auto& r, int i) { return r.soft_iron_error()(i, i); },
+       [](const auto& r, int i) { return r.calibration.mag.soft_iron_sigma(i, i); }},
+      {"soft iron, off", [](const auto& r, int i) { return r.soft_iron_error()(i, (i + 1) % 3); },
+       [](const auto& r, int i) { return r.calibration.mag.soft_iron_sigma(i, (i + 1) % 3); }},
   };
   return all;
 }
@@ -121,6 +126,7 @@ TEST(reference_errors, tumble_estimates_the_whole_imu_with_honest_sigmas) {
   expect_within_the_bars(t);
   // AND the errors are of the size the sigmas say (RMS of 24 draws: ±15 % about 1)
   for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k].n == 0) continue;  // not estimated
     EXPECT_GE(t[k].rms(), 0.5) << kinds()[k].name;
     EXPECT_LE(t[k].rms(), 2.0) << kinds()[k].name;
   }
@@ -134,6 +140,7 @@ TEST(reference_errors, tumble_with_default_allowances_stays_within_its_sigmas) {
   const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, whole_imu());
   expect_within_the_bars(t, 2.5e-4);
   for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k].n == 0) continue;  // not estimated
     EXPECT_LE(t[k].worst_z, 3.0) << kinds()[k].name;
     EXPECT_LE(t[k].rms(), 1.0) << kinds()[k].name;
   }
@@ -227,4 +234,55 @@ TEST(reference_errors, drifting_offset_is_followed_within_its_sigma) {
   EXPECT_LE(tallies[1].worst_z, 3.0);
   EXPECT_GE(tallies[1].rms(), 0.5);
   EXPECT_LE(tallies[1].rms(), 2.0);
+}
+
+// Soft iron of up to 15 % (entries of Sm − I drawn with σ 5 %) on top of the hard iron: the
+// ellipsoid fit finds both before the field serves as a reference (docs/robust_filter.md §5.1).
+void add_soft_iron(sim::SimConfig& config) { config.soft_iron = 0.05; }
+
+TEST(reference_errors, tumble_estimates_soft_iron_with_honest_sigmas) {
+  // GIVEN the tumble with uncalibrated gyro, accelerometer and magnetometer, soft iron included
+  // WHEN the robust method estimates the soft iron too, with exact models (8 seeds)
+  std::printf("tumble, accel scale_bias, mag soft_iron, exact models, 8 seeds\n");
+  const std::vector<Tally> t = run_seeds(
+      sim::Scenario::tumble, exact_models(whole_imu(filter::AccelModel::scale_bias, filter::MagModel::soft_iron)),
+      nullptr, add_soft_iron);
+  // THEN every parameter is within the bars, Sm within 1e-2
+  expect_within_the_bars(t);
+  EXPECT_LE(t[5].worst_error, 1e-2);
+  EXPECT_LE(t[6].worst_error, 1e-2);
+  // AND the errors are of the size the sigmas say
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k].n == 0) continue;  // not estimated
+    EXPECT_GE(t[k].rms(), 0.5) << kinds()[k].name;
+    EXPECT_LE(t[k].rms(), 2.0) << kinds()[k].name;
+  }
+}
+
+TEST(reference_errors, paper_experiment_with_soft_iron_meets_the_bar) {
+  double worst_scale = 0.0, worst_offset = 0.0, worst_hard_iron = 0.0, worst_z = 0.0;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    // GIVEN the paper's experiment with up to 60 µT of hard iron and 15 % of soft iron
+    auto config = random_uncalibrated_truth(sim::Scenario::paper, seed);
+    config.accel_bias_mps2 = {0.0, 0.0, 0.0};
+    config.accel_scale = {1.0, 1.0, 1.0};
+    add_soft_iron(config);
+    // WHEN both are estimated
+    const auto r = run_scenario(config, whole_imu(filter::AccelModel::none, filter::MagModel::soft_iron));
+    // THEN the bars hold, and the field has become a reference (every axis observable)
+    EXPECT_LE(r.scale_error().cwiseAbs().maxCoeff(), 1e-3) << "seed " << seed;
+    EXPECT_LE(r.bias_error_radps().cwiseAbs().maxCoeff(), 2e-4) << "seed " << seed;
+    EXPECT_LE(r.hard_iron_error_uT().cwiseAbs().maxCoeff(), 1.0) << "seed " << seed;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_TRUE(r.calibration.observable[i]) << "seed " << seed << " axis " << i;
+      EXPECT_LE(std::abs(r.scale_error()[i]), 3.0 * r.calibration.scale_sigma[i]) << "seed " << seed;
+    }
+    EXPECT_TRUE(r.calibration.converged) << "seed " << seed;
+    worst_scale = std::max(worst_scale, r.scale_error().cwiseAbs().maxCoeff());
+    worst_offset = std::max(worst_offset, r.bias_error_radps().cwiseAbs().maxCoeff());
+    worst_hard_iron = std::max(worst_hard_iron, r.hard_iron_error_uT().cwiseAbs().maxCoeff());
+    worst_z = std::max(worst_z, r.scale_error().cwiseAbs().cwiseQuotient(r.calibration.scale_sigma).maxCoeff());
+  }
+  std::printf("paper, mag soft_iron, 4 seeds: worst gyro scale %.2e (%.1f σ), offset %.2e, hard iron %.3f\n",
+              worst_scale, worst_z, worst_offset, worst_hard_iron);
 }

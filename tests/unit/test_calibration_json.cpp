@@ -133,6 +133,7 @@ Calibration with_every_sensor() {
   c.mag.hard_iron_uT << 12.5, -30.25, 4.0;
   c.mag.hard_iron_sigma_uT << 0.3, 0.4, 0.5;
   c.mag.soft_iron << 1.02, 0.01, -0.02, 0.01, 0.97, 0.005, -0.02, 0.005, 1.01;
+  c.mag.soft_iron_sigma << 1e-3, 2e-3, 3e-3, 2e-3, 1.5e-3, 2.5e-3, 3e-3, 2.5e-3, 1.2e-3;
   c.mag.field_uT = 48.75;
   c.mag.observable = {true, true, false};
   c.samples = 80000;
@@ -167,14 +168,15 @@ TEST(calibration_json, accel_and_mag_members_round_trip_in_sorted_order) {
        {"bias_mps2", "bias_sigma_mps2", "matrix", "matrix_sigma", "observable", "scale", "scale_sigma"})
     EXPECT_TRUE(parsed["accel"].contains(key)) << key;
   for (const char* key :
-       {"field_uT", "hard_iron_sigma_uT", "hard_iron_uT", "observable", "soft_iron"})
+       {"field_uT", "hard_iron_sigma_uT", "hard_iron_uT", "observable", "soft_iron", "soft_iron_sigma"})
     EXPECT_TRUE(parsed["mag"].contains(key)) << key;
   EXPECT_EQ(parsed["accel"].size(), 7u);
-  EXPECT_EQ(parsed["mag"].size(), 5u);
+  EXPECT_EQ(parsed["mag"].size(), 6u);
   EXPECT_EQ(parsed["accel"]["scale"][1].get<double>(), 0.998);
   EXPECT_EQ(back.accel_model, AccelModel::full);
   EXPECT_EQ(back.mag_model, MagModel::soft_iron);
   EXPECT_EQ(back.accel.matrix, c.accel.matrix);
+  EXPECT_EQ(back.mag.soft_iron_sigma, c.mag.soft_iron_sigma);
   EXPECT_EQ(back.accel.bias_mps2, c.accel.bias_mps2);
   EXPECT_EQ(back.accel.bias_sigma_mps2, c.accel.bias_sigma_mps2);
   EXPECT_EQ(back.accel.scale_sigma, c.accel.scale_sigma);

@@ -17,7 +17,7 @@ constexpr double kFitsGravity_mps2 = 9.80665;
 
 ReferenceErrorFits configured(bool scale, bool mag) {
   ReferenceErrorFits fits;
-  fits.configure({true, scale, false, mag}, kFitsGravity_mps2, 2e-3, 60.0);
+  fits.configure({true, scale, false, mag}, kFitsGravity_mps2, 2e-3, 60.0, 0.1);
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(0.5);
   accel.scale_sigma.setConstant(0.03);
@@ -88,7 +88,7 @@ TEST(reference_error_fits, poses_closer_than_30_degrees_count_once) {
 TEST(reference_error_fits, a_prior_that_knows_the_accelerometer_is_handed_over_at_once) {
   // GIVEN a loaded state whose accelerometer is known to 1e-3 m/s² and 1e-4
   ReferenceErrorFits fits;
-  fits.configure({true, true, false, false}, kFitsGravity_mps2, 2e-3, 60.0);
+  fits.configure({true, true, false, false}, kFitsGravity_mps2, 2e-3, 60.0, 0.1);
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(1e-3);
   accel.scale_sigma.setConstant(1e-4);
@@ -103,7 +103,7 @@ TEST(reference_error_fits, the_sphere_fit_takes_only_readings_that_have_moved_on
   const Eigen::Vector3d field(25.0, 0.0, -43.3);
   for (int k = 0; k < 1000; ++k) fits.observe_field(field, 0.01 * k, 0.04);
   // THEN it took one: a resting device would otherwise fit a tiny sphere to its own noise
-  EXPECT_EQ(fits.sphere_fit().count(), 1);
+  EXPECT_EQ(fits.fit_readings(), 1);
   EXPECT_FALSE(fits.hard_iron_handed_over());
 }
 
@@ -124,10 +124,10 @@ TEST(reference_error_fits, the_hard_iron_hands_over_once_known_to_1_percent_of_t
   // THEN it hands over, after at least 50 readings, with σ ≤ 1 % of the field and the hard
   // iron within 3σ on every axis
   ASSERT_TRUE(handed);
-  EXPECT_GE(fits.sphere_fit().count(), robust::kHardIronHandoverSamples);
+  EXPECT_GE(fits.fit_readings(), robust::kHardIronHandoverSamples);
   const Eigen::Matrix3d cov = fits.handed_hard_iron_covariance_uT2();
   for (int i = 0; i < 3; ++i) {
-    EXPECT_LE(std::sqrt(cov(i, i)), 0.01 * fits.sphere_fit().field_uT());
+    EXPECT_LE(std::sqrt(cov(i, i)), 0.01 * fits.fit_field_uT());
     EXPECT_NEAR(fits.handed_hard_iron_uT()[i], hard_iron[i], 3.0 * std::sqrt(cov(i, i)));
   }
   // AND it takes nothing more

@@ -33,6 +33,7 @@ struct MagCalibration {
   Eigen::Vector3d hard_iron_uT = Eigen::Vector3d::Zero();
   Eigen::Vector3d hard_iron_sigma_uT = Eigen::Vector3d::Zero();
   Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d soft_iron_sigma = Eigen::Matrix3d::Zero();  // per entry (soft_iron model)
   double field_uT = 0.0;
   std::array<bool, 3> observable{false, false, false};  // per axis: hard iron
   Eigen::Vector3d correct(const Eigen::Vector3d& measured_uT) const;

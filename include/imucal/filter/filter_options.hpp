@@ -62,6 +62,7 @@ struct RobustSettings {
   double initial_accel_scale_sigma = 0.03;     // prior 1-σ of each accelerometer scale factor
   double initial_accel_misalignment_sigma = 0.02;  // prior 1-σ of each off-diagonal of Sa (full)
   double initial_hard_iron_sigma_uT = 60.0;    // prior 1-σ of each hard-iron offset
+  double initial_soft_iron_sigma = 0.1;        // prior 1-σ of each entry of Sm − I
   double gravity_mps2 = 9.80665;               // |g| at the device: sets the accelerometer's scale
   double gravity_norm_floor_mps2 = 2e-3;       // irreducible error of |f| at rest (vibration,
                                                // the accelerometer's own drift and nonlinearity)

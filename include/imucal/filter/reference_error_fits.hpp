@@ -1,10 +1,11 @@
 // The reference sensors' own fits, before their errors may enter the attitude tracks
 // (docs/robust_filter.md §4.3, §5): the accelerometer's multi-position fit over the static
-// poses (eq. 4.8), and the hard-iron sphere fit over readings spread on the field's sphere
-// (eq. 5.1). Each decides when its estimate is good enough to hand over (eq. 4.9, 5.3); the
-// calibrator then writes it into the tracks. Until then the tracks only consider the
-// accelerometer's errors, and the field is no reference. Not thread-safe; nothing allocates
-// after configure().
+// poses (eq. 4.8), and the magnetometer's sphere or ellipsoid fit over readings spread on the
+// field's sphere (eq. 5.1). Each decides when its estimate is good enough to hand over (eq.
+// 4.9, 5.3); the calibrator then writes it into the tracks. Until then the tracks only consider
+// the accelerometer's errors, and the field is no reference. The soft iron is not carried by
+// the tracks: once handed over it is a fixed correction of every reading (eq. 5.5), its σ
+// added to the field fixes' noise. Not thread-safe; nothing allocates after configure().
 #pragma once
 
 #include <Eigen/Core>
@@ -12,6 +13,7 @@
 #include "imucal/filter/accel_pose_fit.hpp"
 #include "imucal/filter/calibration.hpp"
 #include "imucal/filter/hard_iron_sphere_fit.hpp"
+#include "imucal/filter/soft_iron_ellipsoid_fit.hpp"
 #include "imucal/filter/reference_error_model.hpp"
 #include "imucal/filter/static_pose_set.hpp"
 
@@ -25,10 +27,11 @@ class ReferenceErrorFits {
     bool accel_scale = false;
     bool accel_misalignment = false;
     bool mag = false;
+    bool soft_iron = false;
   };
 
   void configure(const Models& models, double gravity_mps2, double gravity_norm_floor_mps2,
-                 double initial_hard_iron_sigma_uT);
+                 double initial_hard_iron_sigma_uT, double initial_soft_iron_sigma);
   // Starts again from a prior: its accelerometer and magnetometer errors with their σ. A prior
   // that already knows them well enough (a loaded state) counts as handed over.
   void reset(const AccelCalibration& accel, const MagCalibration& mag);
@@ -50,10 +53,31 @@ class ReferenceErrorFits {
   // with the pose fit's accelerometer errors until they are handed over
   Params correction_ref(const Params& tracks) const;
   const AccelPoseFit& accel_fit() const { return accel_fit_; }
-  const HardIronSphereFit& sphere_fit() const { return sphere_fit_; }
-  // the hard iron as handed over (or as the prior knew it), and its covariance
+  // the field fit's estimate: the sphere's for the hard-iron model, the ellipsoid's for the
+  // soft-iron model (Sm, its σ and the identity otherwise)
+  Eigen::Vector3d fit_hard_iron_uT() const;
+  Eigen::Matrix3d fit_hard_iron_covariance_uT2() const;
+  Eigen::Matrix3d fit_soft_iron() const;
+  Eigen::Matrix3d fit_soft_iron_sigma() const;
+  double fit_field_uT() const;
+  double fit_misfit() const;  // mean NIS (sphere) or normalised residual (ellipsoid), eq. 5.4
+  long fit_readings() const;
+  // The hard iron as handed over (or as the prior knew it), and its covariance, in the
+  // soft-iron-corrected readings the tracks see: Sm⁻¹·h (eq. 5.5).
   const Eigen::Vector3d& handed_hard_iron_uT() const { return handed_hard_iron_uT_; }
   const Eigen::Matrix3d& handed_hard_iron_covariance_uT2() const { return handed_hard_iron_cov_uT2_; }
+  // Sm as handed over (the identity for the hard-iron model, and before a handover), its
+  // inverse, which corrects every reading once handed over, and the σ of its entries
+  const Eigen::Matrix3d& soft_iron() const { return soft_iron_; }
+  const Eigen::Matrix3d& soft_iron_inverse() const { return soft_iron_inverse_; }
+  const Eigen::Matrix3d& soft_iron_sigma() const { return soft_iron_sigma_; }
+  // every reading is corrected by Sm⁻¹ (the soft iron is estimated and handed over)
+  bool corrects_soft_iron() const { return models_.soft_iron && hard_iron_handed_over_; }
+  // the variance a direction of the corrected field keeps from Sm's σ (rad², worst entry)
+  double soft_iron_direction_var() const {
+    const double worst = soft_iron_sigma_.maxCoeff();
+    return worst * worst;
+  }
 
  private:
   Models models_;
@@ -63,10 +87,15 @@ class ReferenceErrorFits {
   AccelPoseFit accel_fit_;
   StaticPoseSet poses_;
   bool accel_handed_over_ = false;
+  double initial_soft_iron_sigma_ = 0.1;
   HardIronSphereFit sphere_fit_;
+  SoftIronEllipsoidFit ellipsoid_fit_;
   bool hard_iron_handed_over_ = false;
   Eigen::Vector3d handed_hard_iron_uT_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d handed_hard_iron_cov_uT2_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d soft_iron_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d soft_iron_inverse_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d soft_iron_sigma_ = Eigen::Matrix3d::Zero();
   double last_sphere_sample_time_s_ = -1e300;
   Eigen::Vector3d last_sphere_sample_uT_ = Eigen::Vector3d::Zero();
 };

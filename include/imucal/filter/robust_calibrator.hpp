@@ -113,6 +113,8 @@ class RobustCalibrator final : public Calibrator {
   bool estimates_reference_errors() const { return accel_estimated_ || mag_estimated_; }
   // the field serves as a reference (its hard iron is known enough)
   bool mag_usable() const;
+  // a magnetometer reading corrected by the handed-over soft iron (eq. 5.5), else as it is
+  Eigen::Vector3d corrected_field_reading(const Eigen::Vector3d& mag_uT) const;
   // r as the accelerometer's corrections see it: the pose fit's accelerometer errors until
   // they are handed over, the published track's after
   RefModel::Params correction_ref() const;

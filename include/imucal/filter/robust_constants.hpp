@@ -53,6 +53,12 @@ inline constexpr int kPosesForAccelFull = 9;
 // field (1σ, worst axis), from at least kHardIronHandoverSamples readings (eq. 5.3).
 inline constexpr double kHardIronHandover = 0.01;
 inline constexpr long kHardIronHandoverSamples = 50;
+// ... and only while the fit's mean NIS says its model holds (eq. 5.4): a sphere fitted to a
+// soft-iron ellipsoid, or a field disturbed throughout, stays far above it
+inline constexpr double kFieldMisfitHandover = 3.0;
+// The soft iron is handed over once every entry of Sm is known to this (1σ): a field direction
+// is then off by at most about that angle, which the field fixes' noise then carries.
+inline constexpr double kSoftIronHandover = 2e-3;
 // The sphere fit takes readings at most at this rate, and only once they have moved on by
 // the larger of kSphereSpacing of the field and kSphereSpacingNoises of their noise (eq. 5.1).
 inline constexpr double kSphereSampleRate_hz = 20.0;
