@@ -91,6 +91,14 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
   }
   // the fits start from the same prior; one that already knows the errors needs no fit first
   fits_.reset(accel, mag);
+  if constexpr (kRefParams > 0) {
+    // a prior whose soft iron is known: the tracks carry the hard iron of corrected readings
+    if (fits_.corrects_soft_iron()) {
+      const int at = kRefAt + RefModel::kHardIronAt;
+      t.ref.template segment<3>(RefModel::kHardIronAt) = fits_.handed_hard_iron_uT();
+      t.P.template block<3, 3>(at, at) = fits_.handed_hard_iron_covariance_uT2();
+    }
+  }
   for (int i = 0; i < 3; ++i) {
     // σ(1/h) = σ(h)/h²
     const double hii = h(i, i);
@@ -563,7 +571,9 @@ RobustCalibrator<kParams, kRefParams>::static_directions() {
     const double mean_var_uT2 = detector_.mag_noise_var_uT2() / static_fix_.mag.count;
     if (mag_estimated_ && !fits_.hard_iron_handed_over()) {
       observe_hard_iron(d.mag_reading, now_s_, mean_var_uT2);
-      d.mag_ok = mag_usable();
+      // a soft-iron handover has just restarted the stream: this mean is of uncorrected
+      // readings, and the span it came from is gone
+      d.mag_ok = mag_usable() && !fits_.corrects_soft_iron();
     }
   }
   if (!d.mag_ok) return d;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "imucal/filter/calibrator.hpp"
 #include "scenario_runner.hpp"
 
 using namespace imucal;
@@ -285,4 +286,32 @@ TEST(reference_errors, paper_experiment_with_soft_iron_meets_the_bar) {
   }
   std::printf("paper, mag soft_iron, 4 seeds: worst gyro scale %.2e (%.1f σ), offset %.2e, hard iron %.3f\n",
               worst_scale, worst_z, worst_offset, worst_hard_iron);
+}
+
+// A loaded state that knows the soft iron: the tracks carry the hard iron of corrected readings
+// (eq. 5.5), and the calibration reports the prior's own values back.
+TEST(reference_errors, a_known_soft_iron_prior_reads_back_as_itself) {
+  // GIVEN a prior with 15 % soft iron and 40 µT of hard iron, both known
+  filter::FilterOptions options = whole_imu(filter::AccelModel::none, filter::MagModel::soft_iron);
+  auto calibrator = filter::make_calibrator(options);
+  filter::Calibration prior = calibrator->calibration();
+  prior.mag_model = filter::MagModel::soft_iron;
+  prior.mag.soft_iron << 1.10, 0.05, -0.08, 0.05, 0.93, 0.04, -0.08, 0.04, 1.02;
+  prior.mag.soft_iron /= std::cbrt(prior.mag.soft_iron.determinant());
+  prior.mag.soft_iron_sigma.setConstant(1e-3);
+  prior.mag.hard_iron_uT << 40.0, -25.0, 10.0;
+  prior.mag.hard_iron_sigma_uT.setConstant(0.2);
+  prior.mag.field_uT = 50.0;
+  // WHEN the calibrator starts from it
+  calibrator->reset(prior);
+  const filter::Calibration c = calibrator->calibration();
+  // THEN it reports the same hard and soft iron, and its hard iron's σ covers the prior's and
+  // what Sm's σ adds (Σ_j (σ_ij·h'_j)² ≈ (1e-3·48)²)
+  EXPECT_LT((c.mag.hard_iron_uT - prior.mag.hard_iron_uT).norm(), 1e-9);
+  EXPECT_LT((c.mag.soft_iron - prior.mag.soft_iron).norm(), 1e-12);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(c.mag.hard_iron_sigma_uT[i], 0.2 * 0.85);
+    EXPECT_LE(c.mag.hard_iron_sigma_uT[i], 0.35);
+  }
+  EXPECT_TRUE(calibrator->counters().hard_iron_handed_over);
 }
