@@ -118,32 +118,32 @@ void SoftIronEllipsoidFit::solve() {
   // shape is poorly determined and the last solution can sit in another basin.
   Params from_last = p_;
   double last_chi2 = 0.0;
-  const double last_cost = minimise(from_last, &last_chi2);
+  Covariance information;
+  const double last_cost = minimise(from_last, &last_chi2, &information);
   if (count_ % kRestartEvery == 0) {
     Params from_sphere = prior_;
     from_sphere.segment<3>(kHardIronAt) = sphere_.hard_iron_uT();
     from_sphere[kFieldAt] = std::max(sphere_.field_uT(), 1.0);
     double sphere_chi2 = 0.0;
-    const double sphere_cost = minimise(from_sphere, &sphere_chi2);
+    Covariance sphere_information;
+    const double sphere_cost = minimise(from_sphere, &sphere_chi2, &sphere_information);
     if (sphere_cost < last_cost) {
       p_ = from_sphere;
       last_chi2 = sphere_chi2;
+      information = sphere_information;
     } else {
       p_ = from_last;
     }
   } else {
     p_ = from_last;
   }
-  Covariance information;
-  Params gradient;
-  evaluate(p_, &information, &gradient, nullptr);
   covariance_ = information.inverse();
   normalised_residual_ = readings_.empty() ? 1.0 : last_chi2 / static_cast<double>(readings_.size());
 }
 
-double SoftIronEllipsoidFit::minimise(Params& p, double* data_chi2) const {
+double SoftIronEllipsoidFit::minimise(Params& p, double* data_chi2, Covariance* information_at_p) const {
   // Levenberg–Marquardt: a step is taken only if it lowers the cost
-  Covariance information;
+  Covariance& information = *information_at_p;
   Params gradient;
   double chi2 = 0.0;
   double cost = evaluate(p, &information, &gradient, &chi2);
@@ -155,8 +155,7 @@ double SoftIronEllipsoidFit::minimise(Params& p, double* data_chi2) const {
     if (ldlt.info() != Eigen::Success) break;
     const Params step = -ldlt.solve(gradient);
     const Params next = p + step;
-    double next_chi2 = 0.0;
-    const double next_cost = evaluate(next, nullptr, nullptr, &next_chi2);
+    const double next_cost = evaluate(next, nullptr, nullptr, nullptr);
     if (!(next_cost <= cost)) {
       damping *= 10.0;
       if (damping > 1e6) break;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 
 #include "imucal/filter/attitude_track.hpp"
 #include "imucal/filter/reference_error_model.hpp"

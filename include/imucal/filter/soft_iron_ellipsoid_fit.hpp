@@ -65,7 +65,8 @@ class SoftIronEllipsoidFit {
   // the cost at p; where asked, its Gauss–Newton information and gradient, and the data's χ²
   double evaluate(const Params& p, Covariance* information, Params* gradient, double* data_chi2) const;
   void solve();
-  double minimise(Params& p, double* data_chi2) const;  // the cost at the minimum found
+  // the cost at the minimum found, with the data's χ² and the information there
+  double minimise(Params& p, double* data_chi2, Covariance* information_at_p) const;
   Eigen::Matrix<double, 9, kParams> soft_iron_jacobian() const;
 
   HardIronSphereFit sphere_;  // a round field's fit of the same readings: a second start
