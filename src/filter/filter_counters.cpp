@@ -17,6 +17,7 @@ nlohmann::json to_json(const FilterCounters& c) {
           {"accel_poses", c.accel_poses},
           {"accel_handed_over", c.accel_handed_over},
           {"hard_iron_handed_over", c.hard_iron_handed_over},
+          {"soft_iron_found", c.soft_iron_found},
           {"numerical_resets", c.numerical_resets}};
 }
 

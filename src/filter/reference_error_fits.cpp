@@ -22,8 +22,9 @@ double accel_direction_sigma_rad(const AccelCalibration& a, double gravity_mps2,
 void ReferenceErrorFits::configure(const Models& models, double gravity_mps2,
                                    double gravity_norm_floor_mps2, double initial_hard_iron_sigma_uT,
                                    double initial_soft_iron_sigma) {
-  models_ = models;
-  models_.soft_iron = models.mag && models.soft_iron;
+  configured_models_ = models;
+  configured_models_.soft_iron = models.mag && models.soft_iron;
+  models_ = configured_models_;
   initial_soft_iron_sigma_ = initial_soft_iron_sigma;
   gravity_mps2_ = gravity_mps2;
   gravity_norm_floor_mps2_ = gravity_norm_floor_mps2;
@@ -31,6 +32,8 @@ void ReferenceErrorFits::configure(const Models& models, double gravity_mps2,
 }
 
 void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibration& mag) {
+  models_ = configured_models_;
+  soft_iron_found_ = false;
   // the pose fit's prior: the estimated components of the accelerometer, the rest held
   Params prior = Params::Zero();
   Params sigma = Params::Zero();
@@ -98,35 +101,52 @@ bool ReferenceErrorFits::observe_static_accel(const Eigen::Vector3d& mean_readin
   return true;
 }
 
-bool ReferenceErrorFits::observe_field(const Eigen::Vector3d& mag_uT, double time_s, double noise_var_uT2) {
-  if (!models_.mag || hard_iron_handed_over_) return false;
-  if (time_s - last_sphere_sample_time_s_ < 1.0 / robust::kSphereSampleRate_hz) return false;
+ReferenceErrorFits::FieldEvent ReferenceErrorFits::observe_field(const Eigen::Vector3d& mag_uT, double time_s,
+                                                                 double noise_var_uT2) {
+  // once handed over, only the hard-iron model's judge still takes readings
+  const bool judging = !models_.soft_iron;
+  if (!models_.mag || (hard_iron_handed_over_ && !judging)) return FieldEvent::none;
+  if (time_s - last_sphere_sample_time_s_ < 1.0 / robust::kSphereSampleRate_hz) return FieldEvent::none;
   // eq. 5.1 takes m̄ as exact: readings closer together than many times their noise would fit
   // the noise itself (a tiny sphere about a resting reading, with a tiny σ). Only readings
   // that have moved on by robust::kSphereSpacing of the field enter.
   const double spacing_uT =
       std::max(robust::kSphereSpacing * mag_uT.norm(), robust::kSphereSpacingNoises * std::sqrt(noise_var_uT2));
-  if (fit_readings() > 0 && (mag_uT - last_sphere_sample_uT_).norm() < spacing_uT) return false;
+  if (ellipsoid_fit_.count() > 0 && (mag_uT - last_sphere_sample_uT_).norm() < spacing_uT) return FieldEvent::none;
   last_sphere_sample_time_s_ = time_s;
   last_sphere_sample_uT_ = mag_uT;
   // the detector's noise until it has seen enough blocks may be far too small: the floor keeps
   // the first samples from being taken as exact
   const double floor_uT = robust::kFieldNormFloor * mag_uT.norm();
-  if (models_.soft_iron) {
-    ellipsoid_fit_.add(mag_uT, noise_var_uT2, floor_uT);
-    if (!ellipsoid_fit_.solved_at_last_reading()) return false;  // nothing new to hand over
-  } else {
+  // the soft-iron model's fit; for the hard-iron model, the judge of its sphere (eq. 5.7)
+  ellipsoid_fit_.add(mag_uT, noise_var_uT2, floor_uT);
+  if (judging) {
+    if (ellipsoid_fit_.solved_at_last_reading() && ellipsoid_fit_.count() >= robust::kHardIronHandoverSamples &&
+        ellipsoid_fit_.soft_iron_sigma().maxCoeff() <= robust::kSoftIronJudged &&
+        ellipsoid_fit_.roundness_chi2() > robust::kSoftIronFoundChi2) {
+      // The field is an ellipsoid: what the sphere handed over is wrong, and so is all the
+      // field taught the tracks. The soft iron is estimated from here on, from the readings
+      // the judge has kept; the field is no reference until that fit hands over.
+      soft_iron_found_ = true;
+      models_.soft_iron = true;
+      hard_iron_handed_over_ = false;
+      return FieldEvent::soft_iron_found;
+    }
+    if (hard_iron_handed_over_) return FieldEvent::none;
     sphere_fit_.add(mag_uT, noise_var_uT2 + floor_uT * floor_uT);
+  } else if (!ellipsoid_fit_.solved_at_last_reading()) {
+    return FieldEvent::none;  // nothing new to hand over
   }
   // eq. 5.3: known to a share of the field, from enough readings, and the model fits them
   // (eq. 5.4); the soft iron known to kSoftIronHandover
   const Eigen::Matrix3d hard_iron_cov = fit_hard_iron_covariance_uT2();
-  if (fit_readings() < robust::kHardIronHandoverSamples || fit_misfit() > robust::kFieldMisfitHandover ||
-      std::sqrt(hard_iron_cov.diagonal().maxCoeff()) > robust::kHardIronHandover * fit_field_uT())
-    return false;
+  if (fit_readings() < robust::kHardIronHandoverSamples ||
+      std::sqrt(hard_iron_cov.diagonal().maxCoeff()) > robust::kHardIronHandover * fit_field_uT() ||
+      fit_misfit() > robust::kFieldMisfitHandover)
+    return FieldEvent::none;
   if (models_.soft_iron) {
     const Eigen::Matrix3d sigma = ellipsoid_fit_.soft_iron_sigma();
-    if (sigma.maxCoeff() > robust::kSoftIronHandover) return false;
+    if (sigma.maxCoeff() > robust::kSoftIronHandover) return FieldEvent::none;
     soft_iron_ = ellipsoid_fit_.soft_iron();
     soft_iron_sigma_ = sigma;
     soft_iron_inverse_ = soft_iron_.inverse();
@@ -135,14 +155,16 @@ bool ReferenceErrorFits::observe_field(const Eigen::Vector3d& mag_uT, double tim
   handed_hard_iron_uT_ = soft_iron_inverse_ * fit_hard_iron_uT();
   handed_hard_iron_cov_uT2_ = soft_iron_inverse_ * hard_iron_cov * soft_iron_inverse_.transpose();
   hard_iron_handed_over_ = true;
-  return true;
+  return FieldEvent::handed_over;
 }
 
 Eigen::Vector3d ReferenceErrorFits::fit_hard_iron_uT() const {
   return models_.soft_iron ? ellipsoid_fit_.hard_iron_uT() : sphere_fit_.hard_iron_uT();
 }
 Eigen::Matrix3d ReferenceErrorFits::fit_hard_iron_covariance_uT2() const {
-  return models_.soft_iron ? ellipsoid_fit_.hard_iron_covariance_uT2() : sphere_fit_.hard_iron_covariance_uT2();
+  if (models_.soft_iron) return ellipsoid_fit_.hard_iron_covariance_uT2();
+  // scaled by the larger misfit (eq. 5.4), not only by the innovations' mean
+  return sphere_fit_.hard_iron_covariance_uT2() * (std::max(1.0, fit_misfit()) / sphere_fit_.misfit_scale());
 }
 Eigen::Matrix3d ReferenceErrorFits::fit_soft_iron() const {
   return models_.soft_iron ? ellipsoid_fit_.soft_iron() : Eigen::Matrix3d::Identity();
@@ -154,7 +176,11 @@ double ReferenceErrorFits::fit_field_uT() const {
   return models_.soft_iron ? ellipsoid_fit_.field_uT() : sphere_fit_.field_uT();
 }
 double ReferenceErrorFits::fit_misfit() const {
-  return models_.soft_iron ? ellipsoid_fit_.normalised_residual() : sphere_fit_.mean_nis();
+  if (models_.soft_iron) return ellipsoid_fit_.normalised_residual();
+  // the innovations' mean stays low while the prior dominates the first of them; the residual
+  // of the sphere now, over the readings the judge keeps, does not (eq. 5.4)
+  return std::max(sphere_fit_.mean_nis(),
+                  ellipsoid_fit_.sphere_residual(sphere_fit_.hard_iron_uT(), sphere_fit_.field_uT()));
 }
 long ReferenceErrorFits::fit_readings() const {
   return models_.soft_iron ? ellipsoid_fit_.count() : sphere_fit_.count();

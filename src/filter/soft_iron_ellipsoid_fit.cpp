@@ -173,6 +173,26 @@ double SoftIronEllipsoidFit::minimise(Params& p, double* data_chi2, Covariance* 
 
 double SoftIronEllipsoidFit::misfit_scale() const { return std::max(1.0, normalised_residual_); }
 
+double SoftIronEllipsoidFit::sphere_residual(const Eigen::Vector3d& hard_iron_uT, double field_uT) const {
+  if (readings_.empty()) return 1.0;
+  double chi2 = 0.0;
+  for (const Reading& reading : readings_) {
+    const double r = (reading.mean() - hard_iron_uT).norm() - field_uT;
+    chi2 += r * r / reading.norm_var();
+  }
+  return chi2 / static_cast<double>(readings_.size());
+}
+
+double SoftIronEllipsoidFit::roundness_chi2() const {
+  using Shape = Eigen::Matrix<double, 5, 1>;
+  using ShapeCovariance = Eigen::Matrix<double, 5, 5>;
+  const Shape e = p_.segment<5>(kSoftIronAt);
+  const ShapeCovariance c = misfit_scale() * covariance_.block<5, 5>(kSoftIronAt, kSoftIronAt);
+  const Eigen::LDLT<ShapeCovariance> ldlt(c);
+  if (ldlt.info() != Eigen::Success) return 0.0;
+  return e.dot(ldlt.solve(e));
+}
+
 Eigen::Matrix3d SoftIronEllipsoidFit::hard_iron_covariance_uT2() const {
   return misfit_scale() * covariance_.block<3, 3>(kHardIronAt, kHardIronAt);
 }

@@ -122,9 +122,12 @@ TEST(reference_errors, tumble_estimates_the_whole_imu_with_honest_sigmas) {
   // WHEN the robust method estimates the accelerometer's scale and offset and the hard iron,
   // with the models as exact as the simulator's
   std::printf("tumble, accel scale_bias, mag hard_iron, exact models, 8 seeds\n");
-  const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, exact_models(whole_imu()));
+  std::vector<ScenarioResult> results;
+  const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, exact_models(whole_imu()), &results);
   // THEN every parameter is within the bars
   expect_within_the_bars(t);
+  // AND the round field is never taken for soft iron (eq. 5.7)
+  for (const auto& r : results) EXPECT_EQ(r.calibration.mag_model, filter::MagModel::hard_iron);
   // AND the errors are of the size the sigmas say (RMS of 24 draws: ±15 % about 1)
   for (std::size_t k = 0; k < t.size(); ++k) {
     if (t[k].n == 0) continue;  // not estimated
@@ -190,8 +193,10 @@ TEST(reference_errors, paper_experiment_reports_the_accelerometer_unobservable) 
   for (std::size_t k = 0; k < t.size(); ++k) EXPECT_LE(t[k].worst_z, 3.0) << kinds()[k].name;
   for (const auto& r : results)
     for (bool o : r.calibration.accel.observable) EXPECT_FALSE(o);
-  // AND the hard iron, which the sphere fit needs no pose for, is found
+  // AND the hard iron, which the sphere fit needs no pose for, is found, on a field never
+  // taken for soft iron (eq. 5.7)
   EXPECT_LE(t[4].worst_error, 0.1);
+  for (const auto& r : results) EXPECT_EQ(r.calibration.mag_model, filter::MagModel::hard_iron);
 }
 
 // With a calibrated accelerometer, the hard iron is no obstacle on the paper's experiment:
@@ -286,6 +291,24 @@ TEST(reference_errors, paper_experiment_with_soft_iron_meets_the_bar) {
   }
   std::printf("paper, mag soft_iron, 4 seeds: worst gyro scale %.2e (%.1f σ), offset %.2e, hard iron %.3f\n",
               worst_scale, worst_z, worst_offset, worst_hard_iron);
+}
+
+// A hard-iron model on a field with soft iron: its judge finds the ellipsoid (eq. 5.7), and the
+// soft iron is then estimated, whatever was configured.
+TEST(reference_errors, a_hard_iron_model_on_soft_iron_finds_it_and_stays_honest) {
+  // GIVEN the tumble with soft iron of up to 15 %, and the hard-iron model (8 seeds)
+  std::printf("tumble with soft iron, accel scale_bias, mag hard_iron, exact models, 8 seeds\n");
+  std::vector<ScenarioResult> results;
+  const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, exact_models(whole_imu()), &results, add_soft_iron);
+  // THEN every run reports the soft iron estimated
+  for (const auto& r : results) EXPECT_EQ(r.calibration.mag_model, filter::MagModel::soft_iron);
+  // AND every parameter is within the bars, with errors of the size the sigmas say
+  expect_within_the_bars(t);
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k].n == 0) continue;  // not estimated
+    EXPECT_LE(t[k].worst_z, 3.5) << kinds()[k].name;
+    EXPECT_LE(t[k].rms(), 2.0) << kinds()[k].name;
+  }
 }
 
 // A loaded state that knows the soft iron: the tracks carry the hard iron of corrected readings

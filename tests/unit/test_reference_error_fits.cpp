@@ -119,7 +119,8 @@ TEST(reference_error_fits, the_hard_iron_hands_over_once_known_to_1_percent_of_t
   for (; readings < 2000 && !handed; ++readings) {
     const Eigen::Vector3d direction = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
     const Eigen::Vector3d noise = 0.2 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-    handed = fits.observe_field(50.0 * direction + hard_iron + noise, 0.1 * readings, 0.04);
+    handed = fits.observe_field(50.0 * direction + hard_iron + noise, 0.1 * readings, 0.04) ==
+             ReferenceErrorFits::FieldEvent::handed_over;
   }
   // THEN it hands over, after at least 50 readings, with σ ≤ 1 % of the field and the hard
   // iron within 3σ on every axis
@@ -130,6 +131,49 @@ TEST(reference_error_fits, the_hard_iron_hands_over_once_known_to_1_percent_of_t
     EXPECT_LE(std::sqrt(cov(i, i)), 0.01 * fits.fit_field_uT());
     EXPECT_NEAR(fits.handed_hard_iron_uT()[i], hard_iron[i], 3.0 * std::sqrt(cov(i, i)));
   }
-  // AND it takes nothing more
-  EXPECT_FALSE(fits.observe_field(hard_iron + Eigen::Vector3d(50.0, 0.0, 0.0), 1e6, 0.04));
+  // AND the readings that follow, on the same sphere, never make its judge find soft iron
+  for (int k = 0; k < 1000; ++k) {
+    const Eigen::Vector3d direction = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d noise = 0.2 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    EXPECT_EQ(fits.observe_field(50.0 * direction + hard_iron + noise, 0.1 * (readings + k), 0.04),
+              ReferenceErrorFits::FieldEvent::none);
+  }
+  EXPECT_TRUE(fits.hard_iron_handed_over());
+  EXPECT_FALSE(fits.soft_iron_found());
+}
+
+TEST(reference_error_fits, a_hard_iron_model_on_an_ellipsoid_finds_the_soft_iron_and_estimates_it) {
+  // GIVEN the hard-iron model, and a field of 50 µT seen through 4 % of soft iron and 30 µT
+  // of hard iron, read while the device turns through every direction
+  ReferenceErrorFits fits = configured(false, true);
+  Eigen::Matrix3d soft_iron;
+  soft_iron << 1.04, 0.02, -0.01, 0.02, 0.97, 0.03, -0.01, 0.03, 1.0;
+  const Eigen::Vector3d hard_iron(30.0, -10.0, 20.0);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> normal;
+  int found_at = -1, handed_at = -1;
+  for (int k = 0; k < 3000 && handed_at < 0; ++k) {
+    const Eigen::Vector3d direction = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Vector3d noise = 0.2 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    const auto event = fits.observe_field(soft_iron * (50.0 * direction) + hard_iron + noise, 0.1 * k, 0.04);
+    if (event == ReferenceErrorFits::FieldEvent::soft_iron_found) found_at = k;
+    if (event == ReferenceErrorFits::FieldEvent::handed_over) handed_at = k;
+  }
+  // THEN its judge finds the soft iron before anything is handed over, and from then on the
+  // soft iron is estimated
+  ASSERT_GE(found_at, 0);
+  EXPECT_TRUE(fits.soft_iron_found());
+  EXPECT_TRUE(fits.estimates_soft_iron());
+  // AND the ellipsoid hands over later, with Sm (determinant 1) and h within 3σ
+  ASSERT_GT(handed_at, found_at);
+  const Eigen::Matrix3d normalised = soft_iron / std::cbrt(soft_iron.determinant());
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(fits.soft_iron()(r, c), normalised(r, c), 3.0 * fits.soft_iron_sigma()(r, c)) << r << c;
+  const Eigen::Matrix3d cov = fits.fit_hard_iron_covariance_uT2();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(fits.fit_hard_iron_uT()[i], hard_iron[i], 3.0 * std::sqrt(cov(i, i)));
+  // AND a reset to the prior estimates the hard iron alone again, as configured
+  fits.reset(AccelCalibration{}, MagCalibration{});
+  EXPECT_FALSE(fits.estimates_soft_iron());
+  EXPECT_FALSE(fits.soft_iron_found());
 }

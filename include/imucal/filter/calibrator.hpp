@@ -29,6 +29,7 @@ struct FilterCounters {
   std::uint64_t accel_poses = 0;        // distinct poses (30° apart) of the accelerometer fit
   bool accel_handed_over = false;       // the accelerometer's fit hands its estimate over
   bool hard_iron_handed_over = false;   // the sphere fit hands its estimate over
+  bool soft_iron_found = false;         // the hard-iron model's field is an ellipsoid (eq. 5.7)
   std::uint64_t numerical_resets = 0;   // non-finite covariance: back to the prior; 0 normally
 };
 
@@ -37,7 +38,8 @@ class Calibrator {
   virtual ~Calibrator() = default;
   virtual void step(const Tick& tick) = 0;
   virtual Calibration calibration() const = 0;
-  // filter 1's smoothed, calibrated body rate (rad/s) after the last step
+  // filter 1's smoothed body rate (rad/s) after the last step: calibrated by the robust
+  // method; the paper method's filter 1 smooths the measured rate (docs/paper_method.md §2.1)
   virtual Eigen::Vector3d rate_estimate_radps() const = 0;
   // Starts again from a prior (e.g. a loaded state file), its sigmas as given.
   virtual void reset(const Calibration& prior) = 0;

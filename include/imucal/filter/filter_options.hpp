@@ -35,13 +35,15 @@ std::optional<Reference> parse_reference(std::string_view text);
 std::optional<AccelModel> parse_accel_model(std::string_view text);
 std::optional<MagModel> parse_mag_model(std::string_view text);
 
-// Settings of the paper's dual filter (eq. 8–11). Each noise is a 1-σ value in the unit named.
+// Settings of the paper's dual filter (eq. 8–11 of docs/paper_method.md). Each noise is a 1-σ
+// value in the unit named.
 struct PaperSettings {
   double rate_process_radps = 0.001;      // Q^x: random-walk step of the body rate per sample
   double rate_measurement_radps = 0.005;  // R^x: gyro noise per sample
-  double param_process = 0.0;             // Q^w: random-walk step of each parameter per sample
+  double param_process = 0.0;             // Q^w: random-walk step of each parameter per filter-2
+                                          // update (each fresh accelerometer sample)
   double reference_measurement_radps = 0.3;  // R^w: noise of the eq. 22 reference rate
-  double initial_scale_sigma = 0.1;       // P^w(0) for 1/h
+  double initial_scale_sigma = 0.1;       // prior σ of each h; P^w(0) of 1/h is (σ/h²)²
   double initial_bias_sigma_radps = 0.1;  // P^w(0) for the offsets
 };
 

@@ -1,6 +1,6 @@
 // The gyro error model of the robust method: eq. 14 exactly, true = W·(measured − b) with
-// W = H⁻¹, keeping the products of scale and offset that the paper's eq. 15 drops
-// (docs/robust_filter.md §2). The rate is bilinear in (W, b); the filter relinearises it at
+// W = H⁻¹, keeping the products of scale and offset that the paper's eq. 15 approximates
+// (docs/paper_method.md §1, docs/robust_filter.md §2). The rate is bilinear in (W, b); the filter relinearises it at
 // every iterate, so nothing is approximated.
 // Keeping b itself (rather than W·b) makes the zero-rate observation at rest, m̄ = b, exactly
 // linear: written in W·b the offset and the scale would be coupled there, and a resting device

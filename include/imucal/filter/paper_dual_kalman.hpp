@@ -1,12 +1,13 @@
 // The paper's modified dual Kalman filter (Evdokimova & Maslennikov 2023), exactly as
-// published, kept so that users can compare against it.
+// published, kept so that users can compare against it. Its equations, with the paper's
+// numbers, are written down in docs/paper_method.md.
 //   filter 1 (eq. 8–9): random walk of the body rate, A^x = I, C^x = I, driven by the raw gyro;
 //   filter 2 (eq. 10–11): parameters w = [1/h_x, 1/h_y, 1/h_z (, b_x, b_y, b_z)] (eq. 13),
 //     A^w = I, measurement y^w = the eq. 22 reference rate, C^w of eq. 16 (scale) or the
 //     linearised eq. 17 (scale_bias): C^w = [diag(x̂_{k|k}) | −I].
-// Because eq. 17 drops the products w1·w4 …, the offset it estimates is really b/h: with a
-// large bias and scale far from 1 the reported bias is off by b·(1 − 1/h). That is the
-// published behaviour and is reported as is.
+// Because eq. 15 takes w as 1 in the products w·b (which makes eq. 17 linear), the offset it
+// estimates is really b/h: with a large bias and scale far from 1 the reported bias is off by
+// b·(1 − 1/h). That is the published behaviour and is reported as is.
 #pragma once
 
 #include "imucal/filter/calibrator.hpp"

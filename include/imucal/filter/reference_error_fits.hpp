@@ -1,7 +1,8 @@
 // The reference sensors' own fits, before their errors may enter the attitude tracks
 // (docs/robust_filter.md §4.3, §5): the accelerometer's multi-position fit over the static
 // poses (eq. 4.8), and the magnetometer's sphere or ellipsoid fit over readings spread on the
-// field's sphere (eq. 5.1). Each decides when its estimate is good enough to hand over (eq.
+// field's sphere (eq. 5.1). With the hard-iron model an ellipsoid fit of the same readings
+// judges whether the field is a sphere at all (eq. 5.7). Each decides when its estimate is good enough to hand over (eq.
 // 4.9, 5.3); the calibrator then writes it into the tracks. Until then the tracks only consider
 // the accelerometer's errors, and the field is no reference. The soft iron is not carried by
 // the tracks: once handed over it is a fixed correction of every reading (eq. 5.5), its σ
@@ -40,10 +41,13 @@ class ReferenceErrorFits {
   // its gravity direction (unit), for the pose count. True when the fit hands over now.
   bool observe_static_accel(const Eigen::Vector3d& mean_reading_mps2, double mean_noise_var_mps4,
                             const Eigen::Vector3d& up);
+  // What a field reading changed: nothing, the fit handed over now, or the hard-iron model's
+  // judge found the field is not a sphere, so that the soft iron is estimated from now on and
+  // nothing is handed over any more (eq. 5.7)
+  enum class FieldEvent { none, handed_over, soft_iron_found };
   // One magnetometer reading (a sample or a mean) at time_s with its per-axis noise variance,
-  // taken by the sphere fit if it has moved on far enough from the last one taken. True when
-  // the fit hands over now.
-  bool observe_field(const Eigen::Vector3d& mag_uT, double time_s, double noise_var_uT2);
+  // taken by the fits if it has moved on far enough from the last one taken.
+  FieldEvent observe_field(const Eigen::Vector3d& mag_uT, double time_s, double noise_var_uT2);
 
   bool accel_handed_over() const { return accel_handed_over_; }
   bool hard_iron_handed_over() const { return hard_iron_handed_over_; }
@@ -73,6 +77,9 @@ class ReferenceErrorFits {
   const Eigen::Matrix3d& soft_iron_sigma() const { return soft_iron_sigma_; }
   // every reading is corrected by Sm⁻¹ (the soft iron is estimated and handed over)
   bool corrects_soft_iron() const { return models_.soft_iron && hard_iron_handed_over_; }
+  // the soft iron is estimated: by the user's choice, or since the judge found it (eq. 5.7)
+  bool estimates_soft_iron() const { return models_.soft_iron; }
+  bool soft_iron_found() const { return soft_iron_found_; }
   // the variance a direction of the corrected field keeps from Sm's σ (rad², worst entry)
   double soft_iron_direction_var() const {
     const double worst = soft_iron_sigma_.maxCoeff();
@@ -80,7 +87,10 @@ class ReferenceErrorFits {
   }
 
  private:
+  // the user's models, and the ones estimated now (soft iron found on a hard-iron model)
+  Models configured_models_;
   Models models_;
+  bool soft_iron_found_ = false;
   double gravity_mps2_ = 9.80665;
   double gravity_norm_floor_mps2_ = 2e-3;
   double initial_hard_iron_sigma_uT_ = 60.0;

@@ -59,6 +59,13 @@ inline constexpr double kFieldMisfitHandover = 3.0;
 // The soft iron is handed over once every entry of Sm is known to this (1σ): a field direction
 // is then off by at most about that angle, which the field fixes' noise then carries.
 inline constexpr double kSoftIronHandover = 2e-3;
+// The hard-iron model's judge finds soft iron once its roundness χ² (5 degrees of freedom)
+// passes this: on a round field a chance of about 1e-7 per test (eq. 5.7) ...
+inline constexpr double kSoftIronFoundChi2 = 40.0;
+// ... and only once the ellipsoid's shape is known to this (1σ, worst entry of Sm), where its
+// linearisation holds: on the paper's experiment with a round field, χ² reached 1,000 while
+// the shape's σ was still near its prior of 0.1, and stayed below 12 once σ was below 0.05.
+inline constexpr double kSoftIronJudged = 0.02;
 // The sphere fit takes readings at most at this rate, and only once they have moved on by
 // the larger of kSphereSpacing of the field and kSphereSpacingNoises of their noise (eq. 5.1).
 inline constexpr double kSphereSampleRate_hz = 20.0;

@@ -51,6 +51,13 @@ class SoftIronEllipsoidFit {
   // Σ r²/var over the kept readings, per reading (≈ 1 when an ellipsoid fits them; eq. 5.4)
   double normalised_residual() const { return normalised_residual_; }
   double misfit_scale() const;
+  // How far the readings are from a sphere: E's five free entries (T = I + E) against zero, in
+  // the fit's covariance. About χ² with 5 degrees of freedom on a round field, smaller while E
+  // is poorly determined (the prior then holds it near zero), far larger on a soft-iron one.
+  double roundness_chi2() const;
+  // Σ r²/var per kept reading for a sphere about h of radius F (eq. 5.4): how well a round
+  // field's fit explains the same readings, at its solution rather than as it went along
+  double sphere_residual(const Eigen::Vector3d& hard_iron_uT, double field_uT) const;
 
  private:
   struct Reading {

@@ -1,5 +1,5 @@
-// The paper's "true" rate (eq. 18–22): per-axis angles from the accelerometer and the
-// magnetometer, unwrapped, differenced over one sample.
+// The paper's "true" rate (eq. 18–22, docs/paper_method.md §3): per-axis angles from the
+// accelerometer and the magnetometer, unwrapped, differenced over one sample.
 //
 // Axis convention (the paper does not state one): body x forward, y left, z up; the
 // accelerometer reads specific force (+g on z when level); the horizontal field points along

@@ -1,3 +1,7 @@
+// The robust calibrator's definitions, for its explicit instantiations: each instantiation file
+// compiles a few of them, so that a build spreads the work over its cores.
+#pragma once
+
 #include "imucal/filter/robust_calibrator.hpp"
 
 #include <spdlog/spdlog.h>
@@ -14,8 +18,6 @@
 #include "imucal/math/so3.hpp"
 
 namespace imucal::filter {
-
-
 
 template <int kParams, int kRefParams>
 RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& options)
@@ -239,7 +241,18 @@ bool RobustCalibrator<kParams, kRefParams>::mag_usable() const {
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s,
                                                               double noise_var_uT2) {
-  if (!fits_.observe_field(mag_uT, time_s, noise_var_uT2)) return;
+  const bool field_served = fits_.hard_iron_handed_over();
+  const ReferenceErrorFits::FieldEvent event = fits_.observe_field(mag_uT, time_s, noise_var_uT2);
+  if (event == ReferenceErrorFits::FieldEvent::none) return;
+  if (event == ReferenceErrorFits::FieldEvent::soft_iron_found) {
+    spdlog::warn(
+        "robust filter: the magnetometer's readings lie on an ellipsoid, not a sphere (soft iron); "
+        "estimating it too (filter.mag_model \"soft_iron\")");
+    // what the field taught the tracks rested on a wrong model (eq. 5.7)
+    if (field_served) restart_tracks_from_prior(true);
+    restart_stream();
+    return;
+  }
   // The fit's estimate and covariance become the tracks' prior of h: the field has not served
   // as a reference so far, so h is uncorrelated with everything else there (eq. 5.3).
   if constexpr (kRefParams > 0) {
@@ -757,6 +770,7 @@ FilterCounters RobustCalibrator<kParams, kRefParams>::counters() const {
   c.accel_poses = accel_estimated_ ? fits_.poses() : 0;
   c.accel_handed_over = fits_.accel_handed_over();
   c.hard_iron_handed_over = fits_.hard_iron_handed_over();
+  c.soft_iron_found = fits_.soft_iron_found();
   c.numerical_resets = numerical_resets_;
   return c;
 }
@@ -782,7 +796,8 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track, Calibration& c) const {
   c.accel_model = options_.accel_model;
-  c.mag_model = mag_estimated_ ? options_.mag_model : MagModel::none;
+  c.mag_model = !mag_estimated_ ? MagModel::none
+                                 : (fits_.estimates_soft_iron() ? MagModel::soft_iron : options_.mag_model);
   const SettleRule rule{robust::kObservableFraction};
   // covariance and σ of r's components (never called without r: its models are none then)
   const auto cov_of = [&]([[maybe_unused]] int at, [[maybe_unused]] int other) {
@@ -841,17 +856,9 @@ void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track
   for (int i = 0; i < 3; ++i) {
     m.hard_iron_sigma_uT[i] = std::sqrt(std::max(hard_iron_cov_uT2(i, i), 0.0));
     m.observable[i] = rule.observable(m.hard_iron_sigma_uT[i], settings_.initial_hard_iron_sigma_uT) &&
-                      (options_.mag_model != MagModel::soft_iron ||
+                      (c.mag_model != MagModel::soft_iron ||
                        rule.observable(m.soft_iron_sigma.row(i).maxCoeff(), settings_.initial_soft_iron_sigma));
   }
 }
-
-template class RobustCalibrator<3, 0>;
-template class RobustCalibrator<6, 0>;
-template class RobustCalibrator<12, 0>;
-template class RobustCalibrator<3, ReferenceErrorModel::kDiagonalParams>;
-template class RobustCalibrator<6, ReferenceErrorModel::kDiagonalParams>;
-template class RobustCalibrator<12, ReferenceErrorModel::kDiagonalParams>;
-template class RobustCalibrator<12, ReferenceErrorModel::kParams>;
 
 }  // namespace imucal::filter
