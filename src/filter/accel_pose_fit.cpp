@@ -35,6 +35,14 @@ double AccelPoseFit::sigma(int component) const {
   return std::sqrt(std::max(covariance_(component, component), 0.0));
 }
 
+void AccelPoseFit::release(int component, double prior_sigma) {
+  if (estimated_[component] || !(prior_sigma > 0.0)) return;
+  estimated_[component] = true;
+  prior_information_[component] = 1.0 / (prior_sigma * prior_sigma);
+  covariance_(component, component) = prior_sigma * prior_sigma;
+  if (!poses_.empty()) solve();
+}
+
 void AccelPoseFit::add(const Eigen::Vector3d& mean_reading_mps2, double mean_noise_var_mps4) {
   const double weight = 1.0 / std::max(mean_noise_var_mps4, 1e-12);
   const Eigen::Vector3d up = mean_reading_mps2.normalized();
@@ -106,7 +114,9 @@ void AccelPoseFit::solve() {
   }
   if (!cov.allFinite()) return;
   estimate_ = r;
-  covariance_ = 0.5 * (cov + cov.transpose());
+  // scaled by the misfit where the poses do not fit the model (eq. 4.10): an accelerometer
+  // with scale errors fitted by its offsets alone, or rests that were not at rest
+  covariance_ = 0.5 * (cov + cov.transpose()) * std::max(1.0, normalised_residual_);
 }
 
 }  // namespace imucal::filter

@@ -18,6 +18,7 @@ nlohmann::json to_json(const FilterCounters& c) {
           {"accel_handed_over", c.accel_handed_over},
           {"hard_iron_handed_over", c.hard_iron_handed_over},
           {"soft_iron_found", c.soft_iron_found},
+          {"accel_scale_found", c.accel_scale_found},
           {"numerical_resets", c.numerical_resets}};
 }
 

@@ -20,8 +20,9 @@ double accel_direction_sigma_rad(const AccelCalibration& a, double gravity_mps2,
 }
 
 void ReferenceErrorFits::configure(const Models& models, double gravity_mps2,
-                                   double gravity_norm_floor_mps2, double initial_hard_iron_sigma_uT,
-                                   double initial_soft_iron_sigma) {
+                                   double gravity_norm_floor_mps2, double initial_accel_scale_sigma,
+                                   double initial_hard_iron_sigma_uT, double initial_soft_iron_sigma) {
+  initial_accel_scale_sigma_ = initial_accel_scale_sigma;
   configured_models_ = models;
   configured_models_.soft_iron = models.mag && models.soft_iron;
   models_ = configured_models_;
@@ -34,6 +35,8 @@ void ReferenceErrorFits::configure(const Models& models, double gravity_mps2,
 void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibration& mag) {
   models_ = configured_models_;
   soft_iron_found_ = false;
+  accel_scale_found_ = false;
+  ellipsoid_fit_.set_solve_every(models_.soft_iron ? SoftIronEllipsoidFit::kSolveEvery : robust::kSoftIronJudgeEvery);
   // the pose fit's prior: the estimated components of the accelerometer, the rest held
   Params prior = Params::Zero();
   Params sigma = Params::Zero();
@@ -77,15 +80,27 @@ void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibrati
   last_sphere_sample_time_s_ = -1e300;
 }
 
-bool ReferenceErrorFits::observe_static_accel(const Eigen::Vector3d& mean_reading_mps2,
-                                              double mean_noise_var_mps4, const Eigen::Vector3d& up) {
+ReferenceErrorFits::PoseEvent ReferenceErrorFits::observe_static_accel(const Eigen::Vector3d& mean_reading_mps2,
+                                                                       double mean_noise_var_mps4,
+                                                                       const Eigen::Vector3d& up) {
   poses_.observe(up);
-  if (!models_.accel || accel_handed_over_) return false;
+  if (!models_.accel || accel_handed_over_) return PoseEvent::none;
   accel_fit_.add(mean_reading_mps2, mean_noise_var_mps4);
   const int needed = models_.accel_misalignment
                          ? robust::kPosesForAccelFull
                          : (models_.accel_scale ? robust::kPosesForAccelScale : robust::kPosesForAccelBias);
-  if (static_cast<int>(poses_.count()) < needed) return false;
+  if (static_cast<int>(poses_.count()) < needed) return PoseEvent::none;
+  if (accel_fit_.normalised_residual() > robust::kPoseMisfitHandover) {
+    // eq. 4.10: the offsets alone do not explain the poses; the scale factors are the next
+    // errors an accelerometer has, so they are estimated from here on
+    if (models_.accel_scale) return PoseEvent::none;
+    models_.accel_scale = true;
+    accel_scale_found_ = true;
+    for (int i = 0; i < 3; ++i) accel_fit_.release(Ref::kAccelScaleAt + i, initial_accel_scale_sigma_);
+    return PoseEvent::scale_found;
+  }
+  if (!models_.accel_scale && static_cast<int>(poses_.count()) < robust::kPosesForAccelBiasHandover)
+    return PoseEvent::none;
   AccelCalibration fitted;
   for (int i = 0; i < 3; ++i) {
     fitted.bias_sigma_mps2[i] = accel_fit_.sigma(Ref::kAccelBiasAt + i);
@@ -96,9 +111,9 @@ bool ReferenceErrorFits::observe_static_accel(const Eigen::Vector3d& mean_readin
         accel_fit_.sigma(Ref::kAccelMisalignmentAt + k);
   if (accel_direction_sigma_rad(fitted, gravity_mps2_, models_.accel_scale, models_.accel_misalignment) >
       robust::kAccelHandover_rad)
-    return false;
+    return PoseEvent::none;
   accel_handed_over_ = true;
-  return true;
+  return PoseEvent::handed_over;
 }
 
 ReferenceErrorFits::FieldEvent ReferenceErrorFits::observe_field(const Eigen::Vector3d& mag_uT, double time_s,
@@ -129,6 +144,7 @@ ReferenceErrorFits::FieldEvent ReferenceErrorFits::observe_field(const Eigen::Ve
       // the judge has kept; the field is no reference until that fit hands over.
       soft_iron_found_ = true;
       models_.soft_iron = true;
+      ellipsoid_fit_.set_solve_every(SoftIronEllipsoidFit::kSolveEvery);
       hard_iron_handed_over_ = false;
       return FieldEvent::soft_iron_found;
     }

@@ -35,7 +35,7 @@ RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& opt
   mag_estimated_ = options.mag_model != MagModel::none && options.reference == Reference::attitude;
   fits_.configure({accel_estimated_, accel_scale_estimated_, accel_misalignment_estimated_, mag_estimated_,
                    options.mag_model == MagModel::soft_iron},
-                  settings_.gravity_mps2, settings_.gravity_norm_floor_mps2,
+                  settings_.gravity_mps2, settings_.gravity_norm_floor_mps2, settings_.initial_accel_scale_sigma,
                   settings_.initial_hard_iron_sigma_uT, settings_.initial_soft_iron_sigma);
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(settings_.initial_accel_bias_sigma_mps2);
@@ -127,7 +127,30 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
 }
 
 template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::estimate_accel_scale_too() {
+  if constexpr (kRefParams > 0) {
+    spdlog::warn(
+        "robust filter: the accelerometer's rests do not fit its offsets alone (χ² per pose {:.1f}); "
+        "estimating its scale factors too (filter.accel_model \"scale_bias\")",
+        fits_.accel_fit().normalised_residual());
+    // the tracks took the scale as exact so far: they start again, its prior σ now in the prior
+    accel_scale_estimated_ = true;
+    const double var = settings_.initial_accel_scale_sigma * settings_.initial_accel_scale_sigma;
+    for (int i = 0; i < 3; ++i) {
+      const int at = kRefAt - 3 + RefModel::kAccelScaleAt + i;  // in the parameters' block
+      prior_param_cov_.row(at).setZero();
+      prior_param_cov_.col(at).setZero();
+      prior_param_cov_(at, at) = var;
+    }
+    restart_tracks_from_prior(true);
+  }
+}
+
+template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
+  // back to the models the user chose (a fit may have found more errors than those)
+  accel_scale_estimated_ =
+      options_.accel_model == AccelModel::scale_bias || options_.accel_model == AccelModel::full;
   double misalignment_sigma = settings_.initial_misalignment_sigma;
   if (prior.model == GyroModel::full && prior.matrix_sigma.maxCoeff() > 0.0)
     misalignment_sigma = prior.matrix_sigma.maxCoeff();
@@ -568,8 +591,10 @@ RobustCalibrator<kParams, kRefParams>::static_directions() {
   const double accel_var = detector_.accel_noise_var_mps4();
   // eq. 4.8: the pose fit, before anything else uses this fix: a handover restarts the tracks
   // (eq. 4.9), and this fix then anchors them
-  if (fits_.observe_static_accel(d.accel_reading, accel_var / static_fix_.accel.count, f.normalized()))
-    restart_tracks_from_prior(true);
+  const ReferenceErrorFits::PoseEvent pose_event =
+      fits_.observe_static_accel(d.accel_reading, accel_var / static_fix_.accel.count, f.normalized());
+  if (pose_event == ReferenceErrorFits::PoseEvent::scale_found) estimate_accel_scale_too();
+  if (pose_event == ReferenceErrorFits::PoseEvent::handed_over) restart_tracks_from_prior(true);
   d.gravity_var = accel_var / (static_fix_.accel.count * f.squaredNorm()) +
                   settings_.tilt_floor_rad * settings_.tilt_floor_rad;
   d.gravity_norm_var =
@@ -771,6 +796,7 @@ FilterCounters RobustCalibrator<kParams, kRefParams>::counters() const {
   c.accel_handed_over = fits_.accel_handed_over();
   c.hard_iron_handed_over = fits_.hard_iron_handed_over();
   c.soft_iron_found = fits_.soft_iron_found();
+  c.accel_scale_found = fits_.accel_scale_found();
   c.numerical_resets = numerical_resets_;
   return c;
 }
@@ -795,7 +821,8 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track, Calibration& c) const {
-  c.accel_model = options_.accel_model;
+  c.accel_model = options_.accel_model == AccelModel::bias && fits_.estimates_accel_scale() ? AccelModel::scale_bias
+                                                                                            : options_.accel_model;
   c.mag_model = !mag_estimated_ ? MagModel::none
                                  : (fits_.estimates_soft_iron() ? MagModel::soft_iron : options_.mag_model);
   const SettleRule rule{robust::kObservableFraction};

@@ -13,7 +13,6 @@ constexpr int kMaxIterations = 4;
 constexpr double kConvergedStep = 1e-9;  // relative to the parameter's prior σ
 constexpr double kVagueField_uT = 1000.0;
 constexpr double kInitialField_uT = 50.0;
-constexpr long kSolveEvery = 16;    // readings between solutions (each costs O(readings kept))
 constexpr long kRestartEvery = 64;  // readings between starts from the sphere's solution
 
 // Sm = T⁻¹ normalised to determinant 1
@@ -75,7 +74,7 @@ void SoftIronEllipsoidFit::add(const Eigen::Vector3d& measured_uT, double noise_
     readings_[nearest].sum_uT += measured_uT;
     readings_[nearest].count += 1.0;
   }
-  solved_ = count_ % kSolveEvery == 0;
+  solved_ = count_ % solve_every_ == 0;
   if (solved_) solve();
 }
 

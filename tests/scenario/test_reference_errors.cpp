@@ -116,6 +116,15 @@ void expect_within_the_bars(const std::vector<Tally>& t, double offset_bar_radps
   EXPECT_LE(t[4].worst_error, 1.0);   // hard iron, µT
 }
 
+// Every estimated kind: no error beyond worst_z σ, and RMS(error/σ) at most 2.
+void expect_sigmas_cover_the_errors(const std::vector<Tally>& t, double worst_z) {
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k].n == 0) continue;  // not estimated
+    EXPECT_LE(t[k].worst_z, worst_z) << kinds()[k].name;
+    EXPECT_LE(t[k].rms(), 2.0) << kinds()[k].name;
+  }
+}
+
 // Tumbling with stops visits many poses: every error is estimated.
 TEST(reference_errors, tumble_estimates_the_whole_imu_with_honest_sigmas) {
   // GIVEN uncalibrated gyro, accelerometer and magnetometer, tumbled with stops (8 seeds)
@@ -134,6 +143,21 @@ TEST(reference_errors, tumble_estimates_the_whole_imu_with_honest_sigmas) {
     EXPECT_GE(t[k].rms(), 0.5) << kinds()[k].name;
     EXPECT_LE(t[k].rms(), 2.0) << kinds()[k].name;
   }
+}
+
+// The offset model on accelerometers with scale errors of up to 3 %: the pose fit finds the
+// offsets alone do not fit its poses (eq. 4.10), and the scales are estimated too.
+TEST(reference_errors, an_offset_model_on_scaled_accelerometers_finds_the_scale_and_stays_honest) {
+  // GIVEN the tumble with uncalibrated sensors and the accelerometer's offset model (8 seeds)
+  std::printf("tumble, accel bias, mag hard_iron, exact models, 8 seeds\n");
+  std::vector<ScenarioResult> results;
+  const std::vector<Tally> t =
+      run_seeds(sim::Scenario::tumble, exact_models(whole_imu(filter::AccelModel::bias)), &results);
+  // THEN every run reports the scale estimated
+  for (const auto& r : results) EXPECT_EQ(r.calibration.accel_model, filter::AccelModel::scale_bias);
+  // AND every parameter is within the bars, with errors of the size the sigmas say
+  expect_within_the_bars(t);
+  expect_sigmas_cover_the_errors(t, 3.5);
 }
 
 // With the defaults' allowances for real sensors' model errors, the sigmas are wider than the
@@ -304,11 +328,7 @@ TEST(reference_errors, a_hard_iron_model_on_soft_iron_finds_it_and_stays_honest)
   for (const auto& r : results) EXPECT_EQ(r.calibration.mag_model, filter::MagModel::soft_iron);
   // AND every parameter is within the bars, with errors of the size the sigmas say
   expect_within_the_bars(t);
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    if (t[k].n == 0) continue;  // not estimated
-    EXPECT_LE(t[k].worst_z, 3.5) << kinds()[k].name;
-    EXPECT_LE(t[k].rms(), 2.0) << kinds()[k].name;
-  }
+  expect_sigmas_cover_the_errors(t, 3.5);
 }
 
 // A loaded state that knows the soft iron: the tracks carry the hard iron of corrected readings

@@ -17,7 +17,7 @@ constexpr double kFitsGravity_mps2 = 9.80665;
 
 ReferenceErrorFits configured(bool scale, bool mag) {
   ReferenceErrorFits fits;
-  fits.configure({true, scale, false, mag}, kFitsGravity_mps2, 2e-3, 60.0, 0.1);
+  fits.configure({true, scale, false, mag}, kFitsGravity_mps2, 2e-3, 0.03, 60.0, 0.1);
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(0.5);
   accel.scale_sigma.setConstant(0.03);
@@ -51,7 +51,8 @@ TEST(reference_error_fits, the_accelerometer_hands_over_at_six_poses_for_scale_a
   int handed_at = -1;
   for (int k = 0; k < 6; ++k) {
     const Eigen::Vector3d reading = scale.cwiseProduct(kFitsGravity_mps2 * up[k]) + bias;
-    if (fits.observe_static_accel(reading, 1e-6, up[k])) handed_at = k + 1;
+    if (fits.observe_static_accel(reading, 1e-6, up[k]) == ReferenceErrorFits::PoseEvent::handed_over)
+      handed_at = k + 1;
     // THEN until it hands over, the corrections use the fit's estimate, not the tracks' r
     if (!fits.accel_handed_over()) {
       const Ref::Params r = fits.correction_ref(Ref::Params::Zero());
@@ -72,6 +73,35 @@ TEST(reference_error_fits, the_accelerometer_hands_over_at_six_poses_for_scale_a
   EXPECT_TRUE(fits.correction_ref(tracks) == tracks);
 }
 
+TEST(reference_error_fits, an_offset_model_on_a_scaled_accelerometer_finds_the_scale_and_estimates_it) {
+  // GIVEN the offset model, and an accelerometer 0.2 m/s² and up to 2 % off, resting in the 6
+  // face poses and the 8 corners
+  ReferenceErrorFits fits = configured(false, false);
+  const Eigen::Vector3d bias(0.2, -0.1, 0.15);
+  const Eigen::Vector3d scale(1.02, 0.99, 1.015);
+  int found_at = -1, handed_at = -1;
+  const std::vector<Eigen::Vector3d> up = pose_directions();
+  for (std::size_t k = 0; k < up.size(); ++k) {
+    const auto event = fits.observe_static_accel(scale.cwiseProduct(kFitsGravity_mps2 * up[k]) + bias, 1e-6, up[k]);
+    if (event == ReferenceErrorFits::PoseEvent::scale_found) found_at = static_cast<int>(k) + 1;
+    if (event == ReferenceErrorFits::PoseEvent::handed_over) handed_at = static_cast<int>(k) + 1;
+  }
+  // THEN the offsets alone do not fit the first 4 poses (eq. 4.10): the scale is estimated
+  // from there on, never handed over before that
+  EXPECT_EQ(found_at, robust::kPosesForAccelBias);
+  EXPECT_TRUE(fits.accel_scale_found());
+  EXPECT_TRUE(fits.estimates_accel_scale());
+  // AND it hands over once 6 poses fit offsets and scales, with both within 3σ
+  EXPECT_GE(handed_at, robust::kPosesForAccelScale);
+  ASSERT_TRUE(fits.accel_handed_over());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(fits.accel_fit().estimate()[Ref::kAccelBiasAt + i], bias[i],
+                3.0 * fits.accel_fit().sigma(Ref::kAccelBiasAt + i));
+    EXPECT_NEAR(fits.accel_fit().estimate()[Ref::kAccelScaleAt + i], scale[i] - 1.0,
+                3.0 * fits.accel_fit().sigma(Ref::kAccelScaleAt + i));
+  }
+}
+
 TEST(reference_error_fits, poses_closer_than_30_degrees_count_once) {
   // GIVEN the same face offered again, slightly tilted (10°)
   ReferenceErrorFits fits = configured(true, false);
@@ -80,7 +110,8 @@ TEST(reference_error_fits, poses_closer_than_30_degrees_count_once) {
   fits.observe_static_accel(kFitsGravity_mps2 * up, 1e-6, up);
   fits.observe_static_accel(kFitsGravity_mps2 * tilted, 1e-6, tilted);
   // THEN the pose count is 1, and no handover happens however many times it repeats
-  for (int k = 0; k < 20; ++k) EXPECT_FALSE(fits.observe_static_accel(kFitsGravity_mps2 * up, 1e-6, up));
+  for (int k = 0; k < 20; ++k)
+    EXPECT_EQ(fits.observe_static_accel(kFitsGravity_mps2 * up, 1e-6, up), ReferenceErrorFits::PoseEvent::none);
   EXPECT_EQ(fits.poses(), 1u);
   EXPECT_FALSE(fits.accel_handed_over());
 }
@@ -88,7 +119,7 @@ TEST(reference_error_fits, poses_closer_than_30_degrees_count_once) {
 TEST(reference_error_fits, a_prior_that_knows_the_accelerometer_is_handed_over_at_once) {
   // GIVEN a loaded state whose accelerometer is known to 1e-3 m/s² and 1e-4
   ReferenceErrorFits fits;
-  fits.configure({true, true, false, false}, kFitsGravity_mps2, 2e-3, 60.0, 0.1);
+  fits.configure({true, true, false, false}, kFitsGravity_mps2, 2e-3, 0.03, 60.0, 0.1);
   AccelCalibration accel;
   accel.bias_sigma_mps2.setConstant(1e-3);
   accel.scale_sigma.setConstant(1e-4);

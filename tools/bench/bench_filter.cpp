@@ -91,6 +91,9 @@ BENCHMARK_CAPTURE(whole_imu_step, robust_scale_bias_accel_scale_bias_hard_iron,
                   imucal::filter::MagModel::hard_iron);
 BENCHMARK_CAPTURE(whole_imu_step, robust_full_accel_full_hard_iron, GyroModel::full,
                   imucal::filter::AccelModel::full, imucal::filter::MagModel::hard_iron);
+// the hard iron alone: its sphere fit, and the ellipsoid fit that judges it throughout
+BENCHMARK_CAPTURE(whole_imu_step, robust_scale_bias_hard_iron, GyroModel::scale_bias,
+                  imucal::filter::AccelModel::none, imucal::filter::MagModel::hard_iron);
 // the soft iron's ellipsoid fit runs at every spread reading until it hands over
 BENCHMARK_CAPTURE(whole_imu_step, robust_scale_bias_soft_iron, GyroModel::scale_bias,
                   imucal::filter::AccelModel::none, imucal::filter::MagModel::soft_iron);

@@ -3,7 +3,8 @@
 //     |f(r)| = |Sa⁻¹·(ā − ba)| = g                                   (eq. 4.4)
 // and a set of poses in enough directions determines ba, Sa. The fit is a Gauss–Newton
 // solution of all the poses seen so far, regularised by the prior (eq. 4.8), solved again at
-// every new pose from the last solution. It needs no attitude and no gyro, so its estimate
+// every new pose from the last solution; its covariance is scaled by the misfit where the poses
+// do not fit the model (eq. 4.10). It needs no attitude and no gyro, so its estimate
 // carries no correlation with the gyro's parameters: it can be handed to the attitude tracks as
 // their prior (eq. 4.9). Fixes of one rest are merged into one pose. Not thread-safe.
 #pragma once
@@ -32,6 +33,9 @@ class AccelPoseFit {
 
   // one static fix: the mean reading (m/s²) and the noise variance of that mean per axis
   void add(const Eigen::Vector3d& mean_reading_mps2, double mean_noise_var_mps4);
+  // Estimates a component held so far at its prior mean, from now on with this prior σ; the
+  // poses seen so far are solved again.
+  void release(int component, double prior_sigma);
 
   const Params& estimate() const { return estimate_; }
   const Covariance& covariance() const { return covariance_; }

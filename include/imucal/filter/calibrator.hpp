@@ -30,6 +30,7 @@ struct FilterCounters {
   bool accel_handed_over = false;       // the accelerometer's fit hands its estimate over
   bool hard_iron_handed_over = false;   // the sphere fit hands its estimate over
   bool soft_iron_found = false;         // the hard-iron model's field is an ellipsoid (eq. 5.7)
+  bool accel_scale_found = false;       // the offsets alone did not fit the poses (eq. 4.10)
   std::uint64_t numerical_resets = 0;   // non-finite covariance: back to the prior; 0 normally
 };
 

@@ -32,15 +32,19 @@ class ReferenceErrorFits {
   };
 
   void configure(const Models& models, double gravity_mps2, double gravity_norm_floor_mps2,
-                 double initial_hard_iron_sigma_uT, double initial_soft_iron_sigma);
+                 double initial_accel_scale_sigma, double initial_hard_iron_sigma_uT,
+                 double initial_soft_iron_sigma);
   // Starts again from a prior: its accelerometer and magnetometer errors with their σ. A prior
   // that already knows them well enough (a loaded state) counts as handed over.
   void reset(const AccelCalibration& accel, const MagCalibration& mag);
 
+  // What a static fix changed: nothing, the pose fit handed over now, or the offsets alone
+  // did not fit the poses, so that the scale factors are estimated from now on (eq. 4.10)
+  enum class PoseEvent { none, handed_over, scale_found };
   // One static fix's mean accelerometer reading, and the noise variance of that mean; `up` is
-  // its gravity direction (unit), for the pose count. True when the fit hands over now.
-  bool observe_static_accel(const Eigen::Vector3d& mean_reading_mps2, double mean_noise_var_mps4,
-                            const Eigen::Vector3d& up);
+  // its gravity direction (unit), for the pose count.
+  PoseEvent observe_static_accel(const Eigen::Vector3d& mean_reading_mps2, double mean_noise_var_mps4,
+                                 const Eigen::Vector3d& up);
   // What a field reading changed: nothing, the fit handed over now, or the hard-iron model's
   // judge found the field is not a sphere, so that the soft iron is estimated from now on and
   // nothing is handed over any more (eq. 5.7)
@@ -79,6 +83,10 @@ class ReferenceErrorFits {
   bool corrects_soft_iron() const { return models_.soft_iron && hard_iron_handed_over_; }
   // the soft iron is estimated: by the user's choice, or since the judge found it (eq. 5.7)
   bool estimates_soft_iron() const { return models_.soft_iron; }
+  // the accelerometer's scale is estimated: by the user's choice, or since its offsets alone
+  // did not fit the poses (eq. 4.10)
+  bool estimates_accel_scale() const { return models_.accel_scale; }
+  bool accel_scale_found() const { return accel_scale_found_; }
   bool soft_iron_found() const { return soft_iron_found_; }
   // the variance a direction of the corrected field keeps from Sm's σ (rad², worst entry)
   double soft_iron_direction_var() const {
@@ -91,6 +99,8 @@ class ReferenceErrorFits {
   Models configured_models_;
   Models models_;
   bool soft_iron_found_ = false;
+  bool accel_scale_found_ = false;
+  double initial_accel_scale_sigma_ = 0.03;
   double gravity_mps2_ = 9.80665;
   double gravity_norm_floor_mps2_ = 2e-3;
   double initial_hard_iron_sigma_uT_ = 60.0;

@@ -121,6 +121,8 @@ class RobustCalibrator final : public Calibrator {
   // both tracks restart from the prior, with the handed-over reference errors (eq. 4.9);
   // keep_start: the iterations start from the current estimate of θ, not the prior's mean
   void restart_tracks_from_prior(bool keep_start);
+  // the pose fit found the offsets alone too few (eq. 4.10): the scale is estimated from now on
+  void estimate_accel_scale_too();
   // one reading for the sphere fit; hands its estimate to the tracks once good enough (eq. 5.3)
   void observe_hard_iron(const Eigen::Vector3d& mag_uT, double time_s, double noise_var_uT2);
   double gravity_slack_mps2() const;  // 3 σ of |f| from the accelerometer's errors

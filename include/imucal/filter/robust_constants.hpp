@@ -45,8 +45,16 @@ inline constexpr double kGateSigmas = 3.0;  // slack of the disturbance gates fo
 // The accelerometer's errors go to the tracks once the pose fit knows them so well that a
 // gravity direction is off by at most this angle (1σ, worst axis; eq. 4.9).
 inline constexpr double kAccelHandover_rad = 2e-3;
+// ... and only while the poses fit the model: their χ² per pose at most this (eq. 4.10). An
+// accelerometer with scale errors of 1–2 % fitted by its offsets alone stays far above it.
+inline constexpr double kPoseMisfitHandover = 3.0;
 // poses (30° apart) the pose fit needs before it may hand over: bias, scale and bias, full
 inline constexpr int kPosesForAccelBias = 4;
+// Four poses determine the offsets and may show their misfit (eq. 4.10), but leave it a single
+// degree of freedom: on the tumble, one seed's offsets alone fitted four poses of an
+// accelerometer 3 % off in scale, and were handed over 0.23 m/s² off at 520σ. The offsets are
+// handed over from six poses on, which leave it three.
+inline constexpr int kPosesForAccelBiasHandover = 6;
 inline constexpr int kPosesForAccelScale = 6;
 inline constexpr int kPosesForAccelFull = 9;
 // The field becomes a reference once the sphere fit knows the hard iron to this share of the
@@ -66,6 +74,10 @@ inline constexpr double kSoftIronFoundChi2 = 40.0;
 // linearisation holds: on the paper's experiment with a round field, χ² reached 1,000 while
 // the shape's σ was still near its prior of 0.1, and stayed below 12 once σ was below 0.05.
 inline constexpr double kSoftIronJudged = 0.02;
+// The judge solves its ellipsoid at every this many readings, not at every 16th as the
+// soft-iron model's own fit: the hard-iron model's bench step took 218 ns at every 16th and
+// 143 ns at every 128th, and soft iron shows at the first test made once the shape is known.
+inline constexpr long kSoftIronJudgeEvery = 128;
 // The sphere fit takes readings at most at this rate, and only once they have moved on by
 // the larger of kSphereSpacing of the field and kSphereSpacingNoises of their noise (eq. 5.1).
 inline constexpr double kSphereSampleRate_hz = 20.0;

@@ -30,6 +30,8 @@ class SoftIronEllipsoidFit {
   static constexpr int kSoftIronAt = 3;
   static constexpr int kFieldAt = 8;
   static constexpr std::size_t kCapacity = 1024;
+  // readings between solutions (each costs a pass over the readings kept, several times)
+  static constexpr long kSolveEvery = 16;
   using Params = Eigen::Matrix<double, kParams, 1>;
   using Covariance = Eigen::Matrix<double, kParams, kParams>;
 
@@ -42,6 +44,9 @@ class SoftIronEllipsoidFit {
   void add(const Eigen::Vector3d& measured_uT, double noise_var_uT2, double floor_uT);
 
   long count() const { return count_; }
+  // solve at every n-th reading instead of every kSolveEvery-th (a multiple of 64: each
+  // solution then also starts from the sphere's)
+  void set_solve_every(long n) { solve_every_ = n; }
   bool solved_at_last_reading() const { return solved_; }  // the estimate moved with the last add()
   Eigen::Vector3d hard_iron_uT() const { return p_.segment<3>(kHardIronAt); }
   Eigen::Matrix3d hard_iron_covariance_uT2() const;
@@ -83,6 +88,7 @@ class SoftIronEllipsoidFit {
   Params p_ = Params::Zero();
   Covariance covariance_ = Covariance::Zero();
   long count_ = 0;
+  long solve_every_ = kSolveEvery;
   bool solved_ = false;
   double normalised_residual_ = 1.0;
 };
