@@ -248,10 +248,11 @@ void print_table(const filter::Calibration& c, const sim::SimTruth* truth) {
                     m.hard_iron_sigma_uT[i], observable);
     }
     if (c.mag_model == filter::MagModel::soft_iron) {
-      std::printf("Sm =\n");
+      std::printf("Sm (determinant 1) ±σ =\n");
       for (int r = 0; r < 3; ++r)
-        std::printf("  [%10.6f %10.6f %10.6f]\n", m.soft_iron(r, 0), m.soft_iron(r, 1),
-                    m.soft_iron(r, 2));
+        std::printf("  [%10.6f ±%7.1e %10.6f ±%7.1e %10.6f ±%7.1e]\n", m.soft_iron(r, 0),
+                    m.soft_iron_sigma(r, 0), m.soft_iron(r, 1), m.soft_iron_sigma(r, 1), m.soft_iron(r, 2),
+                    m.soft_iron_sigma(r, 2));
     }
   }
   std::printf("converged %s  samples %llu  updates %llu  time %.1f s\n",
