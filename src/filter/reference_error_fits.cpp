@@ -155,10 +155,12 @@ ReferenceErrorFits::FieldEvent ReferenceErrorFits::observe_field(const Eigen::Ve
   }
   // eq. 5.3: known to a share of the field, from enough readings, and the model fits them
   // (eq. 5.4); the soft iron known to kSoftIronHandover
-  const Eigen::Matrix3d hard_iron_cov = fit_hard_iron_covariance_uT2();
+  // the misfit is a pass over the readings kept: taken once, for the covariance and the test
+  const double misfit = fit_misfit();
+  const Eigen::Matrix3d hard_iron_cov = fit_hard_iron_covariance_uT2(misfit);
   if (fit_readings() < robust::kHardIronHandoverSamples ||
       std::sqrt(hard_iron_cov.diagonal().maxCoeff()) > robust::kHardIronHandover * fit_field_uT() ||
-      fit_misfit() > robust::kFieldMisfitHandover)
+      misfit > robust::kFieldMisfitHandover)
     return FieldEvent::none;
   if (models_.soft_iron) {
     const Eigen::Matrix3d sigma = ellipsoid_fit_.soft_iron_sigma();
@@ -178,9 +180,12 @@ Eigen::Vector3d ReferenceErrorFits::fit_hard_iron_uT() const {
   return models_.soft_iron ? ellipsoid_fit_.hard_iron_uT() : sphere_fit_.hard_iron_uT();
 }
 Eigen::Matrix3d ReferenceErrorFits::fit_hard_iron_covariance_uT2() const {
+  return fit_hard_iron_covariance_uT2(fit_misfit());
+}
+Eigen::Matrix3d ReferenceErrorFits::fit_hard_iron_covariance_uT2(double misfit) const {
   if (models_.soft_iron) return ellipsoid_fit_.hard_iron_covariance_uT2();
   // scaled by the larger misfit (eq. 5.4), not only by the innovations' mean
-  return sphere_fit_.hard_iron_covariance_uT2() * (std::max(1.0, fit_misfit()) / sphere_fit_.misfit_scale());
+  return sphere_fit_.hard_iron_covariance_uT2() * (std::max(1.0, misfit) / sphere_fit_.misfit_scale());
 }
 Eigen::Matrix3d ReferenceErrorFits::fit_soft_iron() const {
   return models_.soft_iron ? ellipsoid_fit_.soft_iron() : Eigen::Matrix3d::Identity();

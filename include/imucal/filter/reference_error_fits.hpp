@@ -95,6 +95,7 @@ class ReferenceErrorFits {
   }
 
  private:
+  Eigen::Matrix3d fit_hard_iron_covariance_uT2(double misfit) const;  // misfit: fit_misfit()
   // the user's models, and the ones estimated now (soft iron found on a hard-iron model)
   Models configured_models_;
   Models models_;
