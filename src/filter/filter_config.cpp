@@ -90,6 +90,9 @@ FilterOptions parse_filter_options(const nlohmann::json& object,
   protocol::OptionReader reader(object, context);
   options.method = *parse_method(reader.get_choice(
       "method", std::string(to_string(options.method)), {"robust", "paper"}));
+  // a method chosen here brings its own accelerometer model, unless one is chosen here too
+  if (options.method != base.method && !reader.has("accel_model"))
+    options.accel_model = default_accel_model(options.method);
   options.model = *parse_model(reader.get_choice(
       "model", std::string(to_string(options.model)), {"scale", "scale_bias", "full"}));
   options.reference = *parse_reference(reader.get_choice(

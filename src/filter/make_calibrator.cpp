@@ -32,8 +32,9 @@ std::unique_ptr<Calibrator> make_calibrator(const FilterOptions& options) {
   }
   if (options.accel_model == AccelModel::full)  // find_model_conflict: with the full gyro model
     return std::make_unique<RobustCalibrator<12, ReferenceErrorModel::kParams>>(options);
-  if (options.accel_model != AccelModel::none || options.mag_model != MagModel::none)
-    return make_robust<ReferenceErrorModel::kDiagonalParams>(options);
+  const bool mag_estimated = options.mag_model != MagModel::none && options.reference == Reference::attitude;
+  if (mag_estimated) return make_robust<ReferenceErrorModel::kDiagonalParams>(options);
+  if (options.accel_model != AccelModel::none) return make_robust<ReferenceErrorModel::kAccelParams>(options);
   return make_robust<0>(options);
 }
 

@@ -33,9 +33,15 @@ void ReferenceErrorFits::configure(const Models& models, double gravity_mps2,
 }
 
 void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibration& mag) {
+  reset(accel, mag, Found{});
+}
+
+void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibration& mag, Found prior_found) {
   models_ = configured_models_;
-  soft_iron_found_ = false;
-  accel_scale_found_ = false;
+  accel_scale_found_ = models_.accel && !models_.accel_scale && prior_found.accel_scale;
+  soft_iron_found_ = models_.mag && !models_.soft_iron && prior_found.soft_iron;
+  models_.accel_scale = models_.accel_scale || accel_scale_found_;
+  models_.soft_iron = models_.soft_iron || soft_iron_found_;
   ellipsoid_fit_.set_solve_every(models_.soft_iron ? SoftIronEllipsoidFit::kSolveEvery : robust::kSoftIronJudgeEvery);
   // the pose fit's prior: the estimated components of the accelerometer, the rest held
   Params prior = Params::Zero();

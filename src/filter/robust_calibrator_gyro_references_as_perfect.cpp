@@ -6,6 +6,5 @@ namespace imucal::filter {
 template class RobustCalibrator<3, 0>;
 template class RobustCalibrator<6, 0>;
 template class RobustCalibrator<12, 0>;
-template class RobustCalibrator<3, ReferenceErrorModel::kDiagonalParams>;
 
 }  // namespace imucal::filter

@@ -32,7 +32,11 @@ RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& opt
   accel_misalignment_estimated_ = options.accel_model == AccelModel::full;
   if (accel_misalignment_estimated_ && kRefParams != RefModel::kParams)
     throw std::logic_error("RobustCalibrator: the full accelerometer model needs all of r");
+  if (accel_estimated_ && !kCarriesAccel)
+    throw std::logic_error("RobustCalibrator: an accelerometer model needs its errors in r");
   mag_estimated_ = options.mag_model != MagModel::none && options.reference == Reference::attitude;
+  if (mag_estimated_ && !kCarriesHardIron)
+    throw std::logic_error("RobustCalibrator: a magnetometer model needs the hard iron in r");
   fits_.configure({accel_estimated_, accel_scale_estimated_, accel_misalignment_estimated_, mag_estimated_,
                    options.mag_model == MagModel::soft_iron},
                   settings_.gravity_mps2, settings_.gravity_norm_floor_mps2, settings_.initial_accel_scale_sigma,
@@ -74,10 +78,12 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
         const double s = accel.scale_sigma[i];
         t.P(kRefAt + RefModel::kAccelScaleAt + i, kRefAt + RefModel::kAccelScaleAt + i) = s * s;
       }
-      if (mag_estimated_) {
-        t.ref[RefModel::kHardIronAt + i] = mag.hard_iron_uT[i];
-        const double s = mag.hard_iron_sigma_uT[i];
-        t.P(kRefAt + RefModel::kHardIronAt + i, kRefAt + RefModel::kHardIronAt + i) = s * s;
+      if constexpr (kCarriesHardIron) {
+        if (mag_estimated_) {
+          t.ref[RefModel::kHardIronAt + i] = mag.hard_iron_uT[i];
+          const double s = mag.hard_iron_sigma_uT[i];
+          t.P(kRefAt + RefModel::kHardIronAt + i, kRefAt + RefModel::kHardIronAt + i) = s * s;
+        }
       }
     }
     if constexpr (kRefParams == RefModel::kParams) {
@@ -92,8 +98,8 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
     }
   }
   // the fits start from the same prior; one that already knows the errors needs no fit first
-  fits_.reset(accel, mag);
-  if constexpr (kRefParams > 0) {
+  fits_.reset(accel, mag, prior_found_);
+  if constexpr (kCarriesHardIron) {
     // a prior whose soft iron is known: the tracks carry the hard iron of corrected readings
     if (fits_.corrects_soft_iron()) {
       const int at = kRefAt + RefModel::kHardIronAt;
@@ -128,7 +134,7 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::estimate_accel_scale_too() {
-  if constexpr (kRefParams > 0) {
+  if constexpr (kCarriesAccel) {
     spdlog::warn(
         "robust filter: the accelerometer's rests do not fit its offsets alone (χ² per pose {:.1f}); "
         "estimating its scale factors too (filter.accel_model \"scale_bias\")",
@@ -148,9 +154,12 @@ void RobustCalibrator<kParams, kRefParams>::estimate_accel_scale_too() {
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
-  // back to the models the user chose (a fit may have found more errors than those)
-  accel_scale_estimated_ =
-      options_.accel_model == AccelModel::scale_bias || options_.accel_model == AccelModel::full;
+  // back to the models the user chose (a fit may have found more errors than those), and those
+  // a fit had found when the prior was saved
+  prior_found_.accel_scale = options_.accel_model == AccelModel::bias && prior.accel_model == AccelModel::scale_bias;
+  prior_found_.soft_iron = options_.mag_model == MagModel::hard_iron && prior.mag_model == MagModel::soft_iron;
+  accel_scale_estimated_ = options_.accel_model == AccelModel::scale_bias ||
+                           options_.accel_model == AccelModel::full || prior_found_.accel_scale;
   double misalignment_sigma = settings_.initial_misalignment_sigma;
   if (prior.model == GyroModel::full && prior.matrix_sigma.maxCoeff() > 0.0)
     misalignment_sigma = prior.matrix_sigma.maxCoeff();
@@ -278,7 +287,7 @@ void RobustCalibrator<kParams, kRefParams>::observe_hard_iron(const Eigen::Vecto
   }
   // The fit's estimate and covariance become the tracks' prior of h: the field has not served
   // as a reference so far, so h is uncorrelated with everything else there (eq. 5.3).
-  if constexpr (kRefParams > 0) {
+  if constexpr (kCarriesHardIron) {
     for (Track* track : {&static_, &bootstrap_}) {
       track->ref.template segment<3>(RefModel::kHardIronAt) = fits_.handed_hard_iron_uT();
       const int at = kRefAt + RefModel::kHardIronAt;
@@ -377,7 +386,7 @@ double RobustCalibrator<kParams, kRefParams>::gravity_slack_mps2() const {
 
 template <int kParams, int kRefParams>
 double RobustCalibrator<kParams, kRefParams>::field_norm_slack_uT() const {
-  if constexpr (kRefParams == 0) {
+  if constexpr (!kCarriesHardIron) {
     return 0.0;
   } else {
     if (!mag_estimated_) return 0.0;
@@ -826,10 +835,10 @@ void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track
   c.mag_model = !mag_estimated_ ? MagModel::none
                                  : (fits_.estimates_soft_iron() ? MagModel::soft_iron : options_.mag_model);
   const SettleRule rule{robust::kObservableFraction};
-  // covariance and σ of r's components (never called without r: its models are none then)
+  // covariance and σ of r's components (zero for those the tracks do not carry: not estimated)
   const auto cov_of = [&]([[maybe_unused]] int at, [[maybe_unused]] int other) {
     if constexpr (kRefParams == 0) return 0.0;
-    else return track.P(kRefAt + at, kRefAt + other);
+    else return at < kRefParams && other < kRefParams ? track.P(kRefAt + at, kRefAt + other) : 0.0;
   };
   const auto sigma_of = [&](int at) { return std::sqrt(std::max(cov_of(at, at), 0.0)); };
   // the pose fit's estimate and σ until it hands over (§7)

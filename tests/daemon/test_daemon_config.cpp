@@ -106,7 +106,7 @@ TEST(DaemonConfig, AccelAndMagModelsAndTheirSettingsAreRead) {
 
   // AND without them the defaults of FilterOptions apply and are printed
   const json defaults = to_json(parse_daemon_config(minimal()));
-  EXPECT_EQ(defaults["filter"]["accel_model"], "none");
+  EXPECT_EQ(defaults["filter"]["accel_model"], "bias");
   EXPECT_EQ(defaults["filter"]["mag_model"], "none");
   EXPECT_EQ(defaults["filter"]["robust"]["initial_hard_iron_sigma_uT"],
             filter::RobustSettings{}.initial_hard_iron_sigma_uT);

@@ -24,6 +24,7 @@ filter::Calibration calibration() {
   c.scale_sigma << 1e-3, 2e-3, 3e-3;
   c.bias_sigma_radps << 1e-4, 2e-4, 3e-4;
   c.observable = {true, true, false};
+  c.accel_model = device().filter.accel_model;  // as the device's filter reports it
   c.samples = 1000;
   return c;
 }
@@ -86,11 +87,47 @@ TEST(StateFile, AccelAndMagRoundTripWithTheirCovarianceInflated) {
   // AND a device configured with other sensor models sets the file aside
   save_state_file(path, sensors, c);
   DeviceConfig gyro_only = device();
+  gyro_only.filter.accel_model = filter::AccelModel::none;
   EXPECT_EQ(load_state_file(path, gyro_only, 4.0).outcome, LoadedState::Outcome::set_aside);
   save_state_file(path, sensors, c);
   DeviceConfig soft = sensors;
   soft.filter.mag_model = filter::MagModel::soft_iron;
   EXPECT_EQ(load_state_file(path, soft, 4.0).outcome, LoadedState::Outcome::set_aside);
+}
+
+TEST(StateFile, AModelTheFilterGrewItselfIsKept) {
+  // GIVEN a device configured with the accelerometer's offsets and the hard iron, whose fits
+  // found the accelerometer's scale factors and the soft iron too
+  test_support::TempDir dir;
+  const auto path = state_file_path(dir.file(""), "imu0");
+  DeviceConfig sensors = device();
+  sensors.filter.accel_model = filter::AccelModel::bias;
+  sensors.filter.mag_model = filter::MagModel::hard_iron;
+  filter::Calibration c = calibration();
+  c.accel_model = filter::AccelModel::scale_bias;
+  c.accel.matrix.diagonal() << 1.02, 0.99, 1.015;
+  c.accel.scale_sigma << 1e-3, 1e-3, 1e-3;
+  c.mag_model = filter::MagModel::soft_iron;
+  c.mag.soft_iron << 1.05, 0.02, 0.0, 0.02, 0.97, 0.01, 0.0, 0.01, 0.98;
+  c.mag.soft_iron_sigma.setConstant(2e-3);
+  c.mag.field_uT = 50.0;
+
+  // WHEN saved and loaded under the same configuration
+  save_state_file(path, sensors, c);
+  const LoadedState loaded = load_state_file(path, sensors, 4.0);
+
+  // THEN the grown models come back with it
+  ASSERT_EQ(loaded.outcome, LoadedState::Outcome::loaded) << loaded.message;
+  EXPECT_EQ(loaded.prior->accel_model, filter::AccelModel::scale_bias);
+  EXPECT_EQ(loaded.prior->mag_model, filter::MagModel::soft_iron);
+  EXPECT_NEAR(loaded.prior->accel.matrix(0, 0), 1.02, 1e-15);
+  EXPECT_NEAR(loaded.prior->mag.soft_iron(0, 1), 0.02, 1e-15);
+
+  // AND a configuration that asks for less than the state holds still sets it aside
+  save_state_file(path, sensors, c);
+  DeviceConfig less = sensors;
+  less.filter.mag_model = filter::MagModel::none;
+  EXPECT_EQ(load_state_file(path, less, 4.0).outcome, LoadedState::Outcome::set_aside);
 }
 
 TEST(StateFile, AbsentFileIsNoPrior) {

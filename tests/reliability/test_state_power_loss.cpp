@@ -28,6 +28,7 @@ filter::Calibration calibration(std::uint64_t k) {
   filter::Calibration c;
   c.device = "imu0";
   c.samples = k;
+  c.accel_model = device().filter.accel_model;  // as the device's filter reports it
   c.matrix.diagonal() << 1.0 + 1e-6 * static_cast<double>(k), 1.0, 1.0;
   return c;
 }

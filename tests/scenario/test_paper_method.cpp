@@ -1,4 +1,4 @@
-// The paper's method reproduced on the paper's experiment (DKF.md §5).
+// The paper's method (docs/paper_method.md) reproduced on the paper's experiment.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,11 +14,12 @@ filter::FilterOptions paper_options(filter::GyroModel model) {
   filter::FilterOptions options;
   options.method = filter::Method::paper;
   options.model = model;
+  options.accel_model = filter::default_accel_model(filter::Method::paper);
   return options;
 }
 
 sim::SimConfig paper_experiment(std::uint64_t seed) {
-  sim::SimConfig config;  // 200 Hz, 3 ± pairs per axis of 10 s, 400 s, DKF.md §6 noise
+  sim::SimConfig config;  // 200 Hz, 3 ± pairs per axis of 10 s, 400 s, the paper's noise
   config.seed = seed;
   config.scale = {1.05, 0.95, 1.10};
   config.bias_radps = {0.02, -0.03, 0.015};

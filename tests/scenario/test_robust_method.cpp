@@ -65,17 +65,40 @@ TEST(robust_method, reported_sigmas_match_the_real_errors) {
   EXPECT_LE(rms, 2.0);
 }
 
+// ±10 % sensitivity and ±5 deg/s zero-rate offset, every corner sign
+sim::SimConfig datasheet_corner(int corner) {
+  sim::SimConfig config;
+  config.seed = 40 + static_cast<std::uint64_t>(corner);
+  const double s = corner == 0 ? 1.0 : -1.0;
+  config.scale = {1.0 + 0.1 * s, 1.0 - 0.1 * s, 1.0 + 0.1 * s};
+  config.bias_radps = {0.0873 * s, -0.0873 * s, -0.0873 * s};
+  return config;
+}
+
 TEST(robust_method, converges_from_the_extremes_of_the_datasheet_range) {
-  // ±10 % sensitivity and ±5 deg/s zero-rate offset, every corner sign
+  // GIVEN an accelerometer known to be calibrated (the gyro alone estimated)
+  filter::FilterOptions options = robust();
+  options.accel_model = filter::AccelModel::none;
   for (int corner = 0; corner < 2; ++corner) {
-    sim::SimConfig config;
-    config.seed = 40 + corner;
-    const double s = corner == 0 ? 1.0 : -1.0;
-    config.scale = {1.0 + 0.1 * s, 1.0 - 0.1 * s, 1.0 + 0.1 * s};
-    config.bias_radps = {0.0873 * s, -0.0873 * s, -0.0873 * s};
-    const auto r = run_scenario(config, robust());
+    const auto r = run_scenario(datasheet_corner(corner), options);
     EXPECT_LE(r.scale_error().cwiseAbs().maxCoeff(), 5e-4) << "corner " << corner;
     EXPECT_LE(r.bias_error_radps().cwiseAbs().maxCoeff(), 2e-4) << "corner " << corner;
+  }
+}
+
+TEST(robust_method, the_default_models_converge_from_the_extremes_within_their_sigmas) {
+  // GIVEN the default models: the accelerometer's offsets estimated too. The paper's
+  // experiment rests in three orientations, too few to separate them: they stay considered,
+  // and the gyro's σ carries them (about 1.3× those of the gyro alone).
+  for (int corner = 0; corner < 2; ++corner) {
+    const auto r = run_scenario(datasheet_corner(corner), robust());
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LE(std::abs(r.scale_error()[i]), std::min(1e-3, 3.0 * r.calibration.scale_sigma[i]))
+          << "corner " << corner << " axis " << i;
+      EXPECT_LE(std::abs(r.bias_error_radps()[i]), std::min(2e-4, 3.0 * r.calibration.bias_sigma_radps[i]))
+          << "corner " << corner << " axis " << i;
+    }
+    EXPECT_EQ(r.calibration.accel_model, filter::AccelModel::bias) << "corner " << corner;
   }
 }
 

@@ -208,3 +208,35 @@ TEST(reference_error_fits, a_hard_iron_model_on_an_ellipsoid_finds_the_soft_iron
   EXPECT_FALSE(fits.estimates_soft_iron());
   EXPECT_FALSE(fits.soft_iron_found());
 }
+
+TEST(reference_error_fits, a_prior_saved_after_the_scale_and_soft_iron_were_found_brings_them) {
+  // GIVEN the offset and hard-iron models, and a loaded state whose fits had found the
+  // accelerometer's scale factors and the soft iron, both known well
+  ReferenceErrorFits fits;
+  fits.configure({true, false, false, true, false}, kFitsGravity_mps2, 2e-3, 0.03, 60.0, 0.1);
+  AccelCalibration accel;
+  accel.matrix.diagonal() << 1.02, 0.99, 1.015;
+  accel.bias_sigma_mps2.setConstant(1e-3);
+  accel.scale_sigma.setConstant(1e-4);
+  MagCalibration mag;
+  mag.soft_iron << 1.05, 0.02, 0.0, 0.02, 0.97, 0.01, 0.0, 0.01, 0.98;
+  mag.soft_iron_sigma.setConstant(1e-3);
+  mag.hard_iron_sigma_uT.setConstant(0.1);
+  mag.field_uT = 50.0;
+  // WHEN reset from it
+  fits.reset(accel, mag, {.accel_scale = true, .soft_iron = true});
+  // THEN both are estimated from the start, count as found, and are handed over at once with
+  // the saved values
+  EXPECT_TRUE(fits.estimates_accel_scale());
+  EXPECT_TRUE(fits.accel_scale_found());
+  EXPECT_TRUE(fits.estimates_soft_iron());
+  EXPECT_TRUE(fits.soft_iron_found());
+  EXPECT_TRUE(fits.accel_handed_over());
+  EXPECT_TRUE(fits.hard_iron_handed_over());
+  EXPECT_TRUE(fits.soft_iron() == mag.soft_iron);
+  // AND a reset from a prior without them goes back to the configured models
+  fits.reset(AccelCalibration{}, MagCalibration{});
+  EXPECT_FALSE(fits.estimates_accel_scale());
+  EXPECT_FALSE(fits.estimates_soft_iron());
+  EXPECT_FALSE(fits.accel_scale_found());
+}

@@ -53,6 +53,7 @@ void filter_step(benchmark::State& state, imucal::filter::Method method,
   imucal::filter::FilterOptions options;
   options.method = method;
   options.model = model;
+  options.accel_model = imucal::filter::AccelModel::none;  // the gyro alone
   run_steps(state, options);
 }
 
@@ -91,6 +92,9 @@ BENCHMARK_CAPTURE(whole_imu_step, robust_scale_bias_accel_scale_bias_hard_iron,
                   imucal::filter::MagModel::hard_iron);
 BENCHMARK_CAPTURE(whole_imu_step, robust_full_accel_full_hard_iron, GyroModel::full,
                   imucal::filter::AccelModel::full, imucal::filter::MagModel::hard_iron);
+// the accelerometer's offsets alone
+BENCHMARK_CAPTURE(whole_imu_step, robust_scale_bias_accel_bias, GyroModel::scale_bias,
+                  imucal::filter::AccelModel::bias, imucal::filter::MagModel::none);
 // the hard iron alone: its sphere fit, and the ellipsoid fit that judges it throughout
 BENCHMARK_CAPTURE(whole_imu_step, robust_scale_bias_hard_iron, GyroModel::scale_bias,
                   imucal::filter::AccelModel::none, imucal::filter::MagModel::hard_iron);

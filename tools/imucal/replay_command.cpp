@@ -113,7 +113,10 @@ ReplayArgs parse_args(int argc, char** argv) {
       throw ConfigError("--filter: expected a JSON object (the configuration's \"filter\")");
     a.filter = filter::parse_filter_options(object, a.filter, "--filter");
   }
+  const filter::Method method_before = a.filter.method;
   choose(parsed, "--method", filter::parse_method, a.filter.method, "robust or paper");
+  if (a.filter.method != method_before)  // the method's own accelerometer model, unless chosen below
+    a.filter.accel_model = filter::default_accel_model(a.filter.method);
   choose(parsed, "--model", filter::parse_model, a.filter.model, "scale, scale_bias or full");
   choose(parsed, "--reference", filter::parse_reference, a.filter.reference, "attitude or accel");
   choose(parsed, "--accel-model", filter::parse_accel_model, a.filter.accel_model,

@@ -49,7 +49,7 @@ struct TrackNoise {
 };
 
 // kRef: 0 when no reference error is estimated (the state is then [δφ, δθ] only), else the
-// leading kRef components of ReferenceErrorModel's r (kDiagonalParams or kParams).
+// leading kRef components of ReferenceErrorModel's r (kAccelParams, kDiagonalParams or kParams).
 template <int kParams, int kRef>
 struct AttitudeTrack {
   static constexpr int kAttitude = 0;  // δφ, rad, body frame at the stretch's end

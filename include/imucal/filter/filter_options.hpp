@@ -89,11 +89,19 @@ struct ModelConflict {
 };
 std::optional<ModelConflict> find_model_conflict(const FilterOptions& options);
 
+// The accelerometer model a method estimates unless told otherwise. The robust method estimates
+// the offsets, which every uncalibrated accelerometer has and which bias the gyro's scale
+// factors through the rests' gravity directions; it finds the scale factors too when the
+// rests show them. The paper method estimates the gyro only.
+constexpr AccelModel default_accel_model(Method method) {
+  return method == Method::paper ? AccelModel::none : AccelModel::bias;
+}
+
 struct FilterOptions {
   Method method = Method::robust;
   GyroModel model = GyroModel::scale_bias;
   Reference reference = Reference::attitude;
-  AccelModel accel_model = AccelModel::none;
+  AccelModel accel_model = default_accel_model(Method::robust);
   MagModel mag_model = MagModel::none;
   PaperSettings paper{};
   RobustSettings robust{};

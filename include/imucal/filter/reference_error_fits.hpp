@@ -35,8 +35,15 @@ class ReferenceErrorFits {
                  double initial_accel_scale_sigma, double initial_hard_iron_sigma_uT,
                  double initial_soft_iron_sigma);
   // Starts again from a prior: its accelerometer and magnetometer errors with their σ. A prior
-  // that already knows them well enough (a loaded state) counts as handed over.
-  void reset(const AccelCalibration& accel, const MagCalibration& mag);
+  // that already knows them well enough (a loaded state) counts as handed over. A prior saved
+  // after the fits found the accelerometer's scale or the soft iron (prior_found) brings them:
+  // they are estimated from the start, and count as found.
+  struct Found {
+    bool accel_scale = false;
+    bool soft_iron = false;
+  };
+  void reset(const AccelCalibration& accel, const MagCalibration& mag, Found prior_found);
+  void reset(const AccelCalibration& accel, const MagCalibration& mag);  // nothing found
 
   // What a static fix changed: nothing, the pose fit handed over now, or the offsets alone
   // did not fit the poses, so that the scale factors are estimated from now on (eq. 4.10)

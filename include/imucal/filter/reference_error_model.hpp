@@ -5,9 +5,11 @@
 //   r[6..8]   h,  µT    magnetometer hard-iron offset          [0,   1+ka1, ma2],
 //   r[9..11]  ma, 1     accelerometer misalignment             [0,   0,   1+ka2]]
 // so that the specific force is f = Sa⁻¹·(ā − ba) (eq. 4.1) and the field m = m̄ − h (eq. 4.2).
+// A track carries a leading part of r: the accelerometer's offset and scale alone
+// (kAccelParams), those with the hard iron (kDiagonalParams), or all of it.
 // Sa is upper triangular: the norms at rest cannot see a rotation of the accelerometer, so the
 // body frame is defined by it (eq. 4.6). A track that never estimates the misalignment keeps
-// only the first kDiagonalParams components. A component the user does not estimate keeps zero
+// at most the first kDiagonalParams components. A component the user does not estimate keeps zero
 // variance and never moves.
 #pragma once
 
@@ -18,6 +20,7 @@ namespace imucal::filter {
 struct ReferenceErrorModel {
   static constexpr int kParams = 12;
   static constexpr int kDiagonalParams = 9;  // without the misalignment
+  static constexpr int kAccelParams = 6;     // the accelerometer's offset and scale only
   static constexpr int kAccelBiasAt = 0;
   static constexpr int kAccelScaleAt = 3;
   static constexpr int kHardIronAt = 6;

@@ -41,12 +41,14 @@ namespace imucal::filter {
 
 // kRefParams: the leading components of ReferenceErrorModel's r the tracks carry: 0 when
 // neither the accelerometer's nor the magnetometer's errors are estimated (a gyro-only filter
-// pays nothing), kDiagonalParams, or all kParams with the accelerometer's misalignment
+// pays nothing), kAccelParams when only the accelerometer's offset and scale are,
+// kDiagonalParams with the hard iron, or all kParams with the accelerometer's misalignment
 // (make_calibrator chooses).
 template <int kParams, int kRefParams>
 class RobustCalibrator final : public Calibrator {
  public:
-  static_assert(kRefParams == 0 || kRefParams == ReferenceErrorModel::kDiagonalParams ||
+  static_assert(kRefParams == 0 || kRefParams == ReferenceErrorModel::kAccelParams ||
+                kRefParams == ReferenceErrorModel::kDiagonalParams ||
                 kRefParams == ReferenceErrorModel::kParams);
   using Track = AttitudeTrack<kParams, kRefParams>;
   static constexpr int kState = Track::kState;
@@ -64,6 +66,9 @@ class RobustCalibrator final : public Calibrator {
  private:
   using RefModel = ReferenceErrorModel;
   using RefParams = typename Track::RefParams;
+  // the tracks carry the accelerometer's errors / the hard iron too
+  static constexpr bool kCarriesAccel = kRefParams >= RefModel::kAccelParams;
+  static constexpr bool kCarriesHardIron = kRefParams >= RefModel::kDiagonalParams;
   // the track's r as the full vector of ReferenceErrorModel (zero when none is estimated)
   static RefModel::Params full_ref(const RefParams& r) {
     RefModel::Params full = RefModel::Params::Zero();
@@ -151,6 +156,7 @@ class RobustCalibrator final : public Calibrator {
   bool accel_scale_estimated_ = false;
   bool accel_misalignment_estimated_ = false;
   bool mag_estimated_ = false;
+  ReferenceErrorFits::Found prior_found_;  // what the last prior's fits had found beyond the models
   ReferenceErrorFits fits_;  // until they hand over, the accelerometer's and hard iron's own fits
 
   MotionSegmenter segmenter_;
