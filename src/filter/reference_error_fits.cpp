@@ -39,6 +39,7 @@ void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibrati
 void ReferenceErrorFits::reset(const AccelCalibration& accel, const MagCalibration& mag, Found prior_found) {
   models_ = configured_models_;
   accel_scale_found_ = models_.accel && !models_.accel_scale && prior_found.accel_scale;
+  offsets_alone_misfit_ = 0.0;
   soft_iron_found_ = models_.mag && !models_.soft_iron && prior_found.soft_iron;
   models_.accel_scale = models_.accel_scale || accel_scale_found_;
   models_.soft_iron = models_.soft_iron || soft_iron_found_;
@@ -102,6 +103,7 @@ ReferenceErrorFits::PoseEvent ReferenceErrorFits::observe_static_accel(const Eig
     if (models_.accel_scale) return PoseEvent::none;
     models_.accel_scale = true;
     accel_scale_found_ = true;
+    offsets_alone_misfit_ = accel_fit_.normalised_residual();
     for (int i = 0; i < 3; ++i) accel_fit_.release(Ref::kAccelScaleAt + i, initial_accel_scale_sigma_);
     return PoseEvent::scale_found;
   }

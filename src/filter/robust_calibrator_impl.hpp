@@ -138,7 +138,7 @@ void RobustCalibrator<kParams, kRefParams>::estimate_accel_scale_too() {
     spdlog::warn(
         "robust filter: the accelerometer's rests do not fit its offsets alone (χ² per pose {:.1f}); "
         "estimating its scale factors too (filter.accel_model \"scale_bias\")",
-        fits_.accel_fit().normalised_residual());
+        fits_.offsets_alone_misfit());
     // the tracks took the scale as exact so far: they start again, its prior σ now in the prior
     accel_scale_estimated_ = true;
     const double var = settings_.initial_accel_scale_sigma * settings_.initial_accel_scale_sigma;

@@ -206,6 +206,26 @@ TEST(reference_errors, tumble_without_magnetometer_is_honest_on_every_axis) {
   EXPECT_GE(observable, 18);
 }
 
+// The same without a magnetometer, as a user runs it: the default models and allowances.
+TEST(reference_errors, tumble_without_magnetometer_with_the_defaults_is_honest) {
+  // GIVEN the tumble with uncalibrated sensors, gravity the only reference, the default models
+  filter::FilterOptions options;
+  options.reference = filter::Reference::accel;
+  std::printf("tumble, --reference accel, default models and allowances, 8 seeds\n");
+  std::vector<ScenarioResult> results;
+  const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, options, &results);
+  // THEN every parameter is within 3σ: no first comparison settles in a wrong basin (eq. 3.10;
+  // without it seed 7's x scale ended at −5.15 for a truth of 0.94)
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k].n == 0) continue;
+    EXPECT_LE(t[k].worst_z, 3.0) << kinds()[k].name;
+  }
+  // AND its observable axes meet the bars
+  for (const auto& r : results)
+    for (int i = 0; i < 3; ++i)
+      if (r.calibration.observable[i]) EXPECT_LE(std::abs(r.scale_error()[i]), 1e-3) << "axis " << i;
+}
+
 // The paper's experiment rests in three orientations only: three gravity directions cannot
 // separate six accelerometer parameters. The filter must say so, and keep every σ honest.
 TEST(reference_errors, paper_experiment_reports_the_accelerometer_unobservable) {
@@ -246,8 +266,26 @@ TEST(reference_errors, paper_experiment_with_hard_iron_meets_the_bar) {
 // sigmas: the reason the reference errors are estimated.
 TEST(reference_errors, taken_as_perfect_they_would_mislead) {
   std::printf("tumble, references taken as perfect, 8 seeds\n");
-  const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, filter::FilterOptions{});
+  filter::FilterOptions options;
+  options.accel_model = filter::AccelModel::none;
+  const std::vector<Tally> t = run_seeds(sim::Scenario::tumble, options);
   EXPECT_GT(t[0].worst_z, 5.0);
+}
+
+// The default models on the same sensors: the accelerometer's offsets estimated (its scale
+// factors found), the magnetometer's hard iron not. Where the field with its hard iron misleads,
+// the axis must not be reported observable.
+TEST(reference_errors, the_defaults_on_uncalibrated_references_never_report_a_wrong_axis) {
+  std::printf("tumble, default models, 8 seeds\n");
+  std::vector<ScenarioResult> results;
+  run_seeds(sim::Scenario::tumble, filter::FilterOptions{}, &results);
+  for (std::size_t j = 0; j < results.size(); ++j) {
+    const auto& r = results[j];
+    for (int i = 0; i < 3; ++i) {
+      if (!r.calibration.observable[i]) continue;
+      EXPECT_LE(std::abs(r.scale_error()[i]), 3.0 * r.calibration.scale_sigma[i]) << "seed " << j + 1;
+    }
+  }
 }
 
 // A gyro offset that wanders (a random walk of 1e-4 rad/s/√s, the rate configured in the filter

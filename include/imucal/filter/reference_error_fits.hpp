@@ -94,6 +94,8 @@ class ReferenceErrorFits {
   // did not fit the poses (eq. 4.10)
   bool estimates_accel_scale() const { return models_.accel_scale; }
   bool accel_scale_found() const { return accel_scale_found_; }
+  // χ² per pose of the offsets alone when the scale factors were found (eq. 4.10)
+  double offsets_alone_misfit() const { return offsets_alone_misfit_; }
   bool soft_iron_found() const { return soft_iron_found_; }
   // the variance a direction of the corrected field keeps from Sm's σ (rad², worst entry)
   double soft_iron_direction_var() const {
@@ -108,6 +110,7 @@ class ReferenceErrorFits {
   Models models_;
   bool soft_iron_found_ = false;
   bool accel_scale_found_ = false;
+  double offsets_alone_misfit_ = 0.0;
   double initial_accel_scale_sigma_ = 0.03;
   double gravity_mps2_ = 9.80665;
   double gravity_norm_floor_mps2_ = 2e-3;

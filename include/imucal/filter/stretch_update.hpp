@@ -6,6 +6,7 @@
 // when the update is refused.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
@@ -21,7 +22,8 @@ namespace imucal::filter {
 
 enum class StretchUpdateResult {
   accepted,
-  gated,     // the first iterate's NIS exceeded the gate: nothing changed
+  gated,     // the first iterate's NIS, or the converged iterate's distance from the prior
+             // (eq. 3.10), exceeded the gate: nothing changed
   singular,  // the innovation covariance was not positive definite: nothing changed
 };
 
@@ -173,6 +175,17 @@ StretchUpdateResult iterated_stretch_update(AttitudeTrack<kParams, kRef>& track,
         (next - xi).cwiseProduct(inverse_prior_sigma).cwiseAbs().maxCoeff();
     xi = next;
     if (iteration > 0 && step_in_sigmas < robust::kConvergedStep_sigma) break;
+  }
+  // eq. 3.10: the converged θ, as far from the track's prior as the fixes can justify. A linear
+  // update moves it by Δθᵀ P_θ⁻¹ Δθ ≤ NIS; an iterate that went much further settled in another
+  // basin of a stretch too long for what θ is known to (the attitude wrapped past π).
+  {
+    const Eigen::LLT<Covariance<kParams>> prior_theta(P0.template block<kParams, kParams>(3, 3));
+    if (prior_theta.info() == Eigen::Success) {
+      const Params shift = xi.template segment<kParams>(3);
+      const double distance = shift.dot(prior_theta.solve(shift));
+      if (!(distance <= options.chi2_gate * (kFixes + 0.5 * kNorms))) return StretchUpdateResult::gated;
+    }
   }
   // geometry at the converged iterate
   const Params theta_new = track.theta + xi.template segment<kParams>(3);
