@@ -113,18 +113,21 @@ StretchUpdateResult iterated_stretch_update(AttitudeTrack<kParams, kRef>& track,
     for (int k = 0; k < kFixes; ++k) {
       // eq. 3.5: u = Exp(−δφ_end)·R_endᵀ v ≈ û + [û]× δφ_end, δφ_end = ΔRᵀ δφ0 + J δθ + n
       const DirectionFix& fix = fixes[k];
+      // a field fix depends on r through the hard iron only: without it in r, its row stays 0
+      const bool fix_with_ref =
+          with_ref && (fix.sensor == ReferenceSensor::accel || kRef > RefModel::kHardIronAt);
       RefModel::Jacobian dv, dx;
       const Eigen::Vector3d v =
-          reference_direction(*fix.reference, fix.sensor, r_i, with_ref ? &dv : nullptr);
+          reference_direction(*fix.reference, fix.sensor, r_i, fix_with_ref ? &dv : nullptr);
       const Eigen::Vector3d x =
-          fix.rotation * corrected_reading(fix.sensor, r_i, fix.reading, with_ref ? &dx : nullptr);
+          fix.rotation * corrected_reading(fix.sensor, r_i, fix.reading, fix_with_ref ? &dx : nullptr);
       const Eigen::Vector3d measured = x.normalized();
       const Eigen::Vector3d predicted = R_end.transpose() * v;
       const Eigen::Matrix3d skew = so3::skew(predicted);
       H.template block<3, 3>(3 * k, 0) = skew * pre.delta_R.transpose();
       H.template block<3, kParams>(3 * k, 3) = skew * jacobian;
       if constexpr (kRef > 0) {
-        if (with_ref) {  // eq. 3.6: both the reading and its reference move with r
+        if (fix_with_ref) {  // eq. 3.6: both the reading and its reference move with r
           H.template block<3, kRef>(3 * k, kRefAt) =
               (R_end.transpose() * dv - RefModel::direction_jacobian(x, fix.rotation * dx))
                   .template leftCols<kRef>();
