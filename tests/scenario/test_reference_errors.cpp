@@ -221,9 +221,13 @@ TEST(reference_errors, tumble_without_magnetometer_with_the_defaults_is_honest) 
     EXPECT_LE(t[k].worst_z, 3.0) << kinds()[k].name;
   }
   // AND its observable axes meet the bars
-  for (const auto& r : results)
-    for (int i = 0; i < 3; ++i)
-      if (r.calibration.observable[i]) EXPECT_LE(std::abs(r.scale_error()[i]), 1e-3) << "axis " << i;
+  for (const auto& r : results) {
+    for (int i = 0; i < 3; ++i) {
+      if (r.calibration.observable[i]) {
+        EXPECT_LE(std::abs(r.scale_error()[i]), 1e-3) << "axis " << i;
+      }
+    }
+  }
 }
 
 // The paper's experiment rests in three orientations only: three gravity directions cannot
