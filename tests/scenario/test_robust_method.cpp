@@ -88,8 +88,9 @@ TEST(robust_method, converges_from_the_extremes_of_the_datasheet_range) {
 
 TEST(robust_method, the_default_models_converge_from_the_extremes_within_their_sigmas) {
   // GIVEN the default models: the accelerometer's offsets estimated too. The paper's
-  // experiment rests in three orientations, too few to separate them: they stay considered,
-  // and the gyro's σ carries them (about 1.3× those of the gyro alone).
+  // experiment rests in three orientations: the pose fit solves the offsets, but has no pose
+  // left to test its model, so it never hands them over. The gyro's comparisons consider them,
+  // and its σ carry them: 1.25–1.6× those of the gyro alone on the paper experiment, seed 1.
   for (int corner = 0; corner < 2; ++corner) {
     const auto r = run_scenario(datasheet_corner(corner), robust());
     for (int i = 0; i < 3; ++i) {
