@@ -31,13 +31,10 @@ std::string why_mismatched(const nlohmann::json& document, const DeviceConfig& d
   if (stored.method != device.filter.method) return "it was saved by another method";
   if (stored.model != device.filter.model) return "it was saved with another model";
   // a model the filter grew itself (the scale factors, the soft iron found) belongs to the state
-  const bool accel_grown = device.filter.accel_model == filter::AccelModel::bias &&
-                           stored.accel_model == filter::AccelModel::scale_bias;
-  const bool mag_grown = device.filter.mag_model == filter::MagModel::hard_iron &&
-                         stored.mag_model == filter::MagModel::soft_iron;
-  if (stored.accel_model != device.filter.accel_model && !accel_grown)
+  if (stored.accel_model != device.filter.accel_model &&
+      !filter::grown_from(device.filter.accel_model, stored.accel_model))
     return "it was saved with another accelerometer model";
-  if (stored.mag_model != device.filter.mag_model && !mag_grown)
+  if (stored.mag_model != device.filter.mag_model && !filter::grown_from(device.filter.mag_model, stored.mag_model))
     return "it was saved with another magnetometer model";
   return "";
 }

@@ -156,8 +156,8 @@ template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
   // back to the models the user chose (a fit may have found more errors than those), and those
   // a fit had found when the prior was saved
-  prior_found_.accel_scale = options_.accel_model == AccelModel::bias && prior.accel_model == AccelModel::scale_bias;
-  prior_found_.soft_iron = options_.mag_model == MagModel::hard_iron && prior.mag_model == MagModel::soft_iron;
+  prior_found_.accel_scale = grown_from(options_.accel_model, prior.accel_model);
+  prior_found_.soft_iron = grown_from(options_.mag_model, prior.mag_model);
   accel_scale_estimated_ = options_.accel_model == AccelModel::scale_bias ||
                            options_.accel_model == AccelModel::full || prior_found_.accel_scale;
   double misalignment_sigma = settings_.initial_misalignment_sigma;

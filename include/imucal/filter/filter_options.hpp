@@ -97,6 +97,16 @@ constexpr AccelModel default_accel_model(Method method) {
   return method == Method::paper ? AccelModel::none : AccelModel::bias;
 }
 
+// The model a calibration reports when the filter grew the configured one itself: the scale
+// factors found under the offsets' model, the soft iron found under the hard iron's (eq. 4.10,
+// 5.7). A saved state with such a model belongs to that configuration.
+constexpr bool grown_from(AccelModel configured, AccelModel reported) {
+  return configured == AccelModel::bias && reported == AccelModel::scale_bias;
+}
+constexpr bool grown_from(MagModel configured, MagModel reported) {
+  return configured == MagModel::hard_iron && reported == MagModel::soft_iron;
+}
+
 struct FilterOptions {
   Method method = Method::robust;
   GyroModel model = GyroModel::scale_bias;
