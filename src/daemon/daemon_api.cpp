@@ -30,6 +30,7 @@ nlohmann::json sample_notification(const std::string& device, const DeviceSnapsh
     out["acc_calibrated_mps2"] = {a->x(), a->y(), a->z()};
   if (raw.has_mag()) out["mag_uT"] = vec(raw.mag_uT);
   if (const auto& m = s.mag_calibrated_uT) out["mag_calibrated_uT"] = {m->x(), m->y(), m->z()};
+  if (raw.has_temperature()) out["temperature_degC"] = raw.temperature_degC;
   return out;
 }
 

@@ -58,6 +58,8 @@ struct Role {
   bool time_ns;
 };
 
+constexpr int kTemperatureSlot = 10;  // CsvColumnMap's slot after the three sensors
+
 constexpr std::string_view kBom = "\xEF\xBB\xBF";
 
 constexpr bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -110,6 +112,7 @@ int axis_index(char c) {
 std::optional<Role> recognise(std::string_view name) {
   if (name == "time_s" || name == "time (s)") return Role{0, 1.0, false};
   if (name == "time_ns" || name == "time (ns)") return Role{0, 1.0, true};
+  if (name == "temperature_degc") return Role{kTemperatureSlot, 1.0, false};
 
   for (const SensorNames& sensor : kSensors) {
     // Contract style: gyr_x_radps
@@ -383,6 +386,12 @@ bool CsvColumnMap::parse_row(std::string_view line, ImuSample& out, std::string&
   copy(out.gyro_radps, ImuSample::kGyro, 1);
   copy(out.accel_mps2, ImuSample::kAccel, 4);
   copy(out.mag_uT, ImuSample::kMag, 7);
+  // a temperature alone is no sample: it rides with the sensors of its row
+  out.temperature_degC = 0.0;
+  if ((filled & (1u << kTemperatureSlot)) != 0 && present != 0) {
+    out.temperature_degC = value[kTemperatureSlot];
+    out.present |= ImuSample::kTemperature;
+  }
   return true;
 }
 

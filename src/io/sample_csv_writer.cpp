@@ -42,14 +42,16 @@ std::string base_name_of(const std::string& path) {
 
 }  // namespace
 
-SampleCsvWriter::SampleCsvWriter(std::FILE* out, std::string name)
-    : stream_(out), name_(std::move(name)), buffer_(new char[kBufferBytes]) {
+SampleCsvWriter::SampleCsvWriter(std::FILE* out, std::string name, bool with_temperature)
+    : stream_(out), name_(std::move(name)), buffer_(new char[kBufferBytes]),
+      with_temperature_(with_temperature) {
   append(kHeader);
+  if (with_temperature_) append(kTemperatureColumn);
   append("\n");
 }
 
-SampleCsvWriter::SampleCsvWriter(const std::string& path)
-    : name_(path), buffer_(new char[kBufferBytes]) {
+SampleCsvWriter::SampleCsvWriter(const std::string& path, bool with_temperature)
+    : name_(path), buffer_(new char[kBufferBytes]), with_temperature_(with_temperature) {
   // A hidden name next to the target, so that rename() stays within one file system.
   static std::atomic<unsigned> counter{0};
   const std::string dir = directory_of(path);
@@ -67,6 +69,7 @@ SampleCsvWriter::SampleCsvWriter(const std::string& path)
     throw InputError(path + ": cannot create: " + std::strerror(error_number));
   }
   append(kHeader);
+  if (with_temperature_) append(kTemperatureColumn);
   append("\n");
 }
 
@@ -119,6 +122,10 @@ void SampleCsvWriter::write(const ImuSample& sample) {
   put(sample.gyro_radps, sample.has_gyro());
   put(sample.accel_mps2, sample.has_accel());
   put(sample.mag_uT, sample.has_mag());
+  if (with_temperature_) {
+    *p++ = ',';
+    if (sample.has_temperature()) p = std::to_chars(p, last, sample.temperature_degC).ptr;
+  }
   *p++ = '\n';
 
   used_ = static_cast<std::size_t>(p - buffer_.get());

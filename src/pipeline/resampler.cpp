@@ -20,6 +20,8 @@ std::optional<Tick> Resampler::close_tick() {
     t.has_mag = has_mag_;
     t.accel_mps2 = accel_;
     t.mag_uT = mag_;
+    t.temperature_degC = temperature_degC_;
+    t.has_temperature = has_temperature_;
     t.accel_age_s = static_cast<double>(tick_last_gyro_ns_ - accel_ns_) * 1e-9;
     t.mag_age_s = static_cast<double>(tick_last_gyro_ns_ - mag_ns_) * 1e-9;
     t.accel_fresh = accel_fresh_;
@@ -89,6 +91,10 @@ std::optional<Tick> Resampler::push(const ImuSample& s) {
     mag_ns_ = s.time_ns;
     has_mag_ = true;
     mag_fresh_ = true;
+  }
+  if (s.has_temperature()) {
+    temperature_degC_ = s.temperature_degC;
+    has_temperature_ = true;
   }
   return out;
 }

@@ -67,6 +67,10 @@ std::size_t MavlinkEncoder::encode_highres_imu(const ImuSample& s, std::vector<s
     floats(highres_imu::kMag, s.mag_uT, 1.0 / kMicroteslaPerGauss);
     updated |= highres_imu::kMagUpdated;
   }
+  if (s.has_temperature()) {
+    bytes::store_f32_le(p + highres_imu::kTemperature, static_cast<float>(s.temperature_degC));
+    updated |= highres_imu::kTemperatureUpdated;
+  }
   bytes::store_u16_le(p + highres_imu::kFieldsUpdated, updated);
   p[highres_imu::kId] = imu_id;
   const std::size_t length = options_.version == 1 ? highres_imu::kId : highres_imu::kBytes;
@@ -82,6 +86,13 @@ void store_counts(std::uint8_t* p, const Vec3d& v, double si_per_count) {
   }
 }
 
+void store_temperature(std::uint8_t* p, const ImuSample& s) {
+  if (!s.has_temperature()) return;  // 0 on the wire: not provided
+  std::int16_t t = quantize<std::int16_t>(s.temperature_degC / kDegCPerCentiDegC);
+  if (t == kNoTemperature) t = 1;  // the message set's spelling of 0 degC
+  bytes::store_u16_le(p, static_cast<std::uint16_t>(t));
+}
+
 }  // namespace
 
 std::size_t MavlinkEncoder::encode_scaled_imu(const ImuSample& s, std::vector<std::uint8_t>& out,
@@ -92,6 +103,7 @@ std::size_t MavlinkEncoder::encode_scaled_imu(const ImuSample& s, std::vector<st
   if (s.has_accel()) store_counts(p + scaled_imu::kAccel, s.accel_mps2, kMps2PerMilliG);
   if (s.has_gyro()) store_counts(p + scaled_imu::kGyro, s.gyro_radps, kRadpsPerMilliRadps);
   if (s.has_mag()) store_counts(p + scaled_imu::kMag, s.mag_uT, kMicroteslaPerMilligauss);
+  store_temperature(p + scaled_imu::kTemperature, s);
   const std::uint32_t msgid = instance == 1 ? kMsgScaledImu2 : instance == 2 ? kMsgScaledImu3
                                                                               : kMsgScaledImu;
   const std::uint8_t crc_extra = instance == 1 ? 76 : instance == 2 ? 46 : 170;
@@ -107,6 +119,7 @@ std::size_t MavlinkEncoder::encode_raw_imu(const ImuSample& s, std::vector<std::
   if (s.has_gyro()) store_counts(p + raw_imu::kGyro, s.gyro_radps, options_.raw_gyro_radps_per_count);
   if (s.has_mag()) store_counts(p + raw_imu::kMag, s.mag_uT, options_.raw_mag_uT_per_count);
   p[raw_imu::kId] = imu_id;
+  store_temperature(p + raw_imu::kTemperature, s);
   // v1 carries no extension fields.
   const std::size_t length = options_.version == 1 ? raw_imu::kId : raw_imu::kBytes;
   return encode_message(kMsgRawImu, 144, std::span<const std::uint8_t>(p, length), out);

@@ -60,6 +60,12 @@ void MavlinkMessageDecoder::handle(const MavlinkFrame& frame, std::int64_t arriv
   auto int16_triplet = [p](std::size_t offset, double scale, Vec3d& v) {
     for (int i = 0; i < 3; ++i) v[i] = bytes::load_i16_le(p + offset + 2 * i) * scale;
   };
+  auto centi_degC = [p, &s](std::size_t offset) {
+    const std::int16_t t = bytes::load_i16_le(p + offset);
+    if (t == kNoTemperature) return;
+    s.temperature_degC = t * kDegCPerCentiDegC;
+    s.present |= ImuSample::kTemperature;
+  };
   switch (frame.msgid) {
     case kMsgHighresImu: {
       instance = p[highres_imu::kId];
@@ -85,6 +91,12 @@ void MavlinkMessageDecoder::handle(const MavlinkFrame& frame, std::int64_t arriv
         floats(highres_imu::kMag, kMicroteslaPerGauss, s.mag_uT);
         s.present |= ImuSample::kMag;
       }
+      if ((updated & highres_imu::kTemperatureUpdated) != 0 && s.present != 0) {
+        const float t = bytes::load_f32_le(p + highres_imu::kTemperature);
+        finite = finite && std::isfinite(t);
+        s.temperature_degC = t;
+        s.present |= ImuSample::kTemperature;
+      }
       // NaN or infinity on the wire (a sender's failed sensor) must not reach the filter.
       if (!finite) {
         ++counters.malformed;
@@ -99,6 +111,7 @@ void MavlinkMessageDecoder::handle(const MavlinkFrame& frame, std::int64_t arriv
       int16_triplet(raw_imu::kGyro, options_.raw_gyro_radps_per_count, s.gyro_radps);
       int16_triplet(raw_imu::kMag, options_.raw_mag_uT_per_count, s.mag_uT);
       s.present = ImuSample::kAccel | ImuSample::kGyro | ImuSample::kMag;
+      centi_degC(raw_imu::kTemperature);
       device_ns = usec_to_ns(bytes::load_u64_le(p + raw_imu::kTimeUsec));
       break;
     default:  // SCALED_IMU, SCALED_IMU2, SCALED_IMU3
@@ -106,6 +119,7 @@ void MavlinkMessageDecoder::handle(const MavlinkFrame& frame, std::int64_t arriv
       int16_triplet(scaled_imu::kGyro, kRadpsPerMilliRadps, s.gyro_radps);
       int16_triplet(scaled_imu::kMag, kMicroteslaPerMilligauss, s.mag_uT);
       s.present = ImuSample::kAccel | ImuSample::kGyro | ImuSample::kMag;
+      centi_degC(scaled_imu::kTemperature);
       device_ns = static_cast<std::int64_t>(bytes::load_u32_le(p + scaled_imu::kTimeBootMs)) *
                   1'000'000;
       break;

@@ -134,19 +134,19 @@ std::unique_ptr<Decoder> make_hid(const nlohmann::json& o) {
 
 constexpr ProtocolDescriptor kProtocols[] = {
     {"mavlink", "MAVLink v1/v2 (HIGHRES_IMU, SCALED_IMU[2,3], RAW_IMU)", Framing::kStream, false,
-     probe_mavlink, make_mavlink},
+     probe_mavlink, make_mavlink, true},
     {"tlog", "MAVLink telemetry log (.tlog: 8-byte timestamp + packet)", Framing::kStream, false,
-     probe_tlog, make_tlog},
+     probe_tlog, make_tlog, true},
     {"witmotion", "WitMotion WT901/JY901 normal protocol (0x55 frames)", Framing::kStream, false,
-     probe_witmotion, make_witmotion},
+     probe_witmotion, make_witmotion, true},
     {"csv", "CSV lines with a header (the sample CSV column names)", Framing::kStream, false, probe_csv,
-     make_csv},
+     make_csv, true},
     {"candump", "candump -l log lines through a CAN signal layout", Framing::kStream, true,
-     probe_candump, make_candump},
+     probe_candump, make_candump, false},
     {"hid", "HID input reports through a report layout", Framing::kDatagram, true, probe_none,
-     make_hid},
+     make_hid, false},
     {"can", "SocketCAN frames through a CAN signal layout", Framing::kDatagram, true, probe_none,
-     make_can},
+     make_can, false},
 };
 
 }  // namespace

@@ -73,7 +73,10 @@ void WitmotionDecoder::decode(const std::uint8_t* f, std::int64_t arrival_ns,
   switch (f[1]) {
     case wm::kTypeAccel:
       for (int i = 0; i < 3; ++i) s.accel_mps2[i] = v[i] * accel_mps2_per_count_;
-      s.present = ImuSample::kAccel;
+      // the gyro frame's fourth value is the temperature on some models, the supply voltage on
+      // others; the accelerometer frame's is the temperature on all
+      s.temperature_degC = v[3] * wm::kTemperature_degC_per_count;
+      s.present = ImuSample::kAccel | ImuSample::kTemperature;
       break;
     case wm::kTypeGyro:
       for (int i = 0; i < 3; ++i) s.gyro_radps[i] = v[i] * gyro_radps_per_count_;

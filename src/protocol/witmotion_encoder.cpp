@@ -24,7 +24,8 @@ std::size_t WitmotionEncoder::encode_frame(std::uint8_t type, const std::int16_t
 
 std::size_t WitmotionEncoder::encode(const ImuSample& s, std::vector<std::uint8_t>& out,
                                      double temperature_degC) const {
-  const auto t = quantize<std::int16_t>(temperature_degC / wm::kTemperature_degC_per_count);
+  const double temperature = s.has_temperature() ? s.temperature_degC : temperature_degC;
+  const auto t = quantize<std::int16_t>(temperature / wm::kTemperature_degC_per_count);
   auto counts = [&](const Vec3d& v, double si_per_count) {
     return std::array<std::int16_t, 3>{quantize<std::int16_t>(v[0] / si_per_count),
                                        quantize<std::int16_t>(v[1] / si_per_count),

@@ -193,6 +193,42 @@ TEST(proto_mavlink, highres_honours_fields_updated) {
   EXPECT_EQ(d.counters.samples, 2u);
 }
 
+// The temperature rides with the sample in every IMU message of MAVLink 2; SCALED_IMU* and
+// RAW_IMU spell "none" as 0 (and 0 °C as 0.01 °C), HIGHRES_IMU by its fields_updated bit.
+TEST(proto_mavlink, temperature_is_decoded_where_the_message_carries_it) {
+  MavlinkEncoder enc;
+  Bytes stream;
+  ImuSample s = full_sample(2'000'000);
+  s.present |= ImuSample::kTemperature;
+  s.temperature_degC = 41.37;
+  enc.encode_highres_imu(s, stream);
+  enc.encode_scaled_imu(s, stream, 1);
+  enc.encode_raw_imu(s, stream);
+  s.temperature_degC = 0.0;  // sent as 1 cdegC
+  enc.encode_scaled_imu(s, stream, 0);
+  s.present = ImuSample::kGyro | ImuSample::kAccel | ImuSample::kMag;  // none reported
+  enc.encode_highres_imu(s, stream);
+  enc.encode_raw_imu(s, stream);
+  MavlinkOptions first_imu;
+  first_imu.imu = 0;
+  const Decoded d0 = decode_whole(make(first_imu), stream);
+  MavlinkOptions second;
+  second.imu = 1;
+  const Decoded d1 = decode_whole(make(second), stream);
+  ASSERT_EQ(d0.samples.size(), 5u);
+  ASSERT_EQ(d1.samples.size(), 1u);
+  EXPECT_TRUE(d0.samples[0].has_temperature());
+  EXPECT_FLOAT_EQ(static_cast<float>(d0.samples[0].temperature_degC), 41.37f);  // a float on the wire
+  EXPECT_TRUE(d1.samples[0].has_temperature());
+  EXPECT_DOUBLE_EQ(d1.samples[0].temperature_degC, 4137 * mv::kDegCPerCentiDegC);
+  EXPECT_TRUE(d0.samples[1].has_temperature());
+  EXPECT_DOUBLE_EQ(d0.samples[1].temperature_degC, 4137 * mv::kDegCPerCentiDegC);
+  EXPECT_TRUE(d0.samples[2].has_temperature());
+  EXPECT_DOUBLE_EQ(d0.samples[2].temperature_degC, 0.01);
+  EXPECT_FALSE(d0.samples[3].has_temperature());
+  EXPECT_FALSE(d0.samples[4].has_temperature());
+}
+
 TEST(proto_mavlink, system_component_and_imu_filters) {
   Bytes stream;
   for (int sys : {1, 2}) {
@@ -367,6 +403,24 @@ TEST(proto_tlog, timestamps_and_frames) {
 }
 
 // ---- frames written by node-mavlink --------------------------------------------------------
+
+// A real BlueROV2's telemetry log: its autopilot reports the IMU's temperature.
+TEST(proto_tlog, a_real_log_carries_the_imu_temperature) {
+  const std::string path = IMUCAL_SOURCE_DIR "/../shared/data/logs/ardusub_small.tlog";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not present";
+  std::ifstream in(path, std::ios::binary);
+  const Bytes log((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Decoded d = decode_whole(make_tlog(), log);
+  std::size_t warm = 0;
+  for (const ImuSample& s : d.samples) {
+    if (!s.has_temperature()) continue;
+    ++warm;
+    // a vehicle's electronics in water: well inside what its sensors are rated for
+    EXPECT_GT(s.temperature_degC, 0.0);
+    EXPECT_LT(s.temperature_degC, 85.0);
+  }
+  EXPECT_GT(warm, 100u) << "of " << d.samples.size() << " samples";
+}
 
 TEST(proto_mavlink, decodes_stream_written_by_node_mavlink) {
   const std::filesystem::path out = std::filesystem::path(IMUCAL_BINARY_DIR) / "mavlink_vectors";

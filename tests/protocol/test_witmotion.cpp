@@ -30,7 +30,8 @@ TEST(proto_witmotion, worked_vector_from_real_recording) {
   const Decoded d = decode_whole(make(), kAccelFrame, 777);
   ASSERT_EQ(d.samples.size(), 1u);
   const ImuSample& s = d.samples[0];
-  EXPECT_EQ(s.present, ImuSample::kAccel);
+  EXPECT_EQ(s.present, ImuSample::kAccel | ImuSample::kTemperature);
+  EXPECT_NEAR(s.temperature_degC, 25.26, 1e-12);
   EXPECT_EQ(s.time_ns, 777);
   const double g = units::kStandardGravity_mps2;
   EXPECT_NEAR(s.accel_mps2[2] / g, 1.0376, 5e-5);
@@ -133,7 +134,7 @@ TEST(proto_witmotion, false_frame_overlapping_a_real_one_loses_to_it) {
   ASSERT_NE(stream[5 + 11 - 5], wm::kSync);  // the fake frame is not followed by another
   const Decoded d = decode_whole(make(), stream);
   ASSERT_EQ(d.samples.size(), 1u);
-  EXPECT_EQ(d.samples[0].present, ImuSample::kAccel);
+  EXPECT_EQ(d.samples[0].present, ImuSample::kAccel | ImuSample::kTemperature);
   EXPECT_EQ(d.counters.discarded_bytes, 5u);
   EXPECT_EQ(d.counters.resyncs, 1u);
   expect_split_invariant(make(), stream);
@@ -223,7 +224,11 @@ TEST(proto_witmotion, encoder_round_trip_with_garbage_between_frames) {
   for (std::size_t i = 0; i < written.size(); ++i) {
     const ImuSample& w = written[i];
     const ImuSample& r = d.samples[i];
-    ASSERT_EQ(r.present, w.present) << i;
+    // the accelerometer's frame carries the temperature (the encoder's default, 25 °C)
+    ASSERT_EQ(r.present, w.present | (w.has_accel() ? ImuSample::kTemperature : 0)) << i;
+    if (w.has_accel()) {
+      EXPECT_EQ(r.temperature_degC, 25.0) << i;
+    }
     for (int k = 0; k < 3; ++k) {
       // Quantisation: half a count, unless the value saturated the int16 range.
       if (w.has_accel() && std::abs(w.accel_mps2[k]) < 15.9 * units::kStandardGravity_mps2) {

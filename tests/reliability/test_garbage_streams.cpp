@@ -215,7 +215,12 @@ void expect_samples(const Outcome& run, const std::vector<ImuSample>& expected,
     if (compare_clean_time) {
       ASSERT_EQ(d.time_ns, clean[i].time_ns) << "sample " << i;
     }
-    ASSERT_EQ(d.present, e.present) << "sample " << i;
+    // the sensors as written; a decoder may add the temperature its frames carry
+    constexpr std::uint8_t kSensors = ImuSample::kGyro | ImuSample::kAccel | ImuSample::kMag;
+    ASSERT_EQ(d.present & kSensors, e.present & kSensors) << "sample " << i;
+    if (e.has_temperature()) {
+      ASSERT_TRUE(d.has_temperature()) << "sample " << i;
+    }
     if (e.has_gyro()) {
       ASSERT_TRUE(within(d.gyro_radps, e.gyro_radps, tol.gyro_radps)) << "gyro of sample " << i;
     }

@@ -510,6 +510,49 @@ TEST(sample_csv_writer, header_and_empty_cells_for_absent_sensors) {
                                 "\n10.000000000,,,,,,,,,\n");
 }
 
+TEST(sample_csv_writer, a_temperature_column_round_trips_with_the_sensors_of_its_row) {
+  // GIVEN a writer with the temperature column, and rows with and without a temperature
+  const TempDir dir;
+  const std::string path = dir.file("warm.csv");
+  ImuSample warm = make_sample(1'000'000, ImuSample::kGyro | ImuSample::kTemperature, 0.5);
+  warm.temperature_degC = 31.25;
+  {
+    SampleCsvWriter writer(path, true);
+    writer.write(warm);
+    writer.write(make_sample(2'000'000, ImuSample::kAccel, 0.25));
+    writer.finish();
+  }
+  // THEN the header names it, and a row without one leaves its cell empty
+  const std::string text = read_all(path);
+  EXPECT_EQ(text.substr(0, text.find('\n')), std::string(kSpecHeader) + ",temperature_degC");
+  EXPECT_NE(text.find(",31.25\n"), std::string::npos) << text;
+  EXPECT_NE(text.find(",,,,\n"), std::string::npos) << text;  // no mag, no temperature
+  // AND it reads back with the sample it came with
+  SampleCsvReader reader(path);
+  ImuSample back;
+  ASSERT_TRUE(reader.next(back));
+  EXPECT_EQ(back.present, ImuSample::kGyro | ImuSample::kTemperature);
+  EXPECT_EQ(back.temperature_degC, 31.25);
+  ASSERT_TRUE(reader.next(back));
+  EXPECT_EQ(back.present, ImuSample::kAccel);
+  EXPECT_FALSE(reader.next(back));
+}
+
+TEST(sample_csv_header, a_temperature_alone_is_no_sensor) {
+  EXPECT_THAT(header_error("time_s,temperature_degC"), HasSubstr("no sensor columns"));
+  const CsvColumnMap map = CsvColumnMap::from_header("time_s,temperature_degC,gyr_x_radps,gyr_y_radps,gyr_z_radps", "t");
+  EXPECT_EQ(map.sensors(), ImuSample::kGyro);
+  EXPECT_TRUE(map.ignored_columns().empty());
+  ImuSample s;
+  std::string error;
+  // a row whose sensors are empty is no sample, whatever its temperature
+  ASSERT_TRUE(map.parse_row("1.0,40.5,,,", s, error)) << error;
+  EXPECT_EQ(s.present, 0);
+  ASSERT_TRUE(map.parse_row("1.0,40.5,0.1,0.2,0.3", s, error)) << error;
+  EXPECT_EQ(s.present, ImuSample::kGyro | ImuSample::kTemperature);
+  EXPECT_EQ(s.temperature_degC, 40.5);
+}
+
 bool same_bits(const Vec3d& a, const Vec3d& b) {
   for (std::size_t i = 0; i < 3; ++i) {
     if (std::bit_cast<std::uint64_t>(a[i]) != std::bit_cast<std::uint64_t>(b[i])) return false;

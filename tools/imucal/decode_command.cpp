@@ -14,6 +14,7 @@
 #include "imucal/io/sample_csv_writer.hpp"
 #include "imucal/protocol/decoder_counters.hpp"
 #include "imucal/protocol/function_sink.hpp"
+#include "imucal/protocol/protocol_descriptor.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -61,9 +62,11 @@ int run_decode(int argc, char** argv) {
   }
   try {
     io::CapturePlayer player(input, options);
+    const protocol::ProtocolDescriptor* descriptor = protocol::find_protocol(player.protocol());
+    const bool with_temperature = descriptor != nullptr && descriptor->reports_temperature;
     std::unique_ptr<io::SampleCsvWriter> writer =
-        output == "-" ? std::make_unique<io::SampleCsvWriter>(stdout, "<stdout>")
-                      : std::make_unique<io::SampleCsvWriter>(output);
+        output == "-" ? std::make_unique<io::SampleCsvWriter>(stdout, "<stdout>", with_temperature)
+                      : std::make_unique<io::SampleCsvWriter>(output, with_temperature);
     protocol::FunctionSink sink([&](const ImuSample& s) { writer->write(s); });
     while (player.play(std::chrono::nanoseconds::zero(), sink)) {
     }

@@ -8,6 +8,7 @@
 //                  gyr_{x,y,z}_radps | _dps
 //                  acc_{x,y,z}_mps2  | _g          (1 g = 9.80665 m/s^2)
 //                  mag_{x,y,z}_uT    | _T | _gauss
+//                  temperature_degC  (optional; it rides with the sensors of its row)
 //   x-io Fusion    Time (s) | Time (ns)
 //                  Gyroscope X (deg/s) | (rad/s)
 //                  Accelerometer X (g) | (m/s^2) | (m/s2)
@@ -67,9 +68,9 @@ class CsvColumnMap {
   std::vector<std::string> ignored_columns() const;
 
  private:
-  // Slot = one scalar field of ImuSample: time, then gyro xyz, accel xyz, mag xyz.
+  // Slot = one scalar field of ImuSample: time, then gyro xyz, accel xyz, mag xyz, temperature.
   static constexpr int kTimeSlot = 0;
-  static constexpr int kSlotCount = 10;
+  static constexpr int kSlotCount = 11;
   static constexpr std::int8_t kUnmapped = -1;
 
   static bool build(std::string_view header_line, bool last_field_may_be_cut, CsvColumnMap& out,

@@ -23,16 +23,19 @@ class SampleCsvWriter {
   static constexpr std::string_view kHeader =
       "time_s,gyr_x_radps,gyr_y_radps,gyr_z_radps,acc_x_mps2,acc_y_mps2,acc_z_mps2,"
       "mag_x_uT,mag_y_uT,mag_z_uT";
+  // appended to kHeader by a writer made with_temperature; empty in rows without one
+  static constexpr std::string_view kTemperatureColumn = ",temperature_degC";
 
   // Writes to an open stream the caller keeps owning (e.g. stdout); name is used in messages.
   // The destructor flushes what is still buffered but ignores errors; call finish() to see them.
-  explicit SampleCsvWriter(std::FILE* out, std::string name = "<stream>");
+  explicit SampleCsvWriter(std::FILE* out, std::string name = "<stream>",
+                           bool with_temperature = false);
 
   // Writes to path atomically: rows go to a temporary file in the same directory, which
   // finish() fsyncs and renames over path. Until finish() returns, path is untouched; a writer
   // destroyed without finish() (e.g. by an exception) deletes its temporary file.
   // Throws InputError("PATH: cannot create: REASON").
-  explicit SampleCsvWriter(const std::string& path);
+  explicit SampleCsvWriter(const std::string& path, bool with_temperature = false);
 
   ~SampleCsvWriter();
   SampleCsvWriter(const SampleCsvWriter&) = delete;
@@ -64,6 +67,7 @@ class SampleCsvWriter {
   std::size_t used_ = 0;
   std::size_t rows_ = 0;
   bool finished_ = false;
+  bool with_temperature_ = false;
 };
 
 }  // namespace imucal::io

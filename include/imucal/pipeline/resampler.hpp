@@ -1,7 +1,7 @@
 // Puts samples that arrive at their own rates (gyro at 1 kHz, mag at 20–100 Hz, …) onto the
 // worker's tick grid (default 200 Hz). Per tick: the gyro averaged over the tick, weighted by
 // each sample's own interval (a gyro sample at t covers (t_prev, t]); the latest accelerometer
-// and magnetometer samples with their age. Ticks with no gyro sample are not emitted (slower
+// and magnetometer samples with their age, and the latest temperature. Ticks with no gyro sample are not emitted (slower
 // inputs simply give fewer ticks). Gaps and non-monotonic time are detected and counted,
 // never filled with invented data. Allocation-free; not thread-safe.
 #pragma once
@@ -60,6 +60,8 @@ class Resampler {
   std::int64_t mag_ns_ = 0;
   bool has_accel_ = false;
   bool has_mag_ = false;
+  double temperature_degC_ = 0.0;
+  bool has_temperature_ = false;
   ResamplerCounters counters_;
 };
 

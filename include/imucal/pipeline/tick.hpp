@@ -14,8 +14,10 @@ struct Tick {
   Eigen::Vector3d mag_uT = Eigen::Vector3d::Zero();      // latest field, body
   double accel_age_s = 0.0;  // time_s minus the accelerometer sample's time
   double mag_age_s = 0.0;    // time_s minus the magnetometer sample's time
+  double temperature_degC = 0.0;  // latest temperature the device reported
   bool has_accel = false;    // an accelerometer sample has been seen (accel_mps2 is valid)
   bool has_mag = false;      // a magnetometer sample has been seen (mag_uT is valid)
+  bool has_temperature = false;  // a temperature has been seen (temperature_degC is valid)
   bool accel_fresh = false;  // a new accelerometer sample arrived during this tick
   bool mag_fresh = false;    // a new magnetometer sample arrived during this tick
   bool gap_before = false;   // data was missing before this tick (dt_s is then not bridged)

@@ -48,12 +48,13 @@ inline constexpr std::size_t kBytes = 63;
 inline constexpr std::uint16_t kAccelUpdated = 0x0007;  // HIGHRES_IMU_UPDATED_XACC|YACC|ZACC
 inline constexpr std::uint16_t kGyroUpdated = 0x0038;
 inline constexpr std::uint16_t kMagUpdated = 0x01C0;
+inline constexpr std::uint16_t kTemperatureUpdated = 0x1000;  // HIGHRES_IMU_UPDATED_TEMPERATURE
 inline constexpr std::uint16_t kAllUpdated = 0xFFFF;
 }  // namespace highres_imu
 
 // SCALED_IMU / SCALED_IMU2 / SCALED_IMU3 (26/116/129), 24 bytes: uint32 time_boot_ms [ms];
 // int16 xacc,yacc,zacc [mG]; xgyro,ygyro,zgyro [mrad/s]; xmag,ymag,zmag [mgauss];
-// ext: int16 temperature [cdegC].
+// ext: int16 temperature [cdegC] (0: not provided; a sensor at 0 degC sends 1).
 namespace scaled_imu {
 inline constexpr std::size_t kTimeBootMs = 0;
 inline constexpr std::size_t kAccel = 4;
@@ -74,6 +75,10 @@ inline constexpr std::size_t kId = 26;
 inline constexpr std::size_t kTemperature = 27;
 inline constexpr std::size_t kBytes = 29;
 }  // namespace raw_imu
+
+// The int16 temperature of SCALED_IMU* and RAW_IMU: 0 means the IMU gives none.
+inline constexpr double kDegCPerCentiDegC = 0.01;
+inline constexpr std::int16_t kNoTemperature = 0;
 
 // Wire units to SI.
 inline constexpr double kMps2PerMilliG = 9.80665e-3;       // mG -> m/s^2

@@ -25,6 +25,7 @@ struct ProtocolDescriptor {
   // A decoder configured from the protocol's options object (null or {} for defaults).
   // Throws ConfigError naming the key.
   std::unique_ptr<Decoder> (*make)(const nlohmann::json& options);
+  bool reports_temperature;  // its samples may carry the sensor's temperature
 };
 
 // All protocols, in a fixed order.

@@ -15,7 +15,8 @@ class WitmotionEncoder {
   explicit WitmotionEncoder(const WitmotionOptions& options = {});
 
   // Appends a 0x51 frame if the sample has accel, 0x52 for gyro, 0x54 for mag (in that order).
-  // temperature_degC goes in the fourth value. Returns the bytes appended.
+  // The fourth value is the sample's temperature, or temperature_degC when it has none.
+  // Returns the bytes appended.
   std::size_t encode(const ImuSample& sample, std::vector<std::uint8_t>& out,
                      double temperature_degC = 25.0) const;
   // Appends a 0x50 time frame for a Unix time (ns), as the device's RTC reports it.
