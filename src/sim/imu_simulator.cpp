@@ -143,6 +143,7 @@ struct ImuSimulator::Impl {
         lever_arm_m(to_eigen(resolved_lever_arm_m(c))),
         earth_nav_uT(earth_field_nav_uT(c.field_uT, c.dip_deg)),
         bias_initial_radps(to_eigen(c.bias_radps)),
+        bias_per_degC_radps(to_eigen(c.bias_per_degC_radps)),
         disturbances(make_disturbances(c, duration_s)),
         field_pieces(make_field_pieces(disturbances)),
         jitter_rng(c.seed, RngStream::kJitter),
@@ -152,7 +153,9 @@ struct ImuSimulator::Impl {
         mag_rng(c.seed, RngStream::kMagNoise) {
     SimRng motion_rng(c.seed, RngStream::kMotion);
     state.R_nav_from_body = initial_attitude(c, motion_rng);
+    state.bias_walk_radps = bias_initial_radps;
     state.bias_radps = bias_initial_radps;
+    state.temperature_degC = temperature_at(0.0);
     switch (c.scenario) {
       case Scenario::paper:
         motion = detail::build_paper_motion(duration_s, c.rotation_rate_radps);
@@ -165,6 +168,12 @@ struct ImuSimulator::Impl {
         break;
     }
     next_mag_index = mag_index(1);
+  }
+
+  double temperature_at(double t_s) const {
+    if (!config.temperature_degC) return 0.0;
+    return *config.temperature_degC +
+           config.temperature_rise_degC * -std::expm1(-t_s / config.temperature_time_constant_s);
   }
 
   // The sample nearest to the nominal instant of magnetometer sample j.
@@ -199,7 +208,9 @@ struct ImuSimulator::Impl {
     const detail::BodyMotion motion_k = motion.motion_at(t_s);
     state.omega_body_radps = motion_k.omega_body_radps;
     state.alpha_body_radps2 = motion_k.alpha_body_radps2;
-    state.bias_radps += config.bias_rw_radps_per_sqrt_s * std::sqrt(dt_s) * normal3(bias_rng);
+    state.bias_walk_radps += config.bias_rw_radps_per_sqrt_s * std::sqrt(dt_s) * normal3(bias_rng);
+    state.temperature_degC = temperature_at(t_s);
+    state.bias_radps = state.bias_walk_radps + bias_per_degC_radps * (state.temperature_degC - temperature_at(0.0));
     state.disturbance_nav_uT = disturbance_at(t_s);
     state.index = k;
     state.time_s = t_s;
@@ -216,6 +227,10 @@ struct ImuSimulator::Impl {
     out = ImuSample{};
     out.time_ns = units::s_to_ns(t_s);
     out.present = ImuSample::kGyro | ImuSample::kAccel;
+    if (config.temperature_degC) {
+      out.temperature_degC = state.temperature_degC;
+      out.present |= ImuSample::kTemperature;
+    }
     for (int i = 0; i < 3; ++i) {
       out.gyro_radps[i] = gyro_radps[i];
       out.accel_mps2[i] = accel_mps2[i];
@@ -257,6 +272,10 @@ struct ImuSimulator::Impl {
     t.accel_scale = accel_matrix.diagonal();
     t.hard_iron_uT = hard_iron_uT;
     t.soft_iron = soft_iron;
+    t.reports_temperature = config.temperature_degC.has_value();
+    t.temperature_initial_degC = temperature_at(0.0);
+    t.temperature_degC = state.temperature_degC;
+    t.bias_per_degC_radps = bias_per_degC_radps;
     return t;
   }
 
@@ -272,6 +291,7 @@ struct ImuSimulator::Impl {
   Eigen::Vector3d lever_arm_m;
   Eigen::Vector3d earth_nav_uT;  // Earth field, nav frame
   Eigen::Vector3d bias_initial_radps;
+  Eigen::Vector3d bias_per_degC_radps;
   std::vector<DisturbanceEpisode> disturbances;
   std::vector<FieldPiece> field_pieces;
   std::size_t field_cursor = 0;

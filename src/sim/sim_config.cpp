@@ -104,6 +104,17 @@ void validate(const SimConfig& c) {
   for (double h : c.hard_iron_uT)
     check_range("--hard-iron-uT", h, -kMaxField_uT, kMaxField_uT, false, "in [-1000, 1000] uT");
   check_range("--soft-iron", c.soft_iron, 0.0, 0.3, false, "in [0, 0.3]");
+  if (c.temperature_degC)
+    check_range("--temperature-degC", *c.temperature_degC, -60.0, 150.0, false, "in [-60, 150] degC");
+  check_range("--temperature-rise-degC", c.temperature_rise_degC, -100.0, 100.0, false,
+              "in [-100, 100] degC");
+  check_range("--temperature-time-constant-s", c.temperature_time_constant_s, 0.0, kMaxDuration_s,
+              true, "in (0, 1e7] s");
+  for (double k : c.bias_per_degC_radps)
+    check_range("--bias-per-degC-radps", k, -0.1, 0.1, false, "in [-0.1, 0.1] rad/s/degC");
+  const bool thermal = c.temperature_rise_degC != 0.0 || c.bias_per_degC_radps != Vec3d{0.0, 0.0, 0.0};
+  if (thermal && !c.temperature_degC)
+    throw ConfigError("--temperature-rise-degC, --bias-per-degC-radps: only with --temperature-degC");
 }
 
 }  // namespace imucal::sim

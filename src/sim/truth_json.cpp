@@ -111,6 +111,11 @@ void write_truth_json(const SimTruth& truth, const std::string& path) {
   j["accel_scale"] = vec_json(truth.accel_scale);
   j["hard_iron_uT"] = vec_json(truth.hard_iron_uT);
   j["soft_iron"] = matrix_json(truth.soft_iron);
+  if (truth.reports_temperature) {
+    j["temperature_initial_degC"] = truth.temperature_initial_degC;
+    j["temperature_degC"] = truth.temperature_degC;
+    j["bias_per_degC_radps"] = vec_json(truth.bias_per_degC_radps);
+  }
   j["nav_frame"] = "NWU";
   const std::string text = j.dump(2) + "\n";
 
@@ -180,6 +185,12 @@ SimTruth read_truth_json(const std::string& path) {
   if (root.contains("accel_scale")) t.accel_scale = r.vec3(root, "accel_scale");
   if (root.contains("hard_iron_uT")) t.hard_iron_uT = r.vec3(root, "hard_iron_uT");
   if (root.contains("soft_iron")) t.soft_iron = r.matrix3(root, "soft_iron");
+  if (root.contains("temperature_degC")) {
+    t.reports_temperature = true;
+    t.temperature_initial_degC = r.number(root, "temperature_initial_degC");
+    t.temperature_degC = r.number(root, "temperature_degC");
+    t.bias_per_degC_radps = r.vec3(root, "bias_per_degC_radps");
+  }
   return t;
 }
 

@@ -621,6 +621,44 @@ TEST(sim_bias_walk, given_a_random_walk_then_increments_have_the_configured_dens
   EXPECT_NE(truth.bias_radps, truth.bias_initial_radps);
 }
 
+TEST(sim_thermal, given_a_warming_sensor_then_the_offset_follows_its_temperature) {
+  // GIVEN a noiseless resting sensor that warms from 20 °C by 10 °C with τ = 50 s, its offsets
+  // changing by (1, −2, 0.5)e-3 rad/s per °C
+  SimConfig c = noiseless(Scenario::stationary);
+  c.duration_s = 100.0;
+  c.bias_radps = {0.1, 0.2, 0.3};
+  c.temperature_degC = 20.0;
+  c.temperature_rise_degC = 10.0;
+  c.temperature_time_constant_s = 50.0;
+  c.bias_per_degC_radps = {1e-3, -2e-3, 5e-4};
+  ImuSimulator sim(c);
+  ImuSample s;
+  while (sim.next(s)) {
+    // THEN every sample reports T(t) = 20 + 10·(1 − e^(−t/50)), and reads b0 + k·(T − 20)
+    ASSERT_TRUE(s.has_temperature());
+    const double t_s = sim.state().time_s;
+    ASSERT_NEAR(s.temperature_degC, 20.0 + 10.0 * (1.0 - std::exp(-t_s / 50.0)), 1e-12);
+    const Eigen::Vector3d expected = vec(c.bias_radps) + vec(c.bias_per_degC_radps) * (s.temperature_degC - 20.0);
+    ASSERT_LT((vec(s.gyro_radps) - expected).norm(), 1e-15);
+  }
+  // AND the truth has the final temperature, the slope and the final offset
+  const SimTruth truth = sim.truth();
+  EXPECT_TRUE(truth.reports_temperature);
+  EXPECT_EQ(truth.temperature_initial_degC, 20.0);
+  EXPECT_NEAR(truth.temperature_degC, 20.0 + 10.0 * (1.0 - std::exp(-2.0)), 1e-9);
+  EXPECT_EQ(truth.bias_per_degC_radps, vec(c.bias_per_degC_radps));
+  EXPECT_LT((truth.bias_radps - (vec(c.bias_radps) + truth.bias_per_degC_radps * (truth.temperature_degC - 20.0))).norm(),
+            1e-15);
+}
+
+TEST(sim_thermal, given_a_thermal_slope_without_a_temperature_then_config_error) {
+  SimConfig c;
+  c.bias_per_degC_radps = {1e-3, 0.0, 0.0};
+  EXPECT_THROW(validate(c), imucal::ConfigError);
+  c.temperature_degC = 25.0;
+  EXPECT_NO_THROW(validate(c));
+}
+
 TEST(sim_disturbance, given_episodes_then_field_changes_exactly_inside_them) {
   SimConfig c = noiseless(Scenario::stationary);
   c.duration_s = 120.0;

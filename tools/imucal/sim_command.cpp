@@ -62,6 +62,10 @@ Options (defaults in brackets):
   --lever-arm-m X,Y,Z               IMU offset from the rotation centre, body frame
                                     [tumble 0.06,-0.04,0.09; others 0,0,0]
   --rotation-rate-radps W           paper: rotation rate [0.5]
+  --temperature-degC T0             report the sensor's temperature, starting at T0 [none]
+  --temperature-rise-degC DT        warming: T = T0 + DT (1 - exp(-t/tau)) [0]
+  --temperature-time-constant-s TAU the warming's time constant [120]
+  --bias-per-degC-radps KX,KY,KZ    gyro offset's change per degC, rad/s/degC [0,0,0]
   --random-attitude                 static: a fixed random attitude instead of level
   --protocol P                      wire format: csv, mavlink, tlog, witmotion, candump, hid
   --layout NAME|FILE                candump, hid: the CAN or HID layout
@@ -94,6 +98,10 @@ constexpr std::array kSimOptions{
     OptionSpec{"--lever-arm-m"},
     OptionSpec{"--rotation-rate-radps"},
     OptionSpec{"--random-attitude", false},
+    OptionSpec{"--temperature-degC"},
+    OptionSpec{"--temperature-rise-degC"},
+    OptionSpec{"--temperature-time-constant-s"},
+    OptionSpec{"--bias-per-degC-radps"},
     OptionSpec{"--protocol"},
     OptionSpec{"--layout"},
     OptionSpec{"--mavlink-message"},
@@ -140,6 +148,10 @@ sim::SimConfig config_from(const ParsedArgs& args) {
   if (const auto r = args.get_vec3("--lever-arm-m")) c.lever_arm_m = *r;
   set_if(c.rotation_rate_radps, args.get_double("--rotation-rate-radps"));
   c.random_attitude = args.has("--random-attitude");
+  if (const auto t = args.get_double("--temperature-degC")) c.temperature_degC = *t;
+  set_if(c.temperature_rise_degC, args.get_double("--temperature-rise-degC"));
+  set_if(c.temperature_time_constant_s, args.get_double("--temperature-time-constant-s"));
+  if (const auto k = args.get_vec3("--bias-per-degC-radps")) c.bias_per_degC_radps = *k;
   sim::validate(c);
   return c;
 }
@@ -158,10 +170,11 @@ int simulate(const sim::SimConfig& config, const std::string& output,
     return 0;
   }
   std::optional<io::SampleCsvWriter> writer;
+  const bool with_temperature = config.temperature_degC.has_value();
   if (to_stdout) {
-    writer.emplace(stdout, "<stdout>");
+    writer.emplace(stdout, "<stdout>", with_temperature);
   } else {
-    writer.emplace(output);
+    writer.emplace(output, with_temperature);
   }
   ImuSample sample;
   while (simulator.next(sample)) writer->write(sample);

@@ -40,6 +40,13 @@ struct SimConfig {
                                              //   deviation of Sm from the identity
   double rotation_rate_radps = 0.5;          // rad/s, paper: rate of every rotation
   bool random_attitude = false;              // static: a fixed random attitude instead of level
+  // The sensor's temperature, T(t) = T0 + rise·(1 − exp(−t/τ)) (a board warming up), and the
+  // gyro offset's dependence on it, bias(t) = walk(t) + slope·(T(t) − T0). Samples report T
+  // only when T0 is given.
+  std::optional<double> temperature_degC;    // degC, T0; empty = no temperature reported
+  double temperature_rise_degC = 0.0;        // degC, T(∞) − T0
+  double temperature_time_constant_s = 120.0;  // s, τ
+  Vec3d bias_per_degC_radps{0.0, 0.0, 0.0};  // rad/s/degC, the offset's thermal slope
 };
 
 inline constexpr SimConfig kDefaultSimConfig{};
@@ -64,7 +71,9 @@ double resolved_mag_rate_hz(const SimConfig& config);
 // noise sigmas and bias random walk >= 0; field_uT [0, 1000]; dip_deg [-90, 90]; mag_rate_hz
 // (0, rate_hz]; jitter_s [0, 1/rate_hz]; disturbances [0, 1000]; |lever arm| <= 10 per axis;
 // rotation_rate_radps (0, 50]; |accel bias| <= 50; accel scale (0, 10]; |hard iron| <= 1000;
-// soft_iron [0, 0.3]; random_attitude only with the static scenario.
+// soft_iron [0, 0.3]; random_attitude only with the static scenario; temperature_degC
+// [-60, 150], temperature_rise_degC [-100, 100], temperature_time_constant_s (0, 1e7],
+// |bias_per_degC_radps| <= 0.1, and the rise and slope only with a temperature.
 void validate(const SimConfig& config);
 
 }  // namespace imucal::sim

@@ -16,6 +16,8 @@ struct SimState {
   // rad/s, Log(R_{k-1}^T R_k) / interval_s: the true rate the gyro sample k measures.
   Eigen::Vector3d mean_rate_body_radps = Eigen::Vector3d::Zero();
   Eigen::Vector3d bias_radps = Eigen::Vector3d::Zero();           // rad/s, gyro bias at t_k
+  Eigen::Vector3d bias_walk_radps = Eigen::Vector3d::Zero();      // rad/s, its random-walk part
+  double temperature_degC = 0.0;                                  // degC, at t_k
   Eigen::Vector3d disturbance_nav_uT = Eigen::Vector3d::Zero();   // uT, nav, added field at t_k
 };
 

@@ -1,7 +1,7 @@
 // The ground truth of a simulation run: what a calibration of the produced samples should find.
 // Model: measured_gyro = H * true_rate + bias + noise (rad/s, body frame), H = diag(scale)(I + M);
 // measured_accel = Sa * f + ba + noise (m/s^2), Sa = diag(accel_scale);
-// measured_mag = Sm * m + h + noise (uT), Sm symmetric.
+// measured_mag = Sm * m + h + noise (uT), Sm symmetric. bias = walk + slope·(T − T0).
 #pragma once
 
 #include <Eigen/Core>
@@ -37,6 +37,10 @@ struct SimTruth {
   Eigen::Vector3d accel_scale = Eigen::Vector3d::Ones();      // diag(Sa), 1
   Eigen::Vector3d hard_iron_uT = Eigen::Vector3d::Zero();     // uT, h
   Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();    // Sm as simulated, 1
+  bool reports_temperature = false;                           // samples carry temperature_degC
+  double temperature_initial_degC = 0.0;                      // degC, T0
+  double temperature_degC = 0.0;                              // degC, at the last sample
+  Eigen::Vector3d bias_per_degC_radps = Eigen::Vector3d::Zero();  // rad/s/degC
 };
 
 }  // namespace imucal::sim
