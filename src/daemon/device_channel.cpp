@@ -44,6 +44,7 @@ void DeviceChannel::process(std::chrono::steady_clock::time_point now, bool forc
     if (sample.has_gyro())
       last_gyro_radps_ = Eigen::Vector3d(sample.gyro_radps[0], sample.gyro_radps[1],
                                          sample.gyro_radps[2]);
+    if (sample.has_temperature()) last_temperature_degC_ = sample.temperature_degC;
     for (int s = 0; s < 3; ++s)
       if ((sample.present & (1u << s)) != 0) ++sensor_counts_[static_cast<std::size_t>(s)];
   });
@@ -82,7 +83,9 @@ void DeviceChannel::publish() {
   s.calibration = pipeline_.calibration();
   s.calibration.device = device_.name;
   s.last_sample = last_sample_;
-  s.gyro_calibrated_radps = s.calibration.correct(last_gyro_radps_);
+  s.gyro_calibrated_radps = last_temperature_degC_
+                                ? s.calibration.correct(last_gyro_radps_, *last_temperature_degC_)
+                                : s.calibration.correct(last_gyro_radps_);
   s.accel_calibrated_mps2.reset();
   if (last_sample_.has_accel() && s.calibration.accel_model != filter::AccelModel::none)
     s.accel_calibrated_mps2 = s.calibration.accel.correct(Eigen::Vector3d(

@@ -7,6 +7,7 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/paper_dual_kalman.cpp
   ${CMAKE_CURRENT_LIST_DIR}/reference_error_fits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/soft_iron_ellipsoid_fit.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/thermal_offset_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/robust_calibrator_gyro_references_as_perfect.cpp
   ${CMAKE_CURRENT_LIST_DIR}/robust_calibrator_with_accel_errors.cpp
   ${CMAKE_CURRENT_LIST_DIR}/robust_calibrator_with_reference_errors.cpp

@@ -199,6 +199,33 @@ void write_mag(CalibrationText& t, const MagCalibration& m, MagModel model) {
   if (model == MagModel::soft_iron) t.field("soft_iron_sigma", m.soft_iron_sigma);
 }
 
+void write_thermal(CalibrationText& t, const ThermalCalibration& thermal) {
+  t.field("observable", thermal.observable);
+  t.field("offset_slope_radps_per_degC", thermal.offset_slope_radps_per_degC);
+  t.field("offset_slope_sigma_radps_per_degC", thermal.offset_slope_sigma_radps_per_degC);
+  t.field("rest_max_degC", thermal.rest_max_degC);
+  t.field("rest_min_degC", thermal.rest_min_degC);
+  t.field("temperature_degC", thermal.temperature_degC);
+}
+
+double number_from(const nlohmann::json& object, const char* key, const std::string& where) {
+  const auto it = object.find(key);
+  if (it == object.end() || !it->is_number()) malformed(where, key, "must be a number");
+  return it->get<double>();
+}
+
+ThermalCalibration thermal_from(const nlohmann::json& object) {
+  const std::string where = "thermal.";
+  ThermalCalibration thermal;
+  thermal.temperature_degC = number_from(object, "temperature_degC", where);
+  thermal.offset_slope_radps_per_degC = vector_from(object, "offset_slope_radps_per_degC", where);
+  thermal.offset_slope_sigma_radps_per_degC = vector_from(object, "offset_slope_sigma_radps_per_degC", where);
+  thermal.rest_min_degC = number_from(object, "rest_min_degC", where);
+  thermal.rest_max_degC = number_from(object, "rest_max_degC", where);
+  thermal.observable = flags_from(object, "observable", where);
+  return thermal;
+}
+
 AccelCalibration accel_from(const nlohmann::json& object, AccelModel model) {
   const std::string where = "accel.";
   AccelCalibration a;
@@ -228,8 +255,17 @@ MagCalibration mag_from(const nlohmann::json& object, MagModel model) {
 
 }  // namespace
 
+Eigen::Vector3d Calibration::bias_at(double temperature_degC) const {
+  if (!has_thermal) return bias_radps;
+  return bias_radps + thermal.offset_slope_radps_per_degC * (temperature_degC - thermal.temperature_degC);
+}
+
 Eigen::Vector3d Calibration::correct(const Eigen::Vector3d& measured_radps) const {
   return matrix.inverse() * (measured_radps - bias_radps);
+}
+
+Eigen::Vector3d Calibration::correct(const Eigen::Vector3d& measured_radps, double temperature_degC) const {
+  return matrix.inverse() * (measured_radps - bias_at(temperature_degC));
 }
 
 Eigen::Vector3d AccelCalibration::correct(const Eigen::Vector3d& measured_mps2) const {
@@ -259,6 +295,7 @@ std::string to_json_text(const Calibration& c) {
   t.field("samples", c.samples);
   t.field("scale", Eigen::Vector3d(c.matrix.diagonal()));
   t.field("scale_sigma", c.scale_sigma);
+  if (c.has_thermal) t.object("thermal", [&] { write_thermal(t, c.thermal); });
   t.field("time_s", c.time_s);
   t.field("updates", c.updates);
   return std::move(t).finish();
@@ -285,6 +322,10 @@ Calibration calibration_from_json(const nlohmann::json& j) {
   c.observable = flags_from(j, "observable");
   if (c.accel_model != AccelModel::none) c.accel = accel_from(object_from(j, "accel"), c.accel_model);
   if (c.mag_model != MagModel::none) c.mag = mag_from(object_from(j, "mag"), c.mag_model);
+  if (j.contains("thermal")) {
+    c.has_thermal = true;
+    c.thermal = thermal_from(object_from(j, "thermal"));
+  }
   c.converged = j.value("converged", false);
   c.samples = j.value("samples", std::uint64_t{0});
   c.updates = j.value("updates", std::uint64_t{0});

@@ -51,6 +51,8 @@ constexpr RobustField kRobustFields[] = {
     {"initial_hard_iron_sigma_uT", &RobustSettings::initial_hard_iron_sigma_uT, 1e-9,
      1000.0},
     {"initial_soft_iron_sigma", &RobustSettings::initial_soft_iron_sigma, 1e-9, 1.0},
+    {"initial_offset_thermal_slope_sigma_radps_per_degC",
+     &RobustSettings::initial_offset_thermal_slope_sigma_radps_per_degC, 0.0, 0.1},
     {"gravity_mps2", &RobustSettings::gravity_mps2, 9.7, 9.9},
     {"gravity_norm_floor_mps2", &RobustSettings::gravity_norm_floor_mps2, 0.0, 1.0},
     {"static_min_s", &RobustSettings::static_min_s, 0.05, 60.0},

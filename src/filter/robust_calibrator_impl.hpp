@@ -124,6 +124,7 @@ void RobustCalibrator<kParams, kRefParams>::set_prior(const Eigen::Matrix3d& h, 
   }
   t.segment_updates = 0;
   t.last_process_noise_time_s = now_s_;
+  t.last_process_noise_temperature_degC = temperature_degC_;
   prior_theta_ = t.theta;
   prior_ref_ = t.ref;
   prior_param_cov_ = t.P.template bottomRightCorner<kState - 3, kState - 3>();
@@ -189,6 +190,10 @@ void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
     }
     mag.soft_iron_sigma = mag.soft_iron_sigma.cwiseMax(1e-6);
   }
+  // the prior's offset holds at its temperature, where the ticks' thermal correction is zero
+  thermal_active_ = false;
+  thermal_prior_.reset();
+  if (prior.has_thermal) thermal_prior_ = prior.thermal;
   set_prior(prior.matrix, prior.bias_radps, prior.scale_sigma.cwiseMax(1e-6),
             prior.bias_sigma_radps.cwiseMax(1e-7), misalignment_sigma, accel, mag);
 }
@@ -213,6 +218,7 @@ void RobustCalibrator<kParams, kRefParams>::sync_bootstrap() {
   bootstrap_.has_gravity_nav = static_.has_gravity_nav;
   bootstrap_.has_mag_nav = static_.has_mag_nav;
   bootstrap_.last_process_noise_time_s = static_.last_process_noise_time_s;
+  bootstrap_.last_process_noise_temperature_degC = static_.last_process_noise_temperature_degC;
   bootstrap_.segment_updates = static_.segment_updates;
   bootstrap_.clear_pending();
 }
@@ -236,6 +242,7 @@ void RobustCalibrator<kParams, kRefParams>::restart_stream() {
   segmenter_.restart();
   static_fix_ = StaticFix{};
   zero_rate_ = reference::BlockStatistics{};
+  thermal_rest_ = ThermalRest{};
   detector_.end_interval();
 }
 
@@ -360,6 +367,7 @@ void RobustCalibrator<kParams, kRefParams>::restart_tracks_from_prior(bool keep_
   }
   static_.segment_updates = 0;
   static_.last_process_noise_time_s = now_s_;
+  static_.last_process_noise_temperature_degC = temperature_degC_;
   drop_attitude();
   sync_bootstrap();
   if (keep_start) bootstrap_.theta = start_theta;
@@ -422,8 +430,9 @@ void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
     restart_stream();
   }
 
+  const Eigen::Vector3d gyro_radps = thermally_corrected_gyro(tick);
   const double gyro_var = detector_.gyro_noise_var_radps2();
-  const Eigen::Vector3d rate = Model::rate(published().theta, tick.gyro_radps);
+  const Eigen::Vector3d rate = Model::rate(published().theta, gyro_radps);
 
   // filter 1: random walk of the calibrated rate
   const double q = settings_.rate_process_radps * settings_.rate_process_radps;
@@ -433,7 +442,8 @@ void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
   rate_var_ *= (1.0 - gain);
 
   MotionBlock& block = segmenter_.current();
-  block.add_gyro(GyroTick{tick.gyro_radps, tick.dt_s});
+  block.add_gyro(GyroTick{gyro_radps, tick.dt_s});
+  block.temperature_degC = temperature_degC_;
   if (tick.accel_fresh) block.stats.accel.add(tick.accel_mps2);
   if (tick.mag_fresh && options_.reference == Reference::attitude) {
     // a value repeated exactly is the sensor holding its last sample, not a new one
@@ -473,6 +483,7 @@ void RobustCalibrator<kParams, kRefParams>::commit(MotionBlock& block, bool is_s
   if (is_static) {
     ++counters_.static_blocks;
     detector_.confirm_static(block.stats);
+    add_thermal_rest(block);
     // zero-rate updates over a few blocks at once: the same information, a tenth of the updates
     zero_rate_.gyro.sum += block.stats.gyro.sum;
     zero_rate_.gyro.count += block.stats.gyro.count;
@@ -493,6 +504,7 @@ void RobustCalibrator<kParams, kRefParams>::commit(MotionBlock& block, bool is_s
   }
   ++counters_.moving_blocks;
   flush_zero_rate();
+  close_thermal_rest();
   if (static_fix_.accel.count > 0 && static_fix_.interval_s >= settings_.static_min_s)
     emit_static_fixes();
   static_fix_ = StaticFix{};
@@ -720,7 +732,12 @@ void RobustCalibrator<kParams, kRefParams>::static_update(Track& track, const St
 
 template <int kParams, int kRefParams>
 TrackNoise RobustCalibrator<kParams, kRefParams>::track_noise() const {
-  return TrackNoise{settings_.bias_instability_radps_per_sqrt_s, settings_.rate_model_error};
+  TrackNoise noise{settings_.bias_instability_radps_per_sqrt_s, settings_.rate_model_error};
+  if (thermal_active_) {
+    noise.offset_slope_sigma_radps_per_degC = thermal_.slope_sigma_radps_per_degC();
+    noise.temperature_degC = temperature_degC_;
+  }
+  return noise;
 }
 
 template <int kParams, int kRefParams>
@@ -818,6 +835,7 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
   c.reference = options_.reference;
   const Track& track = published();
   report_gyro<kParams>(track.theta, track.P.template block<kParams, kParams>(Track::kParamsAt, Track::kParamsAt), c);
+  report_thermal(c);
   const SettleRule rule{robust::kObservableFraction, robust::kConvergedScaleSigma, robust::kConvergedBiasSigma_radps};
   for (int i = 0; i < 3; ++i) c.observable[i] = rule.observable(c.scale_sigma[i], settings_.initial_scale_sigma);
   rule.apply_converged(c);
@@ -895,6 +913,91 @@ void RobustCalibrator<kParams, kRefParams>::report_references(const Track& track
                       (c.mag_model != MagModel::soft_iron ||
                        rule.observable(m.soft_iron_sigma.row(i).maxCoeff(), settings_.initial_soft_iron_sigma));
   }
+}
+
+template <int kParams, int kRefParams>
+bool RobustCalibrator<kParams, kRefParams>::uses_temperature() const {
+  return Model::kHasBias && settings_.initial_offset_thermal_slope_sigma_radps_per_degC > 0.0;
+}
+
+template <int kParams, int kRefParams>
+Eigen::Vector3d RobustCalibrator<kParams, kRefParams>::thermally_corrected_gyro(const Tick& tick) {
+  if (!tick.has_temperature || !uses_temperature()) return tick.gyro_radps;
+  if (!thermal_active_) start_thermal(tick.temperature_degC);
+  temperature_degC_ = tick.temperature_degC;
+  // eq. 6.4: the ticks the filter sees have an offset that does not depend on the temperature
+  return tick.gyro_radps - thermal_slope_radps_per_degC_ * (temperature_degC_ - thermal_.reference_degC());
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::start_thermal(double temperature_degC) {
+  // T_ref: where the prior's offset holds: the saved state's temperature, or the first reported
+  ThermalOffsetFit::Prior prior;
+  prior.reference_degC = temperature_degC;
+  prior.slope_sigma_radps_per_degC.setConstant(settings_.initial_offset_thermal_slope_sigma_radps_per_degC);
+  prior.offset_sigma_radps = settings_.initial_bias_sigma_radps;
+  prior.offset_walk_radps_per_sqrt_s = settings_.bias_instability_radps_per_sqrt_s;
+  if (thermal_prior_) {
+    prior.reference_degC = thermal_prior_->temperature_degC;
+    prior.slope_radps_per_degC = thermal_prior_->offset_slope_radps_per_degC;
+    prior.slope_sigma_radps_per_degC = thermal_prior_->offset_slope_sigma_radps_per_degC.cwiseMax(1e-7);
+  }
+  thermal_.reset(prior);
+  thermal_slope_radps_per_degC_ = prior.slope_radps_per_degC;
+  thermal_active_ = true;
+  temperature_degC_ = temperature_degC;
+  // the temperature the tracks' process noise counts from: the prior's offset holds at T_ref
+  static_.last_process_noise_temperature_degC = prior.reference_degC;
+  bootstrap_.last_process_noise_temperature_degC = prior.reference_degC;
+  thermal_rest_ = ThermalRest{};
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::add_thermal_rest(const MotionBlock& block) {
+  if (!thermal_active_) return;
+  // the raw gyro: the block's ticks lost k̂·(T − T_ref) (eq. 6.4)
+  const double count = static_cast<double>(block.stats.gyro.count);
+  const double warmed_degC = block.temperature_degC - thermal_.reference_degC();
+  thermal_rest_.raw_sum_radps += block.stats.gyro.sum + count * warmed_degC * thermal_slope_radps_per_degC_;
+  thermal_rest_.count += count;
+  thermal_rest_.temperature_sum_degC += count * block.temperature_degC;
+  thermal_rest_.duration_s += block.stats.duration_s;
+  if (thermal_rest_.duration_s >= robust::kThermalRestSpan_s) close_thermal_rest();
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::close_thermal_rest() {
+  if (!thermal_active_ || thermal_rest_.count <= 0.0) return;
+  const ThermalRest rest = thermal_rest_;
+  thermal_rest_ = ThermalRest{};
+  thermal_.add_rest(rest.raw_sum_radps / rest.count, detector_.gyro_noise_var_radps2() / rest.count,
+                    rest.temperature_sum_degC / rest.count, now_s_);
+  // eq. 6.8: a new k̂ changes what the ticks lose from now on; the tracks' offset moves by the
+  // opposite, so that the offset at the current temperature stays where the data put it
+  const Eigen::Vector3d slope = thermal_.slope_radps_per_degC();
+  const Eigen::Vector3d shift =
+      -(slope - thermal_slope_radps_per_degC_) * (temperature_degC_ - thermal_.reference_degC());
+  static_.shift_offset(shift);
+  bootstrap_.shift_offset(shift);
+  thermal_slope_radps_per_degC_ = slope;
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::report_thermal(Calibration& c) const {
+  if (!thermal_active_) return;
+  // eq. 6.9: the offset at the latest temperature, and the slope that carries it to others
+  c.bias_radps += thermal_slope_radps_per_degC_ * (temperature_degC_ - thermal_.reference_degC());
+  c.has_thermal = true;
+  ThermalCalibration& t = c.thermal;
+  t.temperature_degC = temperature_degC_;
+  t.offset_slope_radps_per_degC = thermal_slope_radps_per_degC_;
+  t.offset_slope_sigma_radps_per_degC = thermal_.slope_sigma_radps_per_degC();
+  t.rest_min_degC = thermal_.rest_min_degC();
+  t.rest_max_degC = thermal_.rest_max_degC();
+  const SettleRule rule{robust::kObservableFraction};
+  for (int i = 0; i < 3; ++i)
+    t.observable[static_cast<std::size_t>(i)] =
+        rule.observable(t.offset_slope_sigma_radps_per_degC[i], settings_.initial_offset_thermal_slope_sigma_radps_per_degC);
 }
 
 }  // namespace imucal::filter

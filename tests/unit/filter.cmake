@@ -9,6 +9,7 @@ imucal_add_test(test_filter_units
   ${CMAKE_CURRENT_LIST_DIR}/test_attitude_track.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_stretch_update.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_zero_rate_update.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_thermal_offset_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_disturbance_gates.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_reference_error_fits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_soft_iron_ellipsoid_fit.cpp

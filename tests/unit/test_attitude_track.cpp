@@ -1,5 +1,5 @@
 // AttitudeTrack's stretch: appended ticks, integration at another θ, propagation into the state
-// and the offset's process noise (docs/robust_filter.md §3.1, eq. 3.2, 6.2).
+// and the offset's process noise (docs/robust_filter.md §3.1, eq. 3.2, 6.2, 6.7).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -110,6 +110,29 @@ TEST(attitude_track, the_offset_walks_by_its_random_walk_between_updates) {
   track.add_process_noise(35.0, noise);
   // THEN each offset's variance has grown by q²·Δt once, and nothing else has changed
   for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(track.P(6 + i, 6 + i), before(6 + i, 6 + i) + 1e-8 * 25.0);
+  Covariance<9> rest = track.P - before;
+  rest.block<3, 3>(6, 6).setZero();
+  EXPECT_EQ(rest.norm(), 0.0);
+}
+
+TEST(attitude_track, a_change_of_temperature_adds_the_slopes_uncertainty_to_the_offsets) {
+  // GIVEN a track whose process noise was last added at 25 °C
+  Track track = track_with_prior();
+  track.last_process_noise_time_s = 10.0;
+  track.last_process_noise_temperature_degC = 25.0;
+  const Covariance<9> before = track.P;
+  // WHEN the sensor has warmed to 30 °C with thermal slopes known to (1, 2, 4)e-4 rad/s/°C, and
+  // the noise is added again at the same moment and temperature
+  TrackNoise noise{0.0, 0.0};
+  noise.offset_slope_sigma_radps_per_degC = Eigen::Vector3d(1e-4, 2e-4, 4e-4);
+  noise.temperature_degC = 30.0;
+  track.add_process_noise(10.0, noise);
+  track.add_process_noise(10.0, noise);
+  // THEN each offset's variance has grown once by (σ_k·ΔT)² (eq. 6.7), and nothing else
+  for (int i = 0; i < 3; ++i) {
+    const double grown = noise.offset_slope_sigma_radps_per_degC[i] * 5.0;
+    EXPECT_NEAR(track.P(6 + i, 6 + i), before(6 + i, 6 + i) + grown * grown, 1e-18);
+  }
   Covariance<9> rest = track.P - before;
   rest.block<3, 3>(6, 6).setZero();
   EXPECT_EQ(rest.norm(), 0.0);

@@ -278,3 +278,50 @@ TEST(calibration_json, correct_inverts_the_accel_and_mag_error_models) {
   EXPECT_LT((f_back - f).norm(), 1e-12);
   EXPECT_LT((m_back - m).norm(), 1e-12);
 }
+
+TEST(calibration_json, the_thermal_member_round_trips_and_carries_the_offset_to_a_temperature) {
+  // GIVEN a calibration whose offset holds at 35 °C and moves by (1, −2, 0.5)e-4 rad/s per °C
+  Calibration c;
+  c.bias_radps << 0.01, -0.02, 0.03;
+  c.has_thermal = true;
+  c.thermal.temperature_degC = 35.0;
+  c.thermal.offset_slope_radps_per_degC << 1e-4, -2e-4, 5e-5;
+  c.thermal.offset_slope_sigma_radps_per_degC << 1e-6, 2e-6, 3e-6;
+  c.thermal.rest_min_degC = 21.5;
+  c.thermal.rest_max_degC = 35.0;
+  c.thermal.observable = {true, true, false};
+  // WHEN it goes through its JSON text
+  const Calibration back = calibration_from_json(to_json(c));
+  // THEN every member reads back
+  ASSERT_TRUE(back.has_thermal);
+  EXPECT_EQ(back.thermal.temperature_degC, 35.0);
+  EXPECT_EQ(back.thermal.offset_slope_radps_per_degC, c.thermal.offset_slope_radps_per_degC);
+  EXPECT_EQ(back.thermal.offset_slope_sigma_radps_per_degC, c.thermal.offset_slope_sigma_radps_per_degC);
+  EXPECT_EQ(back.thermal.rest_min_degC, 21.5);
+  EXPECT_EQ(back.thermal.rest_max_degC, 35.0);
+  EXPECT_EQ(back.thermal.observable, c.thermal.observable);
+  // AND at 25 °C the offset is 10 °C of slope lower, and the corrected rate subtracts that one
+  const Eigen::Vector3d at_25 = back.bias_at(25.0);
+  EXPECT_NEAR(at_25.x(), 0.01 - 1e-3, 1e-15);
+  EXPECT_NEAR(at_25.y(), -0.02 + 2e-3, 1e-15);
+  EXPECT_NEAR(at_25.z(), 0.03 - 5e-4, 1e-15);
+  EXPECT_LT((back.correct(at_25, 25.0)).norm(), 1e-15);
+  // AND without a thermal member nothing depends on the temperature
+  Calibration plain;
+  plain.bias_radps = c.bias_radps;
+  EXPECT_FALSE(to_json(plain).contains("thermal"));
+  EXPECT_EQ(plain.bias_at(80.0), plain.bias_radps);
+}
+
+TEST(calibration_json, a_malformed_thermal_member_names_the_key) {
+  Calibration c;
+  c.has_thermal = true;
+  nlohmann::json j = to_json(c);
+  j["thermal"].erase("temperature_degC");
+  try {
+    calibration_from_json(j);
+    FAIL();
+  } catch (const imucal::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("thermal.temperature_degC"), std::string::npos) << e.what();
+  }
+}

@@ -178,6 +178,23 @@ std::string mag_axes(const Json& c, const std::string& indent) {
   return out;
 }
 
+// The gyro offset's change per degree, when the device reports its temperature.
+std::string thermal_axes(const Json& c, const std::string& indent) {
+  const Json& thermal = member(c, "thermal");
+  if (!thermal.is_object()) return "";
+  TextTable table({"axis", "offset slope (deg/s/°C)", "observable"});
+  for (std::size_t i = 0; i < 3; ++i) {
+    table.add_row({kAxes[i],
+                   with_sigma(element(thermal, "offset_slope_radps_per_degC", i, units::kDegPerRad),
+                              element(thermal, "offset_slope_sigma_radps_per_degC", i, units::kDegPerRad), 5,
+                              true),
+                   flag(thermal, "observable", i)});
+  }
+  return indent + "temperature " + fixed(thermal, "temperature_degC", 2) + " °C, rests " +
+         fixed(thermal, "rest_min_degC", 2) + " to " + fixed(thermal, "rest_max_degC", 2) + " °C:\n" +
+         table.render(indent);
+}
+
 }  // namespace
 
 std::string render_status(const Json& status) {
@@ -242,7 +259,7 @@ std::string calibration_axes(const Json& c, const std::string& indent) {
   if (text(c, "model") == "full")
     out += indent + "matrix H:\n" +
            matrix_rows(member(c, "matrix"), member(c, "matrix_sigma"), indent);
-  return out + accel_axes(c, indent) + mag_axes(c, indent);
+  return out + thermal_axes(c, indent) + accel_axes(c, indent) + mag_axes(c, indent);
 }
 
 std::string render_calibration(const Json& calibration) {
@@ -305,6 +322,12 @@ std::string calibration_line(const Json& c) {
     out += fmt::format(" hard_iron_uT={} hard_iron_sigma_uT={} field_uT={}",
                        vector_text(mag, "hard_iron_uT", 1.0, 2),
                        vector_text(mag, "hard_iron_sigma_uT", 1.0, 2), fixed(mag, "field_uT", 2));
+  const Json& thermal = member(c, "thermal");
+  if (thermal.is_object())
+    out += fmt::format(" temperature_degC={} offset_slope_dps_per_degC={} offset_slope_sigma_dps_per_degC={}",
+                       fixed(thermal, "temperature_degC", 2),
+                       vector_text(thermal, "offset_slope_radps_per_degC", units::kDegPerRad, 5),
+                       vector_text(thermal, "offset_slope_sigma_radps_per_degC", units::kDegPerRad, 5));
   return out;
 }
 

@@ -88,6 +88,7 @@ class DeviceChannel {
   // worker-only state
   ImuSample last_sample_{};
   Eigen::Vector3d last_gyro_radps_ = Eigen::Vector3d::Zero();
+  std::optional<double> last_temperature_degC_;
   std::uint64_t samples_ = 0;
   std::uint64_t sequence_ = 0;
   std::array<std::uint64_t, 3> sensor_counts_{0, 0, 0};

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -46,6 +47,10 @@ struct NavDirection {
 struct TrackNoise {
   double offset_random_walk_radps_per_sqrt_s = 0.0;  // the gyro offset's drift
   double rate_model_error = 0.0;  // attitude error per radian turned, beyond the gyro's noise
+  // the thermal slope's σ the ticks were corrected with (zero without a temperature), and the
+  // sensor's temperature now (eq. 6.7)
+  Eigen::Vector3d offset_slope_sigma_radps_per_degC = Eigen::Vector3d::Zero();
+  double temperature_degC = 0.0;
 };
 
 // kRef: 0 when no reference error is estimated (the state is then [δφ, δθ] only), else the
@@ -75,6 +80,7 @@ struct AttitudeTrack {
   bool pending_overflow = false;        // too long to keep: updates fall back to one step
   bool pending_deferred = false;        // pending holds noise, duration and angle only
   double last_process_noise_time_s = 0.0;
+  double last_process_noise_temperature_degC = 0.0;
   std::uint64_t segment_updates = 0;    // accepted attitude updates that spanned motion
 
   void clear_pending() {
@@ -130,17 +136,26 @@ struct AttitudeTrack {
     const double model_rad = noise.rate_model_error * pending.rotation_rad;
     return pending.noise_var_rad2 + model_rad * model_rad;
   }
-  // the offset's random walk since the last call (eq. 6.2)
+  // the offset's random walk since the last call (eq. 6.2), and what the thermal slope's error
+  // moved it by as the temperature changed (eq. 6.7)
   void add_process_noise(double now_s, const TrackNoise& noise) {
     const double elapsed_s = now_s - last_process_noise_time_s;
+    const double warmed_degC = noise.temperature_degC - last_process_noise_temperature_degC;
     last_process_noise_time_s = now_s;
+    last_process_noise_temperature_degC = noise.temperature_degC;
     if constexpr (GyroErrorModel<kParams>::kHasBias) {
-      if (elapsed_s > 0.0) {
-        const double q = noise.offset_random_walk_radps_per_sqrt_s;
-        constexpr int at = kParamsAt + GyroErrorModel<kParams>::kBiasIndex;
-        for (int i = 0; i < 3; ++i) P(at + i, at + i) += q * q * elapsed_s;
+      const double q = noise.offset_random_walk_radps_per_sqrt_s;
+      constexpr int at = kParamsAt + GyroErrorModel<kParams>::kBiasIndex;
+      for (int i = 0; i < 3; ++i) {
+        const double thermal = noise.offset_slope_sigma_radps_per_degC[i] * warmed_degC;
+        P(at + i, at + i) += q * q * std::max(elapsed_s, 0.0) + thermal * thermal;
       }
     }
+  }
+  // the offset's estimate moved (the ticks' thermal correction changed, eq. 6.8)
+  void shift_offset(const Eigen::Vector3d& delta_radps) {
+    if constexpr (GyroErrorModel<kParams>::kHasBias)
+      theta.template segment<3>(GyroErrorModel<kParams>::kBiasIndex) += delta_radps;
   }
   // The stretch carried into the state without a fix: δφ⁺ = ΔRᵀ δφ + J δθ + noise, so
   // P ← F P Fᵀ with F = [ΔRᵀ J 0; 0 I] (eq. 3.2); the stretch is then empty.

@@ -39,6 +39,18 @@ struct MagCalibration {
   Eigen::Vector3d correct(const Eigen::Vector3d& measured_uT) const;
 };
 
+// The gyro offset's dependence on the sensor's temperature (docs/robust_filter.md §6.1):
+// bias(T) = Calibration::bias_radps + offset_slope·(T − temperature_degC).
+struct ThermalCalibration {
+  double temperature_degC = 0.0;  // the temperature Calibration::bias_radps holds at (the latest)
+  Eigen::Vector3d offset_slope_radps_per_degC = Eigen::Vector3d::Zero();
+  Eigen::Vector3d offset_slope_sigma_radps_per_degC = Eigen::Vector3d::Zero();
+  // the lowest and highest temperature of the rests the slope was learnt from
+  double rest_min_degC = 0.0;
+  double rest_max_degC = 0.0;
+  std::array<bool, 3> observable{false, false, false};  // per axis: the slope
+};
+
 struct Calibration {
   std::string device = "imu0";
   Method method = Method::robust;
@@ -58,10 +70,16 @@ struct Calibration {
   double time_s = 0.0;        // span of capture time processed
   AccelCalibration accel;
   MagCalibration mag;
+  bool has_thermal = false;  // the device reports its temperature: thermal is estimated
+  ThermalCalibration thermal;
 
   Eigen::Vector3d scale() const { return matrix.diagonal(); }
+  // the offset at a temperature (bias_radps without a thermal model)
+  Eigen::Vector3d bias_at(double temperature_degC) const;
   // true rate from a measured one, with these parameters
   Eigen::Vector3d correct(const Eigen::Vector3d& measured_radps) const;
+  // the same at the sensor's temperature
+  Eigen::Vector3d correct(const Eigen::Vector3d& measured_radps, double temperature_degC) const;
 };
 
 // The calibration object as JSON (no nulls: non-finite numbers are written as 0 and never expected).

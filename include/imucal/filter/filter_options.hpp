@@ -65,6 +65,9 @@ struct RobustSettings {
   double initial_accel_misalignment_sigma = 0.02;  // prior 1-σ of each off-diagonal of Sa (full)
   double initial_hard_iron_sigma_uT = 60.0;    // prior 1-σ of each hard-iron offset
   double initial_soft_iron_sigma = 0.1;        // prior 1-σ of each entry of Sm − I
+  // prior 1-σ of the offset's change per degree (0.06 °/s/°C); 0: a reported temperature is not
+  // used
+  double initial_offset_thermal_slope_sigma_radps_per_degC = 1e-3;
   double gravity_mps2 = 9.80665;               // |g| at the device: sets the accelerometer's scale
   double gravity_norm_floor_mps2 = 2e-3;       // irreducible error of |f| at rest (vibration,
                                                // the accelerometer's own drift and nonlinearity)

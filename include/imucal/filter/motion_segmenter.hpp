@@ -28,6 +28,7 @@ struct MotionBlock {
   double mag_fix_age_s = 0.0;
   bool has_mag_fix = false;
   bool candidate = false;
+  double temperature_degC = 0.0;  // the sensor's, at the block's latest tick that reported it
 
   void add_gyro(const GyroTick& tick) {
     ticks[tick_count++] = tick;
@@ -52,6 +53,7 @@ struct MotionBlock {
     mag_fix_ticks = 0;
     has_mag_fix = false;
     candidate = false;
+    temperature_degC = 0.0;
   }
   // A copy that leaves out the unused tail of the tick array (blocks are copied at every
   // close, and most hold 10 of the 64 ticks).
@@ -65,6 +67,7 @@ struct MotionBlock {
     mag_fix_age_s = from.mag_fix_age_s;
     has_mag_fix = from.has_mag_fix;
     candidate = from.candidate;
+    temperature_degC = from.temperature_degC;
   }
 };
 

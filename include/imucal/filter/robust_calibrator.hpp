@@ -12,7 +12,8 @@
 //     reaches the published estimate;
 //   - iterated_stretch_update (stretch_update.hpp): direction and norm fixes against the
 //     stretch integrated at every Gauss–Newton iterate, with Schmidt's consider update (§3, §4.1);
-//   - zero_rate_update: the offset at rest (eq. 6.1);
+//   - zero_rate_update: the offset at rest (eq. 6.1); ThermalOffsetFit: its dependence on the
+//     sensor's temperature, from the rests, when the device reports one (§6.1);
 //   - ReferenceErrorFits: the accelerometer's pose fit and the hard-iron sphere fit, until they
 //     hand over to the tracks (§4.3, §5); DisturbanceGates: field strength and dip (§4.2);
 //   - report_gyro and SettleRule: the published values, σ, observable and converged (§7).
@@ -25,6 +26,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <optional>
 
 #include "imucal/filter/attitude_track.hpp"
 #include "imucal/filter/calibrator.hpp"
@@ -35,6 +37,7 @@
 #include "imucal/filter/reference_error_fits.hpp"
 #include "imucal/filter/reference_error_model.hpp"
 #include "imucal/filter/reference_fix.hpp"
+#include "imucal/filter/thermal_offset_fit.hpp"
 #include "imucal/reference/quasi_static_detector.hpp"
 
 namespace imucal::filter {
@@ -80,6 +83,12 @@ class RobustCalibrator final : public Calibrator {
     reference::SensorBlockStats mag;
     double span_s = 0.0;      // averaged so far
     double interval_s = 0.0;  // length of the open static interval
+  };
+  struct ThermalRest {  // the open rest's raw gyro, for the thermal fit (§6.1)
+    Eigen::Vector3d raw_sum_radps = Eigen::Vector3d::Zero();
+    double count = 0.0;
+    double temperature_sum_degC = 0.0;  // per gyro tick
+    double duration_s = 0.0;
   };
   struct StaticDirections {  // one static fix, as both tracks use it
     Eigen::Vector3d accel_reading;  // mean, raw
@@ -144,6 +153,14 @@ class RobustCalibrator final : public Calibrator {
   double offset_sigma_radps() const;
   double worst_scale_sigma(const Track& track) const;
   void report_references(const Track& track, Calibration& c) const;  // accel and mag (§7)
+  // the offset's temperature dependence (§6.1): the tick's gyro without k̂·(T − T_ref), the
+  // rests' use, and the report
+  bool uses_temperature() const;
+  Eigen::Vector3d thermally_corrected_gyro(const Tick& tick);
+  void start_thermal(double temperature_degC);
+  void add_thermal_rest(const MotionBlock& block);
+  void close_thermal_rest();
+  void report_thermal(Calibration& c) const;
 
   FilterOptions options_;
   RobustSettings settings_;
@@ -158,6 +175,13 @@ class RobustCalibrator final : public Calibrator {
   bool mag_estimated_ = false;
   ReferenceErrorFits::Found prior_found_;  // what the last prior's fits had found beyond the models
   ReferenceErrorFits fits_;  // until they hand over, the accelerometer's and hard iron's own fits
+
+  ThermalOffsetFit thermal_;
+  bool thermal_active_ = false;       // a temperature has been seen since the last prior
+  std::optional<ThermalCalibration> thermal_prior_;
+  Eigen::Vector3d thermal_slope_radps_per_degC_ = Eigen::Vector3d::Zero();  // k̂ the ticks lose
+  double temperature_degC_ = 0.0;     // the latest reported
+  ThermalRest thermal_rest_;
 
   MotionSegmenter segmenter_;
   StaticFix static_fix_;

@@ -14,6 +14,12 @@ inline constexpr int kMaxBlockTicks = 64;         // a block closes early at thi
 // block, a tenth of the updates
 inline constexpr double kZeroRateSpan_s = 0.5;
 inline constexpr double kZeroRateFloor_radps = 2e-5;  // residual motion of a resting device
+// --- the offset and temperature (§6.1) ---------------------------------------------------------
+// The Earth's rate: a resting gyro reads it too, in a projection that changes with the pose.
+inline constexpr double kEarthRate_radps = 7.292e-5;
+// A rest longer than this feeds the thermal fit in parts, so that a device left to warm up on
+// the bench teaches the slope while it lies there.
+inline constexpr double kThermalRestSpan_s = 10.0;
 
 // --- the stretch and the iterated update (§3) -------------------------------------------------
 inline constexpr std::size_t kMaxPendingTicks = 1u << 15;  // 164 s at 200 Hz; longer: first order
