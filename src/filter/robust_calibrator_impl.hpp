@@ -450,10 +450,10 @@ void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
     const bool held = tick.mag_uT == last_mag_uT_;
     last_mag_uT_ = tick.mag_uT;
     // (a soft-iron handover restarts the stream, and the block with it)
-    if (!held) observe_hard_iron(tick.mag_uT, tick.time_s, detector_.mag_noise_var_uT2());
+    if (!held && mag_estimated_) observe_hard_iron(tick.mag_uT, tick.time_s, detector_.mag_noise_var_uT2());
     const Eigen::Vector3d mag_uT = corrected_field_reading(tick.mag_uT);
     block.stats.mag.add(mag_uT);
-    // the bootstrap needs only coarse fixes: a few per second keep its iterate in the basin
+    // the bootstrap needs only coarse fixes: one a second keeps its iterate in the basin
     const double fix_rate_hz = std::min(settings_.mag_fix_rate_hz, robust::kBootstrapFixRate_hz);
     if (!held && bootstrap_active_ && mag_usable() &&
         tick.time_s - last_mag_fix_time_s_ >= 1.0 / fix_rate_hz)
@@ -779,7 +779,7 @@ bool RobustCalibrator<kParams, kRefParams>::segment_update(Track& track,
     return false;
   }
   if (&track == &static_) updates_ += kFixes + kNorms;
-  guard_numerics();
+  guard_numerics(track);
   return true;
 }
 
@@ -799,16 +799,16 @@ void RobustCalibrator<kParams, kRefParams>::zero_rate_update(Track& track,
     ++counters_.zero_rate_updates;
     ++updates_;
   }
-  guard_numerics();
+  guard_numerics(track);
 }
 
 template <int kParams, int kRefParams>
-void RobustCalibrator<kParams, kRefParams>::guard_numerics() {
+void RobustCalibrator<kParams, kRefParams>::guard_numerics(const Track& updated) {
   const auto healthy = [](const Track& t) {
     return t.P.allFinite() && t.theta.allFinite() && (t.P.diagonal().array() >= 0.0).all() &&
            t.R_nav_from_body.allFinite();
   };
-  if (healthy(static_) && healthy(bootstrap_)) return;
+  if (healthy(updated)) return;
   ++numerical_resets_;
   spdlog::warn("robust filter: non-finite covariance or state; parameters reset to the prior");
   restart_tracks_from_prior(false);

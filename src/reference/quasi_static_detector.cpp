@@ -28,6 +28,7 @@ void QuasiStaticDetector::observe_block(NoiseEstimate& n, const SensorBlockStats
   if (!n.has_min || per_axis < n.min_block_var) {
     n.min_block_var = per_axis;
     n.has_min = true;
+    refresh(n);
   }
 }
 
@@ -41,6 +42,7 @@ void QuasiStaticDetector::set_known_noise(double gyro_radps, double accel_mps2, 
   gyro_.fixed_var = gyro_radps * gyro_radps;
   accel_.fixed_var = accel_mps2 * accel_mps2;
   mag_.fixed_var = mag_uT * mag_uT;
+  for (NoiseEstimate* n : {&gyro_, &accel_, &mag_}) refresh(*n);
 }
 
 bool QuasiStaticDetector::is_candidate(const BlockStatistics& block,
@@ -83,6 +85,7 @@ void QuasiStaticDetector::confirm_static(const BlockStatistics& block) {
     if (s.count < 3) return;
     n.confirmed_var_sum += s.variance_sum() / 3.0;
     ++n.confirmed;
+    refresh(n);
   };
   learn(gyro_, block.gyro);
   learn(accel_, block.accel);

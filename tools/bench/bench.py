@@ -527,6 +527,16 @@ def targets(results):
         ns = micro.get(("bench_filter", "filter_step/robust_" + model))
         check("filter step robust %s, ns" % model, ns, "<= %g" % bound,
               ns is not None and ns <= bound)
+    # the whole-IMU models against the preintegration step of the same run (ratios hold across
+    # the machine's speed phases): the default model within 3x, the largest within 10x
+    preintegration = micro.get(("bench_filter", "preintegration_step"))
+    for what, name, bound in (
+            ("default model's step / preintegration's", "whole_imu_step/robust_scale_bias_accel_bias", 3.0),
+            ("largest model's step / preintegration's",
+             "whole_imu_step/robust_full_accel_full_hard_iron", 10.0)):
+        ns = micro.get(("bench_filter", name))
+        if ns is not None and preintegration:
+            check(what, ns / preintegration, "<= %g" % bound, ns / preintegration <= bound)
     for r in results.get("replay", []):
         if r["input"] == "csv":
             check("replay csv, time / awk's", r["ratio_to_baseline"], "<= 1",

@@ -122,7 +122,7 @@ class RobustCalibrator final : public Calibrator {
                       const Track& start, const std::array<NormFix, kNorms>& norms = {});
   void zero_rate_update(Track& track, const reference::BlockStatistics& block);
   void flush_zero_rate();  // the zero-rate update of the static blocks gathered so far
-  void guard_numerics();
+  void guard_numerics(const Track& updated);  // after an update of that track
   TrackNoise track_noise() const;
   bool estimates_reference_errors() const { return accel_estimated_ || mag_estimated_; }
   // the field serves as a reference (its hard iron is known enough)

@@ -38,7 +38,10 @@ inline constexpr double kDirectionDof = 2.0;  // a unit-vector observation const
 // Coarse fixes from short stretches while the worst scale σ is above this; afterwards the
 // static-to-static comparison alone keeps the iterate in its basin.
 inline constexpr double kBootstrapScaleSigma = 3e-3;
-inline constexpr double kBootstrapFixRate_hz = 5.0;  // magnetic fixes while moving, at most
+// Magnetic fixes while moving, at most: one a second keeps the iterate in its basin at any
+// hand-held rate (3 rad/s with a 10 % scale error leaves 0.3 rad between fixes), at a fifth of
+// the cost of five a second.
+inline constexpr double kBootstrapFixRate_hz = 1.0;
 // A brief stop: gravity at a low rate and |f| ≈ g is gravity up to the hand's linear
 // acceleration, a tilt error of a few degrees.
 inline constexpr double kBriefStopRate_radps = 0.3;

@@ -64,9 +64,9 @@ class QuasiStaticDetector {
   void observe(const BlockStatistics& block);
 
   // per-axis, per-sample white-noise variances
-  double gyro_noise_var_radps2() const { return noise_var(gyro_); }
-  double accel_noise_var_mps4() const { return noise_var(accel_); }
-  double mag_noise_var_uT2() const { return noise_var(mag_); }
+  double gyro_noise_var_radps2() const { return gyro_.var; }
+  double accel_noise_var_mps4() const { return accel_.var; }
+  double mag_noise_var_uT2() const { return mag_.var; }
   std::uint64_t static_blocks() const { return gyro_.confirmed; }
 
   // fixed noise levels (per axis, per sample, 1-σ); 0 keeps the measured one
@@ -79,8 +79,10 @@ class QuasiStaticDetector {
     bool has_min = false;
     double confirmed_var_sum = 0.0;
     std::uint64_t confirmed = 0;
+    double var = 1e-12;  // noise_var(*this), kept current: read for every tick
   };
   static double noise_var(const NoiseEstimate& n);
+  static void refresh(NoiseEstimate& n) { n.var = noise_var(n); }
   static void observe_block(NoiseEstimate& n, const SensorBlockStats& s);
 
   NoiseEstimate gyro_;
