@@ -105,8 +105,6 @@ FilterOptions parse_filter_options(const nlohmann::json& object,
   options.mag_model = *parse_mag_model(
       reader.get_choice("mag_model", std::string(to_string(options.mag_model)),
                         {"none", "hard_iron", "soft_iron"}));
-  if (options.method == Method::paper && options.model == GyroModel::full)
-    reader.fail("model", "the paper method estimates \"scale\" or \"scale_bias\" only");
   if (const auto conflict = find_model_conflict(options))
     reader.fail(conflict->key, conflict->reason);
   read_fields<PaperSettings>(reader.raw("paper"), reader.key_path("paper"), kPaperFields,

@@ -73,6 +73,10 @@ std::optional<MagModel> parse_mag_model(std::string_view text) {
 }
 
 std::optional<ModelConflict> find_model_conflict(const FilterOptions& options) {
+  if (options.method == Method::paper && options.reference == Reference::accel)
+    return ModelConflict{"reference", "the paper method needs the magnetometer (\"attitude\")"};
+  if (options.method == Method::paper && options.model == GyroModel::full)
+    return ModelConflict{"model", "the paper method estimates \"scale\" or \"scale_bias\" only"};
   if (options.method == Method::paper && options.accel_model != AccelModel::none)
     return ModelConflict{"accel_model", "the paper method estimates the gyro only (\"none\")"};
   if (options.method == Method::paper && options.mag_model != MagModel::none)

@@ -1,3 +1,5 @@
+#include <stdexcept>
+
 #include "imucal/error.hpp"
 #include "imucal/filter/calibrator.hpp"
 #include "imucal/filter/paper_dual_kalman.hpp"
@@ -18,16 +20,14 @@ std::unique_ptr<Calibrator> make_robust(const FilterOptions& options) {
 }  // namespace
 
 std::unique_ptr<Calibrator> make_calibrator(const FilterOptions& options) {
-  if (options.method == Method::paper && options.reference == Reference::accel)
-    throw ConfigError("filter.reference: the paper method needs the magnetometer ('attitude')");
   if (const auto conflict = find_model_conflict(options))
     throw ConfigError("filter." + conflict->key + ": " + conflict->reason);
   if (options.method == Method::paper) {
     switch (options.model) {
       case GyroModel::scale: return std::make_unique<PaperDualKalman<3>>(options);
       case GyroModel::scale_bias: return std::make_unique<PaperDualKalman<6>>(options);
-      case GyroModel::full:
-        throw ConfigError("filter.model: the paper method estimates 'scale' or 'scale_bias' only");
+      case GyroModel::full:  // find_model_conflict refused it above
+        throw std::logic_error("make_calibrator: the paper method with the full gyro model");
     }
   }
   if (options.accel_model == AccelModel::full)  // find_model_conflict: with the full gyro model

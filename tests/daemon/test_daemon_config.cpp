@@ -151,6 +151,11 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"devices": [{"name": "car", "transport": "socketcan", "protocol": "can", "layout": "bosch-mm7"}]})", "devices[0].interface"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "speed": -1}]})", "devices[0].speed"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "filter": {"method": "paper", "model": "full"}}]})", "devices[0].filter.model"},
+      // the paper method without a magnetometer, where the configuration says it, before any
+      // socket is bound or device opened
+      {R"({"filter": {"method": "paper", "reference": "accel"}})", "filter.reference"},
+      {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "filter": {"method": "paper", "reference": "accel"}}]})", "devices[0].filter.reference"},
+      {R"({"filter": {"robust": {"initial_offset_thermal_slope_sigma_radps_per_degC": -1e-3}}})", "filter.robust.initial_offset_thermal_slope_sigma_radps_per_degC"},
       // the full accelerometer without the full gyro, and the magnetometer's errors without the
       // field as a reference
       {R"({"filter": {"accel_model": "full"}})", "filter.accel_model"},
