@@ -58,27 +58,40 @@ struct ThermalTally {
   }
 };
 
+// Every seed calibrated by the default robust method: the thermal member is reported, at the
+// last temperature, with every slope observable.
+ThermalTally run_warming(sim::Scenario scenario, std::uint64_t seeds, const char* what) {
+  ThermalTally tally;
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
+    const ScenarioResult r = run_scenario(warming(scenario, seed), filter::FilterOptions{});
+    EXPECT_TRUE(r.calibration.has_thermal) << what << ", seed " << seed;
+    if (!r.calibration.has_thermal) continue;
+    EXPECT_DOUBLE_EQ(r.calibration.thermal.temperature_degC, r.truth.temperature_degC);
+    for (bool o : r.calibration.thermal.observable) EXPECT_TRUE(o) << what << ", seed " << seed;
+    tally.add(r);
+  }
+  tally.print(what);
+  return tally;
+}
+
+// the offset at the last temperature within its bar and 3σ of its final truth, the scale
+// factors within theirs, the slope within 3σ of the truth
+void expect_within_the_bars(const ThermalTally& tally, double offset_bar_radps) {
+  EXPECT_LE(tally.worst_offset_radps, offset_bar_radps);
+  EXPECT_LE(tally.worst_offset_z, 3.0);
+  EXPECT_LE(tally.worst_scale, 1e-3);
+  EXPECT_LE(tally.worst_slope_z, 3.0);
+}
+
 }  // namespace
 
 TEST(thermal_offset, a_warming_tumble_is_followed_through_the_learnt_slope) {
   // GIVEN tumbles with stops on a warming sensor that reports its temperature (8 seeds)
-  ThermalTally tally;
-  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
-    // WHEN the default robust method calibrates them
-    const ScenarioResult r = run_scenario(warming(sim::Scenario::tumble, seed), filter::FilterOptions{});
-    ASSERT_TRUE(r.calibration.has_thermal) << "seed " << seed;
-    EXPECT_DOUBLE_EQ(r.calibration.thermal.temperature_degC, r.truth.temperature_degC);
-    for (bool o : r.calibration.thermal.observable) EXPECT_TRUE(o) << "seed " << seed;
-    tally.add(r);
-  }
-  tally.print("warming tumble");
-  // THEN the offset at the last temperature is within 3σ of its final truth and within the
-  // tumble's bar (3e-4 rad/s, robust_method.off_centre_tumble_with_quarter_rate_mag_and_jitter),
-  // the scale factors within theirs, the slope within 3σ of the truth
-  EXPECT_LE(tally.worst_offset_radps, 3e-4);
-  EXPECT_LE(tally.worst_offset_z, 3.0);
-  EXPECT_LE(tally.worst_scale, 1e-3);
-  EXPECT_LE(tally.worst_slope_z, 3.0);
+  // WHEN the default robust method calibrates them
+  const ThermalTally tally = run_warming(sim::Scenario::tumble, 8, "warming tumble");
+  // THEN they meet the tumble's bars (the offset's is 3e-4 rad/s, as in
+  // robust_method.off_centre_tumble_with_quarter_rate_mag_and_jitter)
+  expect_within_the_bars(tally, 3e-4);
   // AND the offsets' errors are of the size their sigmas say. The slope's σ allows for the
   // Earth's rate in every rest's mean (eq. 6.6), which the simulator leaves out: its errors
   // are smaller than its σ here (RMS 0.56 when written), and only their upper side is a test.
@@ -88,17 +101,7 @@ TEST(thermal_offset, a_warming_tumble_is_followed_through_the_learnt_slope) {
 }
 
 TEST(thermal_offset, the_paper_experiment_on_a_warming_sensor_meets_the_bar) {
-  ThermalTally tally;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-    const ScenarioResult r = run_scenario(warming(sim::Scenario::paper, seed), filter::FilterOptions{});
-    ASSERT_TRUE(r.calibration.has_thermal) << "seed " << seed;
-    tally.add(r);
-  }
-  tally.print("warming paper experiment");
-  EXPECT_LE(tally.worst_offset_radps, 2e-4);
-  EXPECT_LE(tally.worst_offset_z, 3.0);
-  EXPECT_LE(tally.worst_scale, 1e-3);
-  EXPECT_LE(tally.worst_slope_z, 3.0);
+  expect_within_the_bars(run_warming(sim::Scenario::paper, 4, "warming paper experiment"), 2e-4);
 }
 
 // The reason for the thermal model: with the temperature ignored, the offset's random walk
