@@ -4,6 +4,7 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/filter_config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/filter_counters.cpp
   ${CMAKE_CURRENT_LIST_DIR}/calibration.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/guidance.cpp
   ${CMAKE_CURRENT_LIST_DIR}/paper_dual_kalman.cpp
   ${CMAKE_CURRENT_LIST_DIR}/reference_error_fits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/soft_iron_ellipsoid_fit.cpp

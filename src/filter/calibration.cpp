@@ -55,6 +55,21 @@ class CalibrationText {
       out_ += nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     }
   }
+  void field(std::string_view name, const std::array<double, 3>& v) {
+    key(name);
+    list(3, [&](int i) { number(v[static_cast<std::size_t>(i)]); });
+  }
+  void field(std::string_view name, const std::vector<Need>& needs) {
+    key(name);
+    list(static_cast<int>(needs.size()), [&](int i) {
+      const Need& need = needs[static_cast<std::size_t>(i)];
+      first_ = true;
+      field("code", need.code);
+      field("text", need.text);
+      out_ += '}';
+      first_ = false;
+    });
+  }
   // A nested object under `name`: `write_members` writes its fields through this writer, in
   // sorted order.
   template <typename WriteMembers>
@@ -199,6 +214,27 @@ void write_mag(CalibrationText& t, const MagCalibration& m, MagModel model) {
   if (model == MagModel::soft_iron) t.field("soft_iron_sigma", m.soft_iron_sigma);
 }
 
+void write_coverage(CalibrationText& t, const Coverage& c) {
+  t.field("field_disturbed", c.field_disturbed);
+  if (c.field_estimated) t.field("field_sphere", c.field_sphere);
+  t.field("rotation_rad", c.rotation_rad);
+  t.field("since_rest_s", c.since_rest_s);
+  t.field("static_poses", static_cast<std::uint64_t>(c.static_poses));
+}
+
+// The kinds in their names' sorted order, as the object's keys are written.
+constexpr std::array<ParameterKind, kParameterKinds> kKindsByName{
+    ParameterKind::accel_misalignment, ParameterKind::accel_offset, ParameterKind::accel_scale,
+    ParameterKind::gyro_misalignment,  ParameterKind::gyro_offset,  ParameterKind::gyro_scale,
+    ParameterKind::hard_iron,          ParameterKind::soft_iron};
+
+void write_progress(CalibrationText& t, const Progress& p) {
+  for (ParameterKind kind : kKindsByName) {
+    const auto k = static_cast<std::size_t>(kind);
+    if (p.estimated[k]) t.field(to_string(kind), p.value[k]);
+  }
+}
+
 void write_thermal(CalibrationText& t, const ThermalCalibration& thermal) {
   t.field("observable", thermal.observable);
   t.field("offset_slope_radps_per_degC", thermal.offset_slope_radps_per_degC);
@@ -253,7 +289,64 @@ MagCalibration mag_from(const nlohmann::json& object, MagModel model) {
   return m;
 }
 
+Coverage coverage_from(const nlohmann::json& object) {
+  const std::string where = "coverage.";
+  Coverage c;
+  c.rotation_rad = vector_from(object, "rotation_rad", where);
+  c.since_rest_s = number_from(object, "since_rest_s", where);
+  const double poses = number_from(object, "static_poses", where);
+  if (poses < 0.0 || poses != std::floor(poses)) malformed(where, "static_poses", "must be a count");
+  c.static_poses = static_cast<std::size_t>(poses);
+  const auto disturbed = object.find("field_disturbed");
+  if (disturbed != object.end()) {
+    if (!disturbed->is_boolean()) malformed(where, "field_disturbed", "must be true or false");
+    c.field_disturbed = disturbed->get<bool>();
+  }
+  c.field_estimated = object.contains("field_sphere");
+  if (c.field_estimated) c.field_sphere = number_from(object, "field_sphere", where);
+  return c;
+}
+
+Progress progress_from(const nlohmann::json& object) {
+  Progress p;
+  for (ParameterKind kind : kKindsByName) {
+    const std::string name(to_string(kind));
+    if (!object.contains(name)) continue;
+    const auto k = static_cast<std::size_t>(kind);
+    p.estimated[k] = true;
+    const Eigen::Vector3d v = vector_from(object, name.c_str(), "progress.");
+    for (std::size_t i = 0; i < 3; ++i) p.value[k][i] = v[static_cast<int>(i)];
+  }
+  return p;
+}
+
+std::vector<Need> needs_from(const nlohmann::json& list) {
+  if (!list.is_array()) malformed("", "needs", "must be an array");
+  std::vector<Need> needs;
+  for (const auto& item : list) {
+    if (!item.is_object() || !item.contains("code") || !item["code"].is_string() || !item.contains("text") ||
+        !item["text"].is_string())
+      malformed("", "needs", "must hold objects with a string code and text");
+    needs.push_back(Need{item["code"].get<std::string>(), item["text"].get<std::string>()});
+  }
+  return needs;
+}
+
 }  // namespace
+
+std::string_view to_string(ParameterKind kind) {
+  switch (kind) {
+    case ParameterKind::gyro_scale: return "gyro_scale";
+    case ParameterKind::gyro_misalignment: return "gyro_misalignment";
+    case ParameterKind::gyro_offset: return "gyro_offset";
+    case ParameterKind::accel_offset: return "accel_offset";
+    case ParameterKind::accel_scale: return "accel_scale";
+    case ParameterKind::accel_misalignment: return "accel_misalignment";
+    case ParameterKind::hard_iron: return "hard_iron";
+    case ParameterKind::soft_iron: return "soft_iron";
+  }
+  return "gyro_scale";
+}
 
 Eigen::Vector3d Calibration::bias_at(double temperature_degC) const {
   if (!has_thermal) return bias_radps;
@@ -283,14 +376,18 @@ std::string to_json_text(const Calibration& c) {
   t.field("bias_radps", c.bias_radps);
   t.field("bias_sigma_radps", c.bias_sigma_radps);
   t.field("converged", c.converged);
+  t.object("coverage", [&] { write_coverage(t, c.coverage); });
   t.field("device", c.device);
+  if (c.eta_s) t.field("eta_s", *c.eta_s);
   if (c.mag_model != MagModel::none) t.object("mag", [&] { write_mag(t, c.mag, c.mag_model); });
   t.field("mag_model", to_string(c.mag_model));
   t.field("matrix", c.matrix);
   if (c.model == GyroModel::full) t.field("matrix_sigma", c.matrix_sigma);
   t.field("method", to_string(c.method));
   t.field("model", to_string(c.model));
+  t.field("needs", c.needs);
   t.field("observable", c.observable);
+  t.object("progress", [&] { write_progress(t, c.progress); });
   t.field("reference", to_string(c.reference));
   t.field("samples", c.samples);
   t.field("scale", Eigen::Vector3d(c.matrix.diagonal()));
@@ -327,6 +424,13 @@ Calibration calibration_from_json(const nlohmann::json& j) {
     c.thermal = thermal_from(object_from(j, "thermal"));
   }
   c.converged = j.value("converged", false);
+  if (j.contains("coverage")) c.coverage = coverage_from(object_from(j, "coverage"));
+  if (j.contains("progress")) c.progress = progress_from(object_from(j, "progress"));
+  if (j.contains("needs")) c.needs = needs_from(j["needs"]);
+  if (j.contains("eta_s")) {
+    if (!j["eta_s"].is_number()) malformed("", "eta_s", "must be a number");
+    c.eta_s = j["eta_s"].get<double>();
+  }
   c.samples = j.value("samples", std::uint64_t{0});
   c.updates = j.value("updates", std::uint64_t{0});
   c.time_s = j.value("time_s", 0.0);

@@ -18,6 +18,7 @@ struct NumberField {
 
 using PaperField = NumberField<PaperSettings>;
 using RobustField = NumberField<RobustSettings>;
+using TargetField = NumberField<SettleTargets>;
 
 // One row per setting: the key is the field's name; bounds reject values no device has.
 constexpr PaperField kPaperFields[] = {
@@ -63,6 +64,18 @@ constexpr RobustField kRobustFields[] = {
     {"chi2_gate", &RobustSettings::chi2_gate, 1.0, 1e6},
     {"field_norm_gate", &RobustSettings::field_norm_gate, 1e-4, 1.0},
     {"dip_gate_rad", &RobustSettings::dip_gate_rad, 1e-4, 3.2},
+};
+
+// Each target between a share of noise no device reaches and its parameter's whole range.
+constexpr TargetField kTargetFields[] = {
+    {"gyro_scale", &SettleTargets::gyro_scale, 1e-6, 1.0},
+    {"gyro_misalignment", &SettleTargets::gyro_misalignment, 1e-6, 1.0},
+    {"gyro_offset_radps", &SettleTargets::gyro_offset_radps, 1e-7, 1.0},
+    {"accel_offset_mps2", &SettleTargets::accel_offset_mps2, 1e-5, 10.0},
+    {"accel_scale", &SettleTargets::accel_scale, 1e-6, 1.0},
+    {"accel_misalignment", &SettleTargets::accel_misalignment, 1e-6, 1.0},
+    {"hard_iron_uT", &SettleTargets::hard_iron_uT, 1e-3, 1000.0},
+    {"soft_iron", &SettleTargets::soft_iron, 1e-6, 1.0},
 };
 
 template <typename Settings>
@@ -111,6 +124,8 @@ FilterOptions parse_filter_options(const nlohmann::json& object,
                                      options.paper);
   read_fields<RobustSettings>(reader.raw("robust"), reader.key_path("robust"),
                                       kRobustFields, options.robust);
+  read_fields<SettleTargets>(reader.raw("targets"), reader.key_path("targets"), kTargetFields,
+                             options.targets);
   reader.finish();
   return options;
 }
@@ -122,7 +137,8 @@ nlohmann::json to_json(const FilterOptions& options) {
           {"accel_model", to_string(options.accel_model)},
           {"mag_model", to_string(options.mag_model)},
           {"paper", write_fields<PaperSettings>(kPaperFields, options.paper)},
-          {"robust", write_fields<RobustSettings>(kRobustFields, options.robust)}};
+          {"robust", write_fields<RobustSettings>(kRobustFields, options.robust)},
+          {"targets", write_fields<SettleTargets>(kTargetFields, options.targets)}};
 }
 
 }  // namespace imucal::filter

@@ -190,6 +190,8 @@ void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
     }
     mag.soft_iron_sigma = mag.soft_iron_sigma.cwiseMax(1e-6);
   }
+  coverage_.clear();
+  settle_clock_.clear();
   // the prior's offset holds at its temperature, where the ticks' thermal correction is zero
   thermal_active_ = false;
   thermal_prior_.reset();
@@ -200,6 +202,7 @@ void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::drop_attitude() {
+  coverage_.stretch_lost();
   static_.drop_attitude();
   bootstrap_.drop_attitude();
   gates_.forget_dip_reference();
@@ -422,6 +425,7 @@ void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
     first_time_s_ = tick.time_s - tick.dt_s;
     static_.last_process_noise_time_s = first_time_s_;
     bootstrap_.last_process_noise_time_s = first_time_s_;
+    coverage_.start(tick.time_s);
   }
   ++samples_;
   now_s_ = tick.time_s;
@@ -462,12 +466,17 @@ void RobustCalibrator<kParams, kRefParams>::step(const Tick& tick) {
       block.offer_mag_fix(mag_uT, rate, tick.mag_age_s);
   }
   if (block.full()) close_block();
+  if (settle_clock_.wants_sample(now_s_ - first_time_s_)) {
+    const Calibration c = estimate();
+    settle_clock_.record(c.time_s, parameter_sigmas(c, settle_inputs(c.accel_model)));
+  }
 }
 
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::close_block() {
   const reference::BlockStatistics& stats = segmenter_.current().stats;
   detector_.observe(stats);
+  if (mag_estimated_ && stats.mag.count > 0) observe_field_coverage(stats.mag);
   const Eigen::Vector3d mean_rate = Model::rate(published().theta, stats.gyro.mean());
   const double force_norm_mps2 = RefModel::specific_force(correction_ref(), stats.accel.mean()).norm();
   const bool candidate = detector_.is_candidate(stats, mean_rate, offset_sigma_radps(), force_norm_mps2,
@@ -505,6 +514,7 @@ void RobustCalibrator<kParams, kRefParams>::commit(MotionBlock& block, bool is_s
     return;
   }
   ++counters_.moving_blocks;
+  coverage_.add_motion(Model::rate(published().theta, block.stats.gyro.mean()), block.stats.duration_s);
   flush_zero_rate();
   close_thermal_rest();
   if (static_fix_.accel.count > 0 && static_fix_.interval_s >= settings_.static_min_s)
@@ -611,6 +621,7 @@ RobustCalibrator<kParams, kRefParams>::static_directions() {
   const RefModel::Params r = correction_ref();
   d.accel_reading = static_fix_.accel.mean();
   const Eigen::Vector3d f = RefModel::specific_force(r, d.accel_reading);
+  coverage_.rest(f);
   const double accel_var = detector_.accel_noise_var_mps4();
   // eq. 4.8: the pose fit, before anything else uses this fix: a handover restarts the tracks
   // (eq. 4.9), and this fix then anchors them
@@ -650,6 +661,7 @@ RobustCalibrator<kParams, kRefParams>::static_directions() {
   d.mag_ok = gates_.strength_passes(norm, mag_norm_ref_uT(), settings_.field_norm_gate, field_norm_slack_uT()) &&
              gates_.dip_passes(correction_ref(), d.accel_reading, d.mag_reading, settings_.dip_gate_rad,
                                dip_slack_rad());
+  coverage_.field_fix(!d.mag_ok);
   if (!d.mag_ok) {
     ++counters_.gated_magnetic;
   } else {
@@ -662,13 +674,14 @@ RobustCalibrator<kParams, kRefParams>::static_directions() {
 template <int kParams, int kRefParams>
 void RobustCalibrator<kParams, kRefParams>::static_update(Track& track, const StaticDirections& d,
                                               const Track& start) {
+  const bool learn = &track == &static_;  // only static fixes of the static track teach λ
   if (!track.attitude_valid) {
     anchor_attitude(track, d);
+    if (learn) coverage_.fix_accepted(now_s_);  // a rest, though no motion came before it
     return;
   }
   const bool use_gravity = track.has_gravity_nav;
   const bool use_mag = d.mag_ok && track.has_mag_nav;
-  const bool learn = &track == &static_;  // only static fixes of the static track teach λ
   AdaptiveNoiseScale unused_gravity = gravity_scale_;
   AdaptiveNoiseScale unused_mag = mag_scale_;
   const DirectionFix gravity{d.accel_reading, &track.gravity_nav, ReferenceSensor::accel, d.gravity_var,
@@ -712,6 +725,8 @@ void RobustCalibrator<kParams, kRefParams>::static_update(Track& track, const St
     propagate_pending(track);
   }
   if (accepted && spans_motion && (use_gravity || use_mag)) ++track.segment_updates;
+  if (learn && accepted) coverage_.fix_accepted(now_s_);
+  if (learn && !accepted) coverage_.stretch_lost();
   if (!accepted) {
     // A static fix is the most reliable reference there is: when the attitude carried by the
     // gyro disagrees with it beyond the gate, the carried attitude is what gets dropped.
@@ -830,7 +845,7 @@ FilterCounters RobustCalibrator<kParams, kRefParams>::counters() const {
 }
 
 template <int kParams, int kRefParams>
-Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
+Calibration RobustCalibrator<kParams, kRefParams>::estimate() const {
   Calibration c;
   c.method = Method::robust;
   c.model = kParams == 3 ? GyroModel::scale : (kParams == 6 ? GyroModel::scale_bias : GyroModel::full);
@@ -838,14 +853,58 @@ Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
   const Track& track = published();
   report_gyro<kParams>(track.theta, track.P.template block<kParams, kParams>(Track::kParamsAt, Track::kParamsAt), c);
   report_thermal(c);
-  const SettleRule rule{robust::kObservableFraction, robust::kConvergedScaleSigma, robust::kConvergedBiasSigma_radps};
+  const SettleRule rule{robust::kObservableFraction};
   for (int i = 0; i < 3; ++i) c.observable[i] = rule.observable(c.scale_sigma[i], settings_.initial_scale_sigma);
-  rule.apply_converged(c);
   report_references(track, c);
   c.samples = samples_;
   c.updates = updates_;
   c.time_s = samples_ ? now_s_ - first_time_s_ : 0.0;
   return c;
+}
+
+template <int kParams, int kRefParams>
+Calibration RobustCalibrator<kParams, kRefParams>::calibration() const {
+  Calibration c = estimate();
+  c.coverage = coverage_.report(now_s_, mag_estimated_);
+  assess(c, options_.targets, settle_inputs(c.accel_model), &settle_clock_);
+  return c;
+}
+
+template <int kParams, int kRefParams>
+SettleInputs RobustCalibrator<kParams, kRefParams>::settle_inputs(AccelModel reported) const {
+  SettleInputs in;
+  const auto prior = [&](ParameterKind kind, double sigma) { in.prior_sigma[static_cast<std::size_t>(kind)] = sigma; };
+  prior(ParameterKind::gyro_scale, settings_.initial_scale_sigma);
+  prior(ParameterKind::gyro_misalignment, settings_.initial_misalignment_sigma);
+  prior(ParameterKind::gyro_offset, settings_.initial_bias_sigma_radps);
+  prior(ParameterKind::accel_offset, settings_.initial_accel_bias_sigma_mps2);
+  prior(ParameterKind::accel_scale, settings_.initial_accel_scale_sigma);
+  prior(ParameterKind::accel_misalignment, settings_.initial_accel_misalignment_sigma);
+  prior(ParameterKind::hard_iron, settings_.initial_hard_iron_sigma_uT);
+  prior(ParameterKind::soft_iron, settings_.initial_soft_iron_sigma);
+  in.observable_fraction = robust::kObservableFraction;
+  // the poses the pose fit needs before it hands over (§4.3)
+  in.accel_poses_needed = reported == AccelModel::full ? robust::kPosesForAccelFull
+                          : reported == AccelModel::scale_bias ? robust::kPosesForAccelScale
+                          : reported == AccelModel::bias ? robust::kPosesForAccelBiasHandover
+                                                           : 0;
+  return in;
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::observe_field_coverage(const reference::SensorBlockStats& mag) {
+  // the readings' centre: the tracks' hard iron (of corrected readings, as the block's are) once
+  // handed over, else the sphere fit's, once it is known to a fifth of the field
+  Eigen::Vector3d centre_uT;
+  if (fits_.hard_iron_handed_over()) {
+    centre_uT = RefModel::hard_iron_uT(full_ref(published().ref));
+  } else {
+    const double worst_var = fits_.fit_hard_iron_covariance_uT2().diagonal().maxCoeff();
+    const double field_uT = fits_.fit_field_uT();
+    if (!(field_uT > 0.0) || !(std::sqrt(std::max(worst_var, 0.0)) < 0.2 * field_uT)) return;
+    centre_uT = fits_.fit_hard_iron_uT();
+  }
+  coverage_.field(mag.mean() - centre_uT);
 }
 
 template <int kParams, int kRefParams>

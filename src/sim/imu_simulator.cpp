@@ -158,7 +158,7 @@ struct ImuSimulator::Impl {
     state.temperature_degC = temperature_at(0.0);
     switch (c.scenario) {
       case Scenario::paper:
-        motion = detail::build_paper_motion(duration_s, c.rotation_rate_radps);
+        motion = detail::build_paper_motion(duration_s, c.rotation_rate_radps, c.paper_axes);
         break;
       case Scenario::tumble:
         motion = detail::build_tumble_motion(duration_s, motion_rng);

@@ -56,7 +56,7 @@ MotionSegment random_motion(double start_s, double end_s, SimRng& rng) {
 
 }  // namespace
 
-MotionTimeline build_paper_motion(double duration_s, double rate_radps) {
+MotionTimeline build_paper_motion(double duration_s, double rate_radps, const std::array<bool, 3>& axes) {
   constexpr int kPauses = kPaperRotations + 1;
   const double pause_s = (duration_s - kPaperRotations * kPaperRotation_s) / kPauses;
   std::vector<MotionSegment> segments;
@@ -66,7 +66,7 @@ MotionTimeline build_paper_motion(double duration_s, double rate_radps) {
       segments.push_back(rest(t_s, t_s + pause_s));
       t_s += pause_s;
       MotionSegment turn = rest(t_s, t_s + kPaperRotation_s);
-      turn.rate_radps[axis] = (i % 2 == 0) ? rate_radps : -rate_radps;
+      if (axes[static_cast<std::size_t>(axis)]) turn.rate_radps[axis] = (i % 2 == 0) ? rate_radps : -rate_radps;
       segments.push_back(turn);
       t_s += kPaperRotation_s;
     }

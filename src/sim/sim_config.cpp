@@ -96,6 +96,11 @@ void validate(const SimConfig& c) {
   if (c.random_attitude && c.scenario != Scenario::stationary) {
     throw ConfigError("--random-attitude: only for the static scenario");
   }
+  const std::array<bool, 3> all_axes{true, true, true};
+  if (c.paper_axes != all_axes && c.scenario != Scenario::paper)
+    throw ConfigError("--paper-axes: only for the paper scenario");
+  if (!c.paper_axes[0] && !c.paper_axes[1] && !c.paper_axes[2])
+    throw ConfigError("--paper-axes: name at least one of x, y and z");
   check_range("--rotation-rate-radps", c.rotation_rate_radps, 0.0, kMaxRotationRate_radps, true,
               "in (0, 50] rad/s");
   for (double b : c.accel_bias_mps2)

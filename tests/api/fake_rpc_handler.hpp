@@ -12,7 +12,8 @@ namespace imucal::test_support {
 
 // imu1 also estimates its accelerometer's and magnetometer's errors.
 inline nlohmann::json fake_calibration(const std::string& device, double time_s = 400.0) {
-  nlohmann::json c{{"device", device},
+  using Json = nlohmann::json;
+  Json c{{"device", device},
                  {"method", "robust"},
                  {"model", "scale_bias"},
                  {"reference", "attitude"},
@@ -22,7 +23,16 @@ inline nlohmann::json fake_calibration(const std::string& device, double time_s 
                  {"bias_sigma_radps", {7e-6, 8e-6, 6e-6}},
                  {"matrix", {{1.00231, 0, 0}, {0, 0.9988, 0}, {0, 0, 1.0001}}},
                  {"observable", {true, true, false}},
-                 {"converged", true},
+                 {"converged", false},
+                 {"progress", {{"gyro_scale", {1.0, 1.0, 0.1}}, {"gyro_offset", {1.0, 1.0, 1.0}}}},
+                 {"coverage",
+                  {{"rotation_rad", {3.1416, 6.2832, 0.0}},
+                   {"static_poses", 4},
+                   {"since_rest_s", 1.0},
+                   {"field_disturbed", false}}},
+                 {"needs", Json::array({{{"code", "rotate_z"},
+                                         {"text", "rotate about z by at least 90° and stop (turned 0° so far)"}}})},
+                 {"eta_s", 42.0},
                  {"samples", 80000},
                  {"updates", 1200},
                  {"time_s", time_s}};

@@ -176,6 +176,20 @@ TEST(imucalctl, tables_show_accel_and_mag_when_they_are_estimated) {
   EXPECT_EQ(imu0.find("mag ("), std::string::npos) << p.out;
 }
 
+TEST(imucalctl, the_calibration_shows_progress_coverage_and_what_to_do_next) {
+  ServerHarness server;
+  Process p({"--socket", server.socket_path(), "calibration", "imu0"});
+  ASSERT_EQ(p.finish(), 0) << p.err;
+  // a bar per parameter kind and axis: z's scale a tenth of the way
+  EXPECT_NE(p.out.find("gyro scale"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("z █░░░░░░░░░  10 %"), std::string::npos) << p.out;
+  // the rotation per axis in degrees, the poses, the needs and the time to settle
+  EXPECT_NE(p.out.find("turned x 180°, y 360°, z 0°; 4 static pose(s)"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("next: rotate about z by at least 90° and stop"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("settles in about 42 s"), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find("not converged"), std::string::npos) << p.out;
+}
+
 TEST(imucalctl, the_socket_can_come_from_the_environment) {
   ServerHarness server;
   Process p({"--json", "version"}, {"IMUCALD_SOCKET=" + server.socket_path()});
@@ -241,6 +255,7 @@ TEST(imucalctl, watch_prints_lines_when_piped_and_ends_with_0_on_sigint) {
   p.signal(SIGINT);
   EXPECT_EQ(p.finish(), 0) << p.err;
   EXPECT_NE(p.out.find("imu0 calibration time_s="), std::string::npos) << p.out;
+  EXPECT_NE(p.out.find(" needs=rotate_z eta_s=42"), std::string::npos) << p.out;
   EXPECT_NE(p.out.find("imu0 sample t_s="), std::string::npos) << p.out;
   EXPECT_NE(p.out.find("imu0 status state=connected"), std::string::npos) << p.out;
   EXPECT_EQ(p.out.find("imu1"), std::string::npos) << p.out;

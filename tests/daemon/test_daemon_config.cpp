@@ -113,6 +113,16 @@ TEST(DaemonConfig, AccelAndMagModelsAndTheirSettingsAreRead) {
   EXPECT_EQ(defaults["filter"]["robust"]["gravity_mps2"], filter::RobustSettings{}.gravity_mps2);
 }
 
+TEST(DaemonConfig, SettleTargetsAreReadAndPrinted) {
+  json doc = minimal();
+  doc["filter"] = json::parse(R"({"targets": {"gyro_scale": 5e-3, "hard_iron_uT": 2.5}})");
+  const DaemonConfig c = parse_daemon_config(doc);
+  EXPECT_EQ(c.devices[0].filter.targets.gyro_scale, 5e-3);
+  EXPECT_EQ(c.devices[0].filter.targets.hard_iron_uT, 2.5);
+  EXPECT_EQ(c.devices[0].filter.targets.gyro_offset_radps, filter::SettleTargets{}.gyro_offset_radps);
+  EXPECT_EQ(to_json(c)["filter"]["targets"]["gyro_scale"], 5e-3);
+}
+
 TEST(DaemonConfig, EachMistakeNamesItsKey) {
   struct Case {
     const char* patch;  // merged into the minimal document
@@ -128,6 +138,8 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"socket": {"tcp": "localhost"}})", "socket.tcp"},
       {R"({"socket": {"max_clients": 0}})", "socket.max_clients"},
       {R"({"filter": {"method": "magic"}})", "filter.method"},
+      {R"({"filter": {"targets": {"gyro_scale": 0}}})", "filter.targets.gyro_scale"},
+      {R"({"filter": {"targets": {"accel_bias": 0.1}}})", "filter.targets.accel_bias"},
       {R"({"filter": {"robust": {"chi2_gate": -1}}})", "filter.robust.chi2_gate"},
       {R"({"filter": {"robust": {"chi_gate": 3}}})", "filter.robust.chi_gate"},
       {R"({"filter": {"accel_model": "affine"}})", "filter.accel_model"},

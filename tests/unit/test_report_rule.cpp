@@ -48,24 +48,8 @@ TEST(gyro_report, a_full_matrix_maps_its_covariance_through_dH_equals_minus_H_dW
   EXPECT_LT((c.matrix - H).norm(), 1e-14);
 }
 
-TEST(settle_rule, converged_needs_an_observable_axis_and_every_observable_one_settled) {
-  const SettleRule rule{0.25, 2e-3, 2e-4};
-  Calibration c;
-  c.scale_sigma << 1e-3, 1e-3, 0.05;
-  c.bias_sigma_radps << 1e-4, 1e-4, 1e-4;
-  // GIVEN no observable axis: not converged, however small the sigmas
-  c.observable = {false, false, false};
-  rule.apply_converged(c);
-  EXPECT_FALSE(c.converged);
-  // GIVEN x and y observable and settled, z not observable: converged (today's meaning)
-  c.observable = {true, true, false};
-  rule.apply_converged(c);
-  EXPECT_TRUE(c.converged);
-  // GIVEN y's offset above its target: not converged
-  c.bias_sigma_radps[1] = 3e-4;
-  rule.apply_converged(c);
-  EXPECT_FALSE(c.converged);
-  // AND an axis is observable below a quarter of its prior σ only
+TEST(settle_rule, an_axis_is_observable_below_its_share_of_the_prior_sigma) {
+  const SettleRule rule{0.25};
   EXPECT_TRUE(rule.observable(0.0249, 0.1));
   EXPECT_FALSE(rule.observable(0.025, 0.1));
 }

@@ -160,7 +160,7 @@ class TraceWriter {
     std::fputs(
         "time_s,scale_x,scale_y,scale_z,scale_sigma_x,scale_sigma_y,scale_sigma_z,"
         "bias_x_radps,bias_y_radps,bias_z_radps,bias_sigma_x_radps,bias_sigma_y_radps,"
-        "bias_sigma_z_radps\n",
+        "bias_sigma_z_radps,converged\n",
         file_);
   }
   ~TraceWriter() {
@@ -175,10 +175,11 @@ class TraceWriter {
     next_s_ = time_s + period_s_;
     const auto c = calibrator.calibration();
     const auto s = c.scale();
-    std::fprintf(file_, "%.6f,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n",
+    std::fprintf(file_, "%.6f,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%d\n",
                  time_s, s.x(), s.y(), s.z(), c.scale_sigma.x(), c.scale_sigma.y(),
                  c.scale_sigma.z(), c.bias_radps.x(), c.bias_radps.y(), c.bias_radps.z(),
-                 c.bias_sigma_radps.x(), c.bias_sigma_radps.y(), c.bias_sigma_radps.z());
+                 c.bias_sigma_radps.x(), c.bias_sigma_radps.y(), c.bias_sigma_radps.z(),
+                 c.converged ? 1 : 0);
   }
 
  private:
@@ -267,6 +268,9 @@ void print_table(const filter::Calibration& c, const sim::SimTruth* truth) {
   std::printf("converged %s  samples %llu  updates %llu  time %.1f s\n",
               c.converged ? "yes" : "no", static_cast<unsigned long long>(c.samples),
               static_cast<unsigned long long>(c.updates), c.time_s);
+  // what the capture lacked (docs/guidance.md §4)
+  for (std::size_t i = 0; i < c.needs.size(); ++i)
+    std::printf("%s %s\n", i == 0 ? "needs:" : "      ", c.needs[i].text.c_str());
 }
 
 }  // namespace

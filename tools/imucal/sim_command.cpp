@@ -62,6 +62,8 @@ Options (defaults in brackets):
   --lever-arm-m X,Y,Z               IMU offset from the rotation centre, body frame
                                     [tumble 0.06,-0.04,0.09; others 0,0,0]
   --rotation-rate-radps W           paper: rotation rate [0.5]
+  --paper-axes AXES                 paper: the axes turned about, of x, y and z; the others'
+                                    turns are rests [xyz]
   --temperature-degC T0             report the sensor's temperature, starting at T0 [none]
   --temperature-rise-degC DT        warming: T = T0 + DT (1 - exp(-t/tau)) [0]
   --temperature-time-constant-s TAU the warming's time constant [120]
@@ -97,6 +99,7 @@ constexpr std::array kSimOptions{
     OptionSpec{"--disturbances"},
     OptionSpec{"--lever-arm-m"},
     OptionSpec{"--rotation-rate-radps"},
+    OptionSpec{"--paper-axes"},
     OptionSpec{"--random-attitude", false},
     OptionSpec{"--temperature-degC"},
     OptionSpec{"--temperature-rise-degC"},
@@ -110,6 +113,18 @@ constexpr std::array kSimOptions{
 
 void set_if(double& field, std::optional<double> value) {
   if (value) field = *value;
+}
+
+// "xy", "z", "xyz": each axis at most once
+std::array<bool, 3> parse_axes(std::string_view text) {
+  std::array<bool, 3> axes{false, false, false};
+  for (char c : text) {
+    const std::size_t i = c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : 3;
+    if (i == 3 || axes[i])
+      throw ConfigError("--paper-axes: expected each of x, y and z at most once, got '" + std::string(text) + "'");
+    axes[i] = true;
+  }
+  return axes;
 }
 
 sim::SimConfig config_from(const ParsedArgs& args) {
@@ -147,6 +162,7 @@ sim::SimConfig config_from(const ParsedArgs& args) {
   }
   if (const auto r = args.get_vec3("--lever-arm-m")) c.lever_arm_m = *r;
   set_if(c.rotation_rate_radps, args.get_double("--rotation-rate-radps"));
+  if (const auto axes = args.value("--paper-axes")) c.paper_axes = parse_axes(*axes);
   c.random_attitude = args.has("--random-attitude");
   if (const auto t = args.get_double("--temperature-degC")) c.temperature_degC = *t;
   set_if(c.temperature_rise_degC, args.get_double("--temperature-rise-degC"));

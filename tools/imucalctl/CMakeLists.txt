@@ -1,6 +1,7 @@
 # imucalctl: the socket client (docs/contracts.md §1). Shares the option parser of the imucal tool.
 add_executable(imucalctl
   ${CMAKE_CURRENT_LIST_DIR}/main.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/guidance_view.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rpc_client.cpp
   ${CMAKE_CURRENT_LIST_DIR}/text_table.cpp
   ${CMAKE_CURRENT_LIST_DIR}/views.cpp

@@ -6,6 +6,8 @@
 #include <optional>
 
 #include "imucal/units.hpp"
+#include "guidance_view.hpp"
+#include "json_fields.hpp"
 #include "text_table.hpp"
 
 namespace imucal::ctl {
@@ -13,43 +15,7 @@ namespace {
 
 using Json = nlohmann::json;
 
-constexpr const char* kMissing = "-";
 constexpr const char* kAxes[3] = {"x", "y", "z"};
-
-std::optional<double> number(const Json& object, const char* key) {
-  if (!object.is_object()) return std::nullopt;
-  const auto it = object.find(key);
-  if (it == object.end() || !it->is_number()) return std::nullopt;
-  return it->get<double>();
-}
-
-std::string text(const Json& object, const char* key) {
-  if (!object.is_object()) return kMissing;
-  const auto it = object.find(key);
-  if (it == object.end()) return kMissing;
-  if (it->is_string()) return it->get<std::string>();
-  return it->dump();
-}
-
-std::string fixed(const Json& object, const char* key, int decimals) {
-  const auto value = number(object, key);
-  return value ? fmt::format("{:.{}f}", *value, decimals) : kMissing;
-}
-
-std::string integer(const Json& object, const char* key) {
-  const auto value = number(object, key);
-  return value ? fmt::format("{:.0f}", *value) : kMissing;
-}
-
-// Element i of a numeric array field, scaled.
-std::optional<double> element(const Json& object, const char* key, std::size_t i,
-                              double scale = 1.0) {
-  if (!object.is_object()) return std::nullopt;
-  const auto it = object.find(key);
-  if (it == object.end() || !it->is_array() || it->size() <= i || !(*it)[i].is_number())
-    return std::nullopt;
-  return (*it)[i].get<double>() * scale;
-}
 
 // "value ± sigma" with `decimals` places; a sign on the value only when `signed_value`.
 std::string with_sigma(const std::optional<double>& value, const std::optional<double>& sigma,
@@ -91,13 +57,6 @@ std::string duration_text(double seconds) {
   if (total < 3600) return fmt::format("{} min {:02} s", total / 60, total % 60);
   if (total < 86400) return fmt::format("{} h {:02} min", total / 3600, total % 3600 / 60);
   return fmt::format("{} d {:02} h", total / 86400, total % 86400 / 3600);
-}
-
-const Json& member(const Json& object, const char* key) {
-  static const Json kNull;
-  if (!object.is_object()) return kNull;
-  const auto it = object.find(key);
-  return it == object.end() ? kNull : *it;
 }
 
 std::string source_of(const Json& device) {
@@ -272,7 +231,8 @@ std::string render_calibration(const Json& calibration) {
     }
     return out;
   }
-  return calibration_header(calibration, true) + calibration_axes(calibration, "  ");
+  return calibration_header(calibration, true) + calibration_axes(calibration, "  ") +
+         calibration_guidance(calibration, "  ");
 }
 
 std::string render_version(const Json& version) {
@@ -311,6 +271,7 @@ std::string calibration_line(const Json& c) {
       vector_text(c, "scale_sigma", 1.0, 6), vector_text(c, "bias_radps", units::kDegPerRad, 4),
       vector_text(c, "bias_sigma_radps", units::kDegPerRad, 4), observable,
       yes_no(c, "converged"), integer(c, "samples"));
+  out += guidance_fields(c);
   const Json& accel = member(c, "accel");
   if (accel.is_object())
     out += fmt::format(

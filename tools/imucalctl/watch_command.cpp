@@ -10,6 +10,7 @@
 #include <map>
 #include <vector>
 
+#include "guidance_view.hpp"
 #include "views.hpp"
 
 namespace imucal::ctl {
@@ -69,6 +70,7 @@ class WatchView {
       if (c != calibrations_.end()) {
         out += "  " + calibration_header(c->second, false);
         out += calibration_axes(c->second, "  ");
+        out += calibration_guidance(c->second, "  ");
       }
       const auto s = samples_.find(name);
       if (s != samples_.end()) out += "  " + sample_line(s->second) + "\n";

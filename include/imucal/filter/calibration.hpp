@@ -7,8 +7,12 @@
 #include <array>
 #include <cstdint>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
+#include "imucal/filter/coverage.hpp"
 #include "imucal/filter/filter_options.hpp"
 
 namespace imucal::filter {
@@ -51,6 +55,35 @@ struct ThermalCalibration {
   std::array<bool, 3> observable{false, false, false};  // per axis: the slope
 };
 
+// The kinds of parameter a calibration settles (docs/guidance.md), each with a target σ in
+// SettleTargets. JSON names: to_string.
+enum class ParameterKind : std::uint8_t {
+  gyro_scale,
+  gyro_misalignment,
+  gyro_offset,
+  accel_offset,
+  accel_scale,
+  accel_misalignment,
+  hard_iron,
+  soft_iron,
+};
+inline constexpr std::size_t kParameterKinds = 8;
+std::string_view to_string(ParameterKind kind);
+
+// Per kind and axis, from 0 at the prior σ to 1 at the target σ (docs/guidance.md eq. G.1);
+// only the kinds the models estimate are present.
+struct Progress {
+  std::array<bool, kParameterKinds> estimated{};
+  std::array<std::array<double, 3>, kParameterKinds> value{};
+};
+
+// The next motion a calibration needs: a stable code for programs, a sentence for people.
+struct Need {
+  std::string code;
+  std::string text;
+  bool operator==(const Need&) const = default;
+};
+
 struct Calibration {
   std::string device = "imu0";
   Method method = Method::robust;
@@ -64,7 +97,12 @@ struct Calibration {
   Eigen::Vector3d bias_sigma_radps = Eigen::Vector3d::Zero();
   Eigen::Matrix3d matrix_sigma = Eigen::Matrix3d::Zero();  // per element (full model)
   std::array<bool, 3> observable{false, false, false};
+  // every parameter the models estimate is observable and at or below its target σ
   bool converged = false;
+  Progress progress;
+  Coverage coverage;
+  std::vector<Need> needs;      // empty exactly when converged
+  std::optional<double> eta_s;  // until converged, where it can be estimated
   std::uint64_t samples = 0;  // gyro ticks processed
   std::uint64_t updates = 0;  // reference updates accepted by the parameter filter
   double time_s = 0.0;        // span of capture time processed

@@ -1,4 +1,5 @@
 // The "filter" object of the configuration: method, model, reference, accel_model, mag_model,
+// the settle targets ("targets": {...}, SettleTargets),
 // and the settings of each method ("paper": {...}, "robust": {...}) under the field names of
 // filter_options.hpp, whose comments give each unit.
 #pragma once

@@ -82,6 +82,20 @@ struct RobustSettings {
   double dip_gate_rad = 0.035;       // change of the dip angle that flags magnetic disturbance
 };
 
+// The σ at or below which each kind of parameter has settled: a calibration is `converged` once
+// every parameter its models estimate is observable and has settled (docs/guidance.md §1). One
+// set for both methods; the defaults are what a navigation filter downstream can rely on.
+struct SettleTargets {
+  double gyro_scale = 2e-3;          // of each scale factor: 0.1° in a 50° turn
+  double gyro_misalignment = 2e-3;   // of each off-diagonal of H (full model), rad
+  double gyro_offset_radps = 2e-4;   // of each offset (0.011 °/s)
+  double accel_offset_mps2 = 0.02;   // of each accelerometer offset: 0.12° of tilt
+  double accel_scale = 2e-3;         // of each accelerometer scale factor
+  double accel_misalignment = 2e-3;  // of each off-diagonal of Sa (full model)
+  double hard_iron_uT = 1.0;         // of each hard-iron offset: 1.1° of heading in 50 µT
+  double soft_iron = 0.01;           // of each entry of Sm
+};
+
 struct FilterOptions;
 
 // A choice of models the robust or paper method cannot honour: the configuration key (below
@@ -118,6 +132,7 @@ struct FilterOptions {
   MagModel mag_model = MagModel::none;
   PaperSettings paper{};
   RobustSettings robust{};
+  SettleTargets targets{};
 };
 
 }  // namespace imucal::filter

@@ -11,6 +11,8 @@
 #pragma once
 
 #include "imucal/filter/calibrator.hpp"
+#include "imucal/filter/coverage.hpp"
+#include "imucal/filter/guidance.hpp"
 #include "imucal/filter/kalman.hpp"
 #include "imucal/reference/axis_angle_reference.hpp"
 
@@ -35,6 +37,8 @@ class PaperDualKalman final : public Calibrator {
   }
 
  private:
+  Calibration estimate() const;  // the values and σ, without the guidance
+  SettleInputs settle_inputs() const;
   void reset_parameters(const Eigen::Vector3d& scale, const Eigen::Vector3d& bias_radps,
                         const Eigen::Vector3d& scale_sigma, const Eigen::Vector3d& bias_sigma);
 
@@ -46,6 +50,8 @@ class PaperDualKalman final : public Calibrator {
   StateVector<kParams> params_ = StateVector<kParams>::Zero();  // w of eq. 13
   Covariance<kParams> param_covariance_ = Covariance<kParams>::Identity();
   reference::AxisAngleReference reference_;
+  CoverageTracker coverage_;
+  SettleClock settle_clock_;
   std::uint64_t samples_ = 0;
   std::uint64_t updates_ = 0;
   double first_time_s_ = 0.0;

@@ -16,7 +16,8 @@
 //     sensor's temperature, from the rests, when the device reports one (§6.1);
 //   - ReferenceErrorFits: the accelerometer's pose fit and the hard-iron sphere fit, until they
 //     hand over to the tracks (§4.3, §5); DisturbanceGates: field strength and dip (§4.2);
-//   - report_gyro and SettleRule: the published values, σ, observable and converged (§7).
+//   - report_gyro and SettleRule: the published values, σ and observable (§7); CoverageTracker
+//     and assess (guidance.hpp): coverage, progress, converged and needs (docs/guidance.md).
 // This class decides which fixes each track takes and when, and keeps the adaptive noise
 // scales, the prior and the counters. Filter 1 smooths the calibrated body rate ω = W·(m − b)
 // for streaming (a random walk on the calibrated rate).
@@ -30,7 +31,9 @@
 
 #include "imucal/filter/attitude_track.hpp"
 #include "imucal/filter/calibrator.hpp"
+#include "imucal/filter/coverage.hpp"
 #include "imucal/filter/disturbance_gates.hpp"
+#include "imucal/filter/guidance.hpp"
 #include "imucal/filter/gyro_error_model.hpp"
 #include "imucal/filter/kalman.hpp"
 #include "imucal/filter/motion_segmenter.hpp"
@@ -153,6 +156,10 @@ class RobustCalibrator final : public Calibrator {
   double offset_sigma_radps() const;
   double worst_scale_sigma(const Track& track) const;
   void report_references(const Track& track, Calibration& c) const;  // accel and mag (§7)
+  Calibration estimate() const;  // the values and σ, without the guidance
+  SettleInputs settle_inputs(AccelModel reported) const;
+  // a block's mean field, from the centre the hard iron is known to, for the coverage
+  void observe_field_coverage(const reference::SensorBlockStats& mag);
   // the offset's temperature dependence (§6.1): the tick's gyro without k̂·(T − T_ref), the
   // rests' use, and the report
   bool uses_temperature() const;
@@ -202,6 +209,9 @@ class RobustCalibrator final : public Calibrator {
   typename Model::Params prior_theta_;
   RefParams prior_ref_;
   Covariance<kState - 3> prior_param_cov_;
+
+  CoverageTracker coverage_;
+  SettleClock settle_clock_;
 
   FilterCounters counters_;  // numerical_resets, poses and handovers filled in by counters()
   std::uint64_t samples_ = 0;

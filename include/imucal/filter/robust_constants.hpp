@@ -98,7 +98,5 @@ inline constexpr double kSphereSpacingNoises = 20.0;
 
 // --- reporting (§7) ---------------------------------------------------------------------------
 inline constexpr double kObservableFraction = 0.25;  // σ below this share of the prior
-inline constexpr double kConvergedScaleSigma = 2e-3;
-inline constexpr double kConvergedBiasSigma_radps = 2e-4;
 
 }  // namespace imucal::filter::robust

@@ -4,6 +4,7 @@
 // Option names in error messages are the `imucal sim` spellings (--rate-hz for rate_hz, ...).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 
@@ -39,6 +40,8 @@ struct SimConfig {
   double soft_iron = 0.0;                    // 1, sigma of each entry of the symmetric
                                              //   deviation of Sm from the identity
   double rotation_rate_radps = 0.5;          // rad/s, paper: rate of every rotation
+  std::array<bool, 3> paper_axes{true, true, true};  // paper: the axes turned about; the turns
+                                             //   about the others are rests of the same length
   bool random_attitude = false;              // static: a fixed random attitude instead of level
   // The sensor's temperature, T(t) = T0 + rise·(1 − exp(−t/τ)) (a board warming up), and the
   // gyro offset's dependence on it, bias(t) = walk(t) + slope·(T(t) − T0). Samples report T
@@ -70,7 +73,7 @@ double resolved_mag_rate_hz(const SimConfig& config);
 // least one sample, paper >= 180; scale (0, 10]; |bias| <= 100; misalignment_rad [0, 0.5];
 // noise sigmas and bias random walk >= 0; field_uT [0, 1000]; dip_deg [-90, 90]; mag_rate_hz
 // (0, rate_hz]; jitter_s [0, 1/rate_hz]; disturbances [0, 1000]; |lever arm| <= 10 per axis;
-// rotation_rate_radps (0, 50]; |accel bias| <= 50; accel scale (0, 10]; |hard iron| <= 1000;
+// rotation_rate_radps (0, 50]; paper_axes: at least one, paper only; |accel bias| <= 50; accel scale (0, 10]; |hard iron| <= 1000;
 // soft_iron [0, 0.3]; random_attitude only with the static scenario; temperature_degC
 // [-60, 150], temperature_rise_degC [-100, 100], temperature_time_constant_s (0, 1e7],
 // |bias_per_degC_radps| <= 0.1, and the rise and slope only with a temperature.
