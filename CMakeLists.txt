@@ -58,6 +58,7 @@ endfunction()
 
 add_subdirectory(src)
 add_subdirectory(tools)
+add_subdirectory(web)
 if(IMUCAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

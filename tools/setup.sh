@@ -13,6 +13,10 @@ packages=(cmake ninja-build g++ ccache pkg-config libeigen3-dev libboost-dev lib
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
   clang libclang-rt-14-dev libserialport-dev libsystemd-dev libfast-float-dev
   dpkg-dev file systemd fakeroot)
+# node and npm build the live view (web/); the tests drive it in Debian's chromium
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
+[ "$mode" = test ] && packages+=(chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -23,6 +27,15 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "installing: ${missing[*]}"
   "${as_root[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+# The live view's front-end packages, as web/package-lock.json pins them (npm ci checks the
+# lock file's hashes). Without them the view is not built: the demo goes on, the tests may not.
+if [ ! -f web/node_modules/.package-lock.json ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then
+  if ! (cd web && npm ci --no-audit --no-fund --loglevel=error); then
+    [ "$mode" = test ] && { echo "npm ci in web/ failed" >&2; exit 1; }
+    echo "warning: npm ci in web/ failed; the live view (imucalctl web) is not built" >&2
+  fi
 fi
 
 build_dir="${IMUCAL_BUILD_DIR:-build}"

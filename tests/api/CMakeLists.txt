@@ -9,6 +9,9 @@ target_link_libraries(test_rpc_server PRIVATE imucal::daemon)
 imucal_add_test(test_imucalctl ${CMAKE_CURRENT_LIST_DIR}/test_imucalctl.cpp)
 target_link_libraries(test_imucalctl PRIVATE imucal::daemon)
 add_dependencies(test_imucalctl imucalctl)
+imucal_add_test(test_imucalctl_web ${CMAKE_CURRENT_LIST_DIR}/test_imucalctl_web.cpp)
+target_link_libraries(test_imucalctl_web PRIVATE imucal::daemon)
+add_dependencies(test_imucalctl_web imucalctl)
 
 # Not a test: p50/p99 latency of `calibration` with N watching clients (prints a table).
 add_executable(rpc_latency ${CMAKE_CURRENT_LIST_DIR}/rpc_latency.cpp)

@@ -55,12 +55,18 @@ class StopSignals {
       if (r < 0 && errno == EINTR) continue;
       if (r <= 0) return Wake::kTimeout;
       if ((p[0].revents & POLLIN) != 0) {
-        signalfd_siginfo info{};
-        while (::read(fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
-        }
+        take_pending();
         return Wake::kStop;
       }
       return Wake::kReadable;
+    }
+  }
+  // For a caller's own poll over several descriptors: readable once a stop signal is pending;
+  // take_pending() then consumes it.
+  int fd() const { return fd_; }
+  void take_pending() {
+    signalfd_siginfo info{};
+    while (::read(fd_, &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
     }
   }
   // Sleeps until `deadline`; true if a stop signal arrived.

@@ -10,6 +10,7 @@
 #include "rpc_client.hpp"
 #include "views.hpp"
 #include "watch_command.hpp"
+#include "web_command.hpp"
 
 namespace {
 
@@ -28,6 +29,8 @@ constexpr const char* kUsage =
     "  calibration [DEVICE]   current calibration of one device, or of all\n"
     "  watch [DEVICE] [--rate HZ] [--samples]\n"
     "                         follow the calibration (and samples) live; Ctrl-C ends\n"
+    "  web [DEVICE] [--listen HOST:PORT] [--root DIR]\n"
+    "                         serve the live view to a browser (default 127.0.0.1:8642); Ctrl-C ends\n"
     "  reset DEVICE           restart a device's estimate from its prior\n"
     "  save [DEVICE]          write the state file(s) now\n"
     "  version                daemon and client versions\n"
@@ -35,11 +38,14 @@ constexpr const char* kUsage =
     "  --socket PATH          daemon socket (default $IMUCALD_SOCKET, else /run/imucald/imucald.sock)\n"
     "  --json                 print the raw JSON result (watch: one notification per line)\n"
     "  --rate HZ              watch: notifications per second per device (default 10)\n"
-    "  --samples              watch: also show the samples\n";
+    "  --samples              watch: also show the samples\n"
+    "  --listen HOST:PORT     web: where to listen (an IPv4 address or localhost; port 0: any free)\n"
+    "  --root DIR             web: the built view's files (default: installed, else the build tree's)\n";
 
 const imucal::cli::OptionSpec kOptions[] = {
     {"--socket"},           {"--json", false},    {"--rate"},
     {"--samples", false},   {"--help", false, "-h"}, {"--version", false},
+    {"--listen"},           {"--root"},
 };
 
 std::string socket_path(const imucal::cli::ParsedArgs& args) {
@@ -64,9 +70,10 @@ int run(const imucal::cli::ParsedArgs& args) {
   if (positionals.empty()) throw ConfigError("missing COMMAND");
   const std::string command(positionals[0]);
   const bool json = args.has("--json");
-  if (command != "watch" && (args.has("--rate") || args.has("--samples")))
-    throw ConfigError(std::string(args.has("--rate") ? "--rate" : "--samples") +
-                      ": only for watch");
+  if (command != "watch" && args.has("--samples")) throw ConfigError("--samples: only for watch");
+  if (command != "watch" && command != "web" && args.has("--rate")) throw ConfigError("--rate: only for watch and web");
+  for (const char* option : {"--listen", "--root"})
+    if (command != "web" && args.has(option)) throw ConfigError(std::string(option) + ": only for web");
 
   // Everything but watch: one call, one result.
   std::string method = command;
@@ -104,6 +111,16 @@ int run(const imucal::cli::ParsedArgs& args) {
     options.json = json;
     RpcClient client(socket_path(args));
     return imucal::ctl::run_watch(client, options);
+  } else if (command == "web") {
+    expect_arguments(positionals, 0, 1);
+    imucal::ctl::WebOptions options;
+    if (positionals.size() > 1) options.device = std::string(positionals[1]);
+    if (const auto listen = args.value("--listen")) options.listen = std::string(*listen);
+    if (const auto root = args.value("--root")) options.root = std::string(*root);
+    options.rate_hz = args.get_double("--rate");
+    if (options.rate_hz && !(*options.rate_hz > 0.0)) throw ConfigError("--rate: must be positive (Hz)");
+    RpcClient client(socket_path(args));
+    return imucal::ctl::run_web(client, options);
   } else {
     throw ConfigError("unknown command '" + command + "'");
   }
