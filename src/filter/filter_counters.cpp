@@ -19,7 +19,8 @@ nlohmann::json to_json(const FilterCounters& c) {
           {"hard_iron_handed_over", c.hard_iron_handed_over},
           {"soft_iron_found", c.soft_iron_found},
           {"accel_scale_found", c.accel_scale_found},
-          {"numerical_resets", c.numerical_resets}};
+          {"numerical_resets", c.numerical_resets},
+          {"offset_walk_radps_per_sqrt_s", c.offset_walk_radps_per_sqrt_s}};
 }
 
 }  // namespace imucal::filter

@@ -21,7 +21,9 @@ namespace imucal::filter {
 
 template <int kParams, int kRefParams>
 RobustCalibrator<kParams, kRefParams>::RobustCalibrator(const FilterOptions& options)
-    : options_(options), settings_(options.robust) {
+    : options_(options),
+      settings_(options.robust),
+      offset_walk_(options.robust.bias_instability_radps_per_sqrt_s) {
   static_.pending_ticks.reserve(robust::kMaxPendingTicks);
   bootstrap_.pending_ticks.reserve(robust::kMaxPendingTicks);
   detector_.set_known_noise(settings_.gyro_noise_radps, settings_.accel_noise_mps2,
@@ -192,6 +194,8 @@ void RobustCalibrator<kParams, kRefParams>::reset(const Calibration& prior) {
   }
   coverage_.clear();
   settle_clock_.clear();
+  offset_walk_.reset(settings_.bias_instability_radps_per_sqrt_s);
+  has_walk_rest_attitude_ = false;
   // the prior's offset holds at its temperature, where the ticks' thermal correction is zero
   thermal_active_ = false;
   thermal_prior_.reset();
@@ -246,6 +250,7 @@ void RobustCalibrator<kParams, kRefParams>::restart_stream() {
   static_fix_ = StaticFix{};
   zero_rate_ = reference::BlockStatistics{};
   thermal_rest_ = ThermalRest{};
+  walk_rest_ = WalkRest{};
   detector_.end_interval();
 }
 
@@ -494,6 +499,7 @@ void RobustCalibrator<kParams, kRefParams>::commit(MotionBlock& block, bool is_s
   if (is_static) {
     ++counters_.static_blocks;
     detector_.confirm_static(block.stats);
+    add_walk_rest(block);
     add_thermal_rest(block);
     // zero-rate updates over a few blocks at once: the same information, a tenth of the updates
     zero_rate_.gyro.sum += block.stats.gyro.sum;
@@ -514,6 +520,7 @@ void RobustCalibrator<kParams, kRefParams>::commit(MotionBlock& block, bool is_s
     return;
   }
   ++counters_.moving_blocks;
+  close_walk_rest();
   coverage_.add_motion(Model::rate(published().theta, block.stats.gyro.mean()), block.stats.duration_s);
   flush_zero_rate();
   close_thermal_rest();
@@ -549,6 +556,41 @@ bool RobustCalibrator<kParams, kRefParams>::bootstrap_brief_stop_fix(const Motio
       DirectionFix{a, &t.gravity_nav, ReferenceSensor::accel, var, &brief_stop_scale_}};
   segment_update<1>(t, fixes, t);
   return true;
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::add_walk_rest(const MotionBlock& block) {
+  // the raw gyro, as for the thermal fit: the block's ticks lost k̂·(T − T_ref) (eq. 6.4)
+  const double count = static_cast<double>(block.stats.gyro.count);
+  walk_rest_.raw_sum_radps += block.stats.gyro.sum;
+  if (thermal_active_) {
+    const double warmed_degC = block.temperature_degC - thermal_.reference_degC();
+    walk_rest_.raw_sum_radps += count * warmed_degC * thermal_slope_radps_per_degC_;
+    walk_rest_.temperature_sum_degC += count * block.temperature_degC;
+  }
+  walk_rest_.count += count;
+  walk_rest_.duration_s += block.stats.duration_s;
+  walk_rest_.end_time_s = now_s_;
+}
+
+template <int kParams, int kRefParams>
+void RobustCalibrator<kParams, kRefParams>::close_walk_rest() {
+  const WalkRest rest = walk_rest_;
+  walk_rest_ = WalkRest{};
+  if (rest.duration_s < robust::kOffsetWalkMinRest_s || rest.count <= 0.0) return;
+  // eq. 6.10: the rest's mean and its noise, and how far the body turned since the last rest
+  OffsetWalkEstimator::Rest r;
+  r.mean_radps = rest.raw_sum_radps / rest.count;
+  r.temperature_degC = rest.temperature_sum_degC / rest.count;
+  r.mean_var_radps2.setConstant(detector_.gyro_noise_var_radps2() / rest.count +
+                                robust::kZeroRateFloor_radps * robust::kZeroRateFloor_radps);
+  r.time_s = rest.end_time_s - 0.5 * rest.duration_s;
+  r.turned_since_previous_rad = 3.14159;  // unknown: the largest change of the Earth's rate
+  if (static_.attitude_valid && has_walk_rest_attitude_)
+    r.turned_since_previous_rad = so3::log(walk_rest_attitude_.transpose() * static_.R_nav_from_body).norm();
+  has_walk_rest_attitude_ = static_.attitude_valid;
+  walk_rest_attitude_ = static_.R_nav_from_body;
+  offset_walk_.add_rest(r);
 }
 
 template <int kParams, int kRefParams>
@@ -748,8 +790,15 @@ void RobustCalibrator<kParams, kRefParams>::static_update(Track& track, const St
 }
 
 template <int kParams, int kRefParams>
+double RobustCalibrator<kParams, kRefParams>::offset_walk() const {
+  // eq. 6.10, with the warming the thermal slope explains taken out (eq. 6.4)
+  return offset_walk_.walk_radps_per_sqrt_s(thermal_active_ ? thermal_slope_radps_per_degC_
+                                                             : Eigen::Vector3d::Zero().eval());
+}
+
+template <int kParams, int kRefParams>
 TrackNoise RobustCalibrator<kParams, kRefParams>::track_noise() const {
-  TrackNoise noise{settings_.bias_instability_radps_per_sqrt_s, settings_.rate_model_error};
+  TrackNoise noise{offset_walk(), settings_.rate_model_error};
   if (thermal_active_) {
     noise.offset_slope_sigma_radps_per_degC = thermal_.slope_sigma_radps_per_degC();
     noise.temperature_degC = temperature_degC_;
@@ -841,6 +890,7 @@ FilterCounters RobustCalibrator<kParams, kRefParams>::counters() const {
   c.soft_iron_found = fits_.soft_iron_found();
   c.accel_scale_found = fits_.accel_scale_found();
   c.numerical_resets = numerical_resets_;
+  c.offset_walk_radps_per_sqrt_s = offset_walk();
   return c;
 }
 

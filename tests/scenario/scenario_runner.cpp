@@ -13,7 +13,7 @@ ScenarioResult run_scenario(const sim::SimConfig& config, const filter::FilterOp
   ImuSample sample;
   while (simulator.next(sample)) pipeline.push(sample);
   pipeline.finish();
-  return {pipeline.calibration(), simulator.truth()};
+  return {pipeline.calibration(), simulator.truth(), pipeline.calibrator().counters()};
 }
 
 sim::SimConfig random_truth(sim::Scenario scenario, std::uint64_t seed) {

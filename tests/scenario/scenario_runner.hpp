@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "imucal/filter/calibration.hpp"
+#include "imucal/filter/calibrator.hpp"
 #include "imucal/filter/filter_options.hpp"
 #include "imucal/sim/sim_config.hpp"
 #include "imucal/sim/sim_truth.hpp"
@@ -16,6 +17,7 @@ namespace imucal::test_support {
 struct ScenarioResult {
   filter::Calibration calibration;
   sim::SimTruth truth;
+  filter::FilterCounters counters;  // what the calibrator counted and learnt on the way
   Eigen::Vector3d scale_error() const { return calibration.scale() - truth.scale; }
   Eigen::Vector3d bias_error_radps() const { return calibration.bias_radps - truth.bias_radps; }
   Eigen::Vector3d accel_bias_error_mps2() const {

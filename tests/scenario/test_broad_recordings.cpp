@@ -11,6 +11,8 @@
 // and 5e-3 in scale with gravity alone.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -49,9 +51,11 @@ struct Outcome {
   Eigen::Vector3d bias_error_radps;
 };
 
-Outcome replay_with_injected_error(const Trial& trial, filter::Reference reference) {
+Outcome replay_with_injected_error(const Trial& trial, filter::Reference reference,
+                                   filter::AccelModel accel_model = filter::default_accel_model(filter::Method::robust)) {
   filter::FilterOptions options;
   options.reference = reference;
+  options.accel_model = accel_model;
   DevicePipeline pipeline(options, 200.0);
   io::SampleCsvReader reader((broad_dir() / trial.file).string());
   ImuSample sample;
@@ -111,4 +115,31 @@ TEST(broad_recording, gravity_only_reference_on_trial_09) {
     EXPECT_LE(std::abs(o.scale_error[i]), 5e-3) << "axis " << i;
   }
   EXPECT_GE(observable, 1);
+}
+
+// GIVEN either trial with its known error, WHEN calibrated with the accelerometer taken as
+// calibrated (every rest of these trials lies on one face, so the default model's offsets
+// across gravity are not observable),
+// THEN every scale and offset error is within 3 σ of the optical truth: the offset's σ covers
+// the wander between rests (the learnt random walk, docs/robust_filter.md §6.2), and the
+// offsets' errors are of its size, RMS(error/σ) at least 0.5 over both trials.
+TEST(broad_recording, sigmas_cover_the_errors_against_the_optical_truth) {
+  double sum_offset_z2 = 0.0;
+  int n = 0;
+  for (const Trial& trial : {kTrial05, kTrial09}) {
+    if (!std::filesystem::exists(broad_dir() / trial.file))
+      GTEST_SKIP() << "BROAD recording not found under " << broad_dir();
+    const Outcome o = replay_with_injected_error(trial, filter::Reference::attitude, filter::AccelModel::none);
+    const filter::Calibration& c = o.calibration;
+    std::printf("%s\n", trial.file);
+    for (int i = 0; i < 3; ++i) {
+      std::printf("  axis %d: scale error %+.2e σ %.2e | offset error %+.2e σ %.2e rad/s\n", i, o.scale_error[i],
+                  c.scale_sigma[i], o.bias_error_radps[i], c.bias_sigma_radps[i]);
+      EXPECT_LE(std::abs(o.scale_error[i]), 3.0 * c.scale_sigma[i]) << trial.file << " axis " << i;
+      EXPECT_LE(std::abs(o.bias_error_radps[i]), 3.0 * c.bias_sigma_radps[i]) << trial.file << " axis " << i;
+      sum_offset_z2 += std::pow(o.bias_error_radps[i] / c.bias_sigma_radps[i], 2);
+      ++n;
+    }
+  }
+  EXPECT_GE(std::sqrt(sum_offset_z2 / n), 0.5);
 }

@@ -50,6 +50,16 @@ struct ThermalTally {
       ++n;
     }
   }
+  void add_offsets(const ScenarioResult& r) {  // for a calibration without the thermal member
+    for (int i = 0; i < 3; ++i) {
+      const double offset_z = r.bias_error_radps()[i] / r.calibration.bias_sigma_radps[i];
+      worst_offset_z = std::max(worst_offset_z, std::abs(offset_z));
+      worst_offset_radps = std::max(worst_offset_radps, std::abs(r.bias_error_radps()[i]));
+    }
+  }
+  void print_offsets(const char* what) const {
+    std::printf("%s: offset ≤ %.2g rad/s (≤ %.1f σ)\n", what, worst_offset_radps, worst_offset_z);
+  }
   double offset_rms() const { return std::sqrt(sum_offset_z2 / n); }
   double slope_rms() const { return std::sqrt(sum_slope_z2 / n); }
   void print(const char* what) const {
@@ -104,21 +114,25 @@ TEST(thermal_offset, the_paper_experiment_on_a_warming_sensor_meets_the_bar) {
   expect_within_the_bars(run_warming(sim::Scenario::paper, 4, "warming paper experiment"), 2e-4);
 }
 
-// The reason for the thermal model: with the temperature ignored, the offset's random walk
-// (1e-5 rad/s/√s by default) cannot follow the warming, and the offsets end several σ off.
-TEST(thermal_offset, ignored_the_warming_would_mislead) {
+// The reason for the thermal model. With the temperature ignored, the warming reaches the
+// filter as a drifting offset: the random walk learnt from the rests (docs/robust_filter.md
+// eq. 6.10) grows to cover it, so the offsets stay within their sigmas, but they follow the
+// warming late and end further off than through the learnt slope.
+TEST(thermal_offset, ignored_the_warming_is_covered_by_the_learnt_walk_but_less_accurate) {
   filter::FilterOptions options;
   options.robust.initial_offset_thermal_slope_sigma_radps_per_degC = 0.0;  // temperature not used
-  ThermalTally tally;
+  ThermalTally ignored;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const ScenarioResult r = run_scenario(warming(sim::Scenario::tumble, seed), options);
     EXPECT_FALSE(r.calibration.has_thermal);
-    for (int i = 0; i < 3; ++i)
-      tally.worst_offset_z = std::max(tally.worst_offset_z,
-                                      std::abs(r.bias_error_radps()[i] / r.calibration.bias_sigma_radps[i]));
+    EXPECT_GT(r.counters.offset_walk_radps_per_sqrt_s, options.robust.bias_instability_radps_per_sqrt_s)
+        << "seed " << seed;
+    ignored.add_offsets(r);
   }
-  std::printf("warming tumble, temperature ignored: offset ≤ %.1f σ\n", tally.worst_offset_z);
-  EXPECT_GT(tally.worst_offset_z, 3.0);
+  ignored.print_offsets("warming tumble, temperature ignored");
+  const ThermalTally followed = run_warming(sim::Scenario::tumble, 8, "warming tumble");
+  EXPECT_LE(ignored.worst_offset_z, 3.0);
+  EXPECT_GT(ignored.worst_offset_radps, followed.worst_offset_radps);
 }
 
 // A state saved warm and loaded cold: the offset is carried to the new temperature by the

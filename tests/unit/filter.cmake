@@ -14,4 +14,5 @@ imucal_add_test(test_filter_units
   ${CMAKE_CURRENT_LIST_DIR}/test_reference_error_fits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_soft_iron_ellipsoid_fit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_report_rule.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/test_guidance.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/test_guidance.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/test_noise_estimators.cpp)

@@ -32,6 +32,8 @@ struct FilterCounters {
   bool soft_iron_found = false;         // the hard-iron model's field is an ellipsoid (eq. 5.7)
   bool accel_scale_found = false;       // the offsets alone did not fit the poses (eq. 4.10)
   std::uint64_t numerical_resets = 0;   // non-finite covariance: back to the prior; 0 normally
+  // the offset's random walk the robust method learnt (docs/robust_filter.md eq. 6.10)
+  double offset_walk_radps_per_sqrt_s = 0.0;
 };
 
 class Calibrator {

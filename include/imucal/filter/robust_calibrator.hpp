@@ -37,6 +37,7 @@
 #include "imucal/filter/gyro_error_model.hpp"
 #include "imucal/filter/kalman.hpp"
 #include "imucal/filter/motion_segmenter.hpp"
+#include "imucal/filter/offset_walk_estimator.hpp"
 #include "imucal/filter/reference_error_fits.hpp"
 #include "imucal/filter/reference_error_model.hpp"
 #include "imucal/filter/reference_fix.hpp"
@@ -93,6 +94,13 @@ class RobustCalibrator final : public Calibrator {
     double temperature_sum_degC = 0.0;  // per gyro tick
     double duration_s = 0.0;
   };
+  struct WalkRest {  // the open rest's raw gyro, for the offset's random walk (eq. 6.10)
+    Eigen::Vector3d raw_sum_radps = Eigen::Vector3d::Zero();
+    double temperature_sum_degC = 0.0;  // per gyro tick
+    double count = 0.0;
+    double duration_s = 0.0;
+    double end_time_s = 0.0;
+  };
   struct StaticDirections {  // one static fix, as both tracks use it
     Eigen::Vector3d accel_reading;  // mean, raw
     double gravity_var;
@@ -125,6 +133,9 @@ class RobustCalibrator final : public Calibrator {
                       const Track& start, const std::array<NormFix, kNorms>& norms = {});
   void zero_rate_update(Track& track, const reference::BlockStatistics& block);
   void flush_zero_rate();  // the zero-rate update of the static blocks gathered so far
+  void add_walk_rest(const MotionBlock& block);  // a static block of the open rest (eq. 6.10)
+  void close_walk_rest();  // the rest just ended, for the offset's random walk (eq. 6.10)
+  double offset_walk() const;  // q of eq. 6.10, in rad/s/√s
   void guard_numerics(const Track& updated);  // after an update of that track
   TrackNoise track_noise() const;
   bool estimates_reference_errors() const { return accel_estimated_ || mag_estimated_; }
@@ -209,6 +220,12 @@ class RobustCalibrator final : public Calibrator {
   typename Model::Params prior_theta_;
   RefParams prior_ref_;
   Covariance<kState - 3> prior_param_cov_;
+
+  // the offset's random walk the tracks' process carries, learnt from the rests (eq. 6.10)
+  OffsetWalkEstimator offset_walk_;
+  WalkRest walk_rest_;
+  Eigen::Matrix3d walk_rest_attitude_ = Eigen::Matrix3d::Identity();
+  bool has_walk_rest_attitude_ = false;
 
   CoverageTracker coverage_;
   SettleClock settle_clock_;

@@ -20,6 +20,12 @@ inline constexpr double kZeroRateFloor_radps = 2e-5;  // residual motion of a re
 // --- the offset and temperature (§6.1) ---------------------------------------------------------
 // The Earth's rate: a resting gyro reads it too, in a projection that changes with the pose.
 inline constexpr double kEarthRate_radps = 7.292e-5;
+// The offset's random walk is learnt from pairs of rests at least this long (eq. 6.10): their
+// means are then known to the gyro's noise over a second, far below the drift they compare.
+inline constexpr double kOffsetWalkMinRest_s = 1.0;
+// ... and the configured walk stands for this much time between rests, so that a trial's
+// first pair does not decide it alone.
+inline constexpr double kOffsetWalkPriorSpan_s = 60.0;
 // A rest longer than this feeds the thermal fit in parts, so that a device left to warm up on
 // the bench teaches the slope while it lies there.
 inline constexpr double kThermalRestSpan_s = 10.0;
