@@ -16,7 +16,9 @@ packages=(cmake ninja-build g++ ccache pkg-config libeigen3-dev libboost-dev lib
 # node and npm build the live view (web/); the tests drive it in Debian's chromium
 command -v node >/dev/null || packages+=(nodejs)
 command -v npm >/dev/null || packages+=(npm)
-[ "$mode" = test ] && packages+=(chromium)
+# the tests also check imucal against other implementations: chromium drives the live view,
+# can-utils reads and writes candump logs
+[ "$mode" = test ] && packages+=(chromium can-utils)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -36,6 +38,13 @@ if [ ! -f web/node_modules/.package-lock.json ] || [ web/package-lock.json -nt w
     [ "$mode" = test ] && { echo "npm ci in web/ failed" >&2; exit 1; }
     echo "warning: npm ci in web/ failed; the live view (imucalctl web) is not built" >&2
   fi
+fi
+
+# The tests' peers from npm (tests/package-lock.json): node-mavlink writes the MAVLink frames the
+# decoder must read. Only the tests need them.
+if [ "$mode" = test ] &&
+  { [ ! -f tests/node_modules/.package-lock.json ] || [ tests/package-lock.json -nt tests/node_modules/.package-lock.json ]; }; then
+  (cd tests && npm ci --no-audit --no-fund --loglevel=error) || { echo "npm ci in tests/ failed" >&2; exit 1; }
 fi
 
 build_dir="${IMUCAL_BUILD_DIR:-build}"
