@@ -11,6 +11,7 @@ target_compile_definitions(imucal_core PUBLIC IMUCAL_VERSION="${PROJECT_VERSION}
 imucal_apply_build_settings(imucal_core)
 
 # Each concern lists its own sources.
+add_subdirectory(core)
 add_subdirectory(math)
 add_subdirectory(io)
 add_subdirectory(sim)
@@ -18,6 +19,7 @@ add_subdirectory(reference)
 add_subdirectory(filter)
 add_subdirectory(pipeline)
 add_subdirectory(protocol)
+add_subdirectory(capture)
 
 # imucal::daemon — transports, the JSON-RPC API, the worker and service-manager integration.
 # Separate from the core so that offline tools and the filter tests need none of the system

@@ -13,7 +13,7 @@
 #include <string>
 #include <type_traits>
 
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 
 namespace imucal::api {
 

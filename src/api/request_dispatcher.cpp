@@ -2,7 +2,7 @@
 
 #include <exception>
 
-#include "imucal/io/json_text.hpp"
+#include "imucal/core/json_text.hpp"
 
 namespace imucal::api {
 namespace {
@@ -37,10 +37,10 @@ std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscript
   if (line.find_first_not_of(" \t\r") == std::string_view::npos) return {};
   Json message;
   try {
-    message = io::parse_json_text(line, kMaxNestingDepth);
-  } catch (const io::JsonTextError& e) {
+    message = imucal::parse_json_text(line, kMaxNestingDepth);
+  } catch (const imucal::JsonTextError& e) {
     count(counters_.requests);
-    if (e.kind() == io::JsonTextError::Kind::too_deep)
+    if (e.kind() == imucal::JsonTextError::Kind::too_deep)
       return to_line(error(nullptr, rpc_code::kInvalidRequest,
                            "request nested deeper than " + std::to_string(kMaxNestingDepth) +
                                " levels"));

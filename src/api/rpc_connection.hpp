@@ -13,7 +13,7 @@
 #include <string_view>
 
 #include "imucal/api/server_options.hpp"
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 #include "line_reassembler.hpp"
 #include "output_queue.hpp"
 #include "request_dispatcher.hpp"

@@ -3,7 +3,7 @@
 #include <charconv>
 #include <string>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::api {
 

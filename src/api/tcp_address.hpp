@@ -4,7 +4,7 @@
 
 #include <string_view>
 
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 
 namespace imucal::api {
 

@@ -7,19 +7,18 @@
 #include <sstream>
 
 #include "imucal/filter/filter_config.hpp"
-#include "imucal/error.hpp"
-#include "imucal/io/json_text.hpp"
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/core/json_text.hpp"
+#include "imucal/core/option_reader.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
 
 namespace imucal::daemon {
 namespace {
 
-using protocol::OptionReader;
+using imucal::OptionReader;
 
 // Deeper than any configuration needs (decoder options nest about five levels).
 constexpr int kMaxConfigDepth = 32;
-constexpr std::string_view kTransportNames[] = {"serial", "hidraw", "socketcan", "replay"};
 
 bool valid_device_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name.front() == '.') return false;
@@ -123,9 +122,9 @@ DeviceConfig read_device(const nlohmann::json& object, const std::string& contex
   if (!valid_device_name(d.name))
     reader.fail("name", "required: 1..64 of A-Z a-z 0-9 _ - . (not starting with .)");
   const std::string transport = reader.get_choice("transport", "", {"serial", "hidraw", "socketcan", "replay"});
-  d.transport = static_cast<Transport>(
-      std::find(std::begin(kTransportNames), std::end(kTransportNames), transport) -
-      std::begin(kTransportNames));
+  const std::optional<Transport> kind = transport::transport_from_string(transport);
+  if (!kind) reader.fail("transport", "required");
+  d.transport = *kind;
 
   d.protocol = reader.get_string("protocol", d.transport == Transport::replay ? "auto" : "");
   const bool auto_protocol = d.transport == Transport::replay && d.protocol == "auto";
@@ -208,16 +207,6 @@ std::string with_source(std::string_view source, const std::string& message) {
 
 }  // namespace
 
-std::string_view to_string(Transport transport) {
-  return kTransportNames[static_cast<std::size_t>(transport)];
-}
-
-nlohmann::json DeviceConfig::decoder_options() const {
-  nlohmann::json options = protocol_options;
-  if (!layout.empty()) options["layout"] = layout;
-  return options;
-}
-
 DaemonConfig parse_daemon_config(const nlohmann::json& document, std::string_view source) {
   try {
     if (!document.is_object()) throw ConfigError("expected a JSON object at the top level");
@@ -259,8 +248,8 @@ DaemonConfig load_daemon_config(const std::filesystem::path& path) {
   text << in.rdbuf();
   nlohmann::json document;
   try {
-    document = io::parse_json_text(text.str(), kMaxConfigDepth);
-  } catch (const io::JsonTextError& e) {
+    document = imucal::parse_json_text(text.str(), kMaxConfigDepth);
+  } catch (const imucal::JsonTextError& e) {
     throw ConfigError(path.string() + ": " + e.what());
   }
   return parse_daemon_config(document, path.string());

@@ -6,7 +6,7 @@
 #include <system_error>
 
 #include "imucal/daemon/state_file.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/decoder_counters.hpp"
 
 namespace imucal::daemon {

@@ -8,7 +8,7 @@
 #include <system_error>
 
 #include "imucal/daemon/program_version.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/atomic_file.hpp"
 
 namespace imucal::daemon {

@@ -6,7 +6,7 @@
 #include <string_view>
 #include <nlohmann/json.hpp>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::filter {
 namespace {

@@ -3,7 +3,7 @@
 #include <span>
 #include <string_view>
 
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/option_reader.hpp"
 
 namespace imucal::filter {
 namespace {
@@ -82,7 +82,7 @@ template <typename Settings>
 void read_fields(const nlohmann::json* object, const std::string& context,
                  std::span<const NumberField<Settings>> fields, Settings& settings) {
   if (object == nullptr) return;
-  protocol::OptionReader reader(*object, context);
+  imucal::OptionReader reader(*object, context);
   for (const auto& f : fields)
     settings.*f.member = reader.get_number(f.key, settings.*f.member, f.min, f.max);
   reader.finish();
@@ -102,7 +102,7 @@ FilterOptions parse_filter_options(const nlohmann::json& object,
                                            const FilterOptions& base,
                                            const std::string& context) {
   FilterOptions options = base;
-  protocol::OptionReader reader(object, context);
+  imucal::OptionReader reader(object, context);
   options.method = *parse_method(reader.get_choice(
       "method", std::string(to_string(options.method)), {"robust", "paper"}));
   // a method chosen here brings its own accelerometer model, unless one is chosen here too

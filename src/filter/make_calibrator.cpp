@@ -1,6 +1,6 @@
 #include <stdexcept>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/filter/calibrator.hpp"
 #include "imucal/filter/paper_dual_kalman.hpp"
 #include "imucal/filter/robust_calibrator.hpp"

@@ -8,11 +8,11 @@
 #include <optional>
 
 #include "imucal/api/rpc_server.hpp"
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 #include "imucal/daemon/daemon_api.hpp"
 #include "imucal/daemon/device_manager.hpp"
 #include "imucal/daemon/worker.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/filter/calibration.hpp"
 #include "imucal/service/listen_fds.hpp"
 #include "imucal/service/service_notifier.hpp"
@@ -186,7 +186,7 @@ class Daemon::Impl {
   }
 
   void publish_snapshots() {
-    devices_.poll([&](const daemon::DeviceConfig& device, const daemon::DeviceSnapshot& snapshot) {
+    devices_.poll([&](const transport::DeviceConfig& device, const daemon::DeviceSnapshot& snapshot) {
       if (server_->watch_rate_hz("calibration", device.name) > 0.0)
         server_->publish_text("calibration", device.name,
                               filter::to_json_text(snapshot.calibration));
@@ -246,7 +246,7 @@ class Daemon::Impl {
   std::chrono::steady_clock::time_point next_poll_{};
   asio::steady_timer save_timer_;
   asio::steady_timer status_timer_;
-  daemon::RateLimitedLog save_log_;
+  imucal::RateLimitedLog save_log_;
   std::string socket_description_;
   int exit_code_ = 0;
 };

@@ -11,7 +11,7 @@
 #include "daemon.hpp"
 #include "imucal/daemon/daemon_config.hpp"
 #include "imucal/daemon/program_version.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::io {
 namespace {

@@ -7,9 +7,9 @@
 #include <optional>
 #include <utility>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/decimal_seconds.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::io {
 namespace {
@@ -59,8 +59,6 @@ struct Role {
 };
 
 constexpr int kTemperatureSlot = 10;  // CsvColumnMap's slot after the three sensors
-
-constexpr std::string_view kBom = "\xEF\xBB\xBF";
 
 constexpr bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
@@ -171,7 +169,7 @@ constexpr char kAxisNames[] = {'x', 'y', 'z'};
 bool CsvColumnMap::build(std::string_view header_line, bool last_field_may_be_cut,
                          CsvColumnMap& out, std::string& error) {
   std::string_view header = header_line;
-  if (header.substr(0, kBom.size()) == kBom) header.remove_prefix(kBom.size());
+  if (header.substr(0, kUtf8Bom.size()) == kUtf8Bom) header.remove_prefix(kUtf8Bom.size());
   header = strip_line_end(header);
   if (trim(header).empty()) {
     error = "empty header line";
@@ -264,7 +262,7 @@ bool CsvColumnMap::try_from_header(std::string_view header_line, CsvColumnMap& o
 
 bool CsvColumnMap::looks_like_header(std::string_view first_bytes) {
   std::string_view s = first_bytes;
-  if (s.substr(0, kBom.size()) == kBom) s.remove_prefix(kBom.size());
+  if (s.substr(0, kUtf8Bom.size()) == kUtf8Bom) s.remove_prefix(kUtf8Bom.size());
   while (!s.empty() && (s.front() == '\n' || s.front() == '\r')) s.remove_prefix(1);
   const std::size_t newline = s.find('\n');
   CsvColumnMap map;

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::io {
 namespace {

@@ -8,7 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::io {
 namespace {

@@ -2,19 +2,15 @@
 
 #include <cstring>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/io/csv_column_map.hpp"
 
 namespace imucal::io {
-namespace {
-
-constexpr std::string_view kBom = "\xEF\xBB\xBF";
-
-}  // namespace
 
 SampleCsvReader::SampleCsvReader(const std::string& path) : path_(path), file_(path) {
   data_ = file_.text().data();
   size_ = file_.size();
-  if (file_.text().substr(0, kBom.size()) == kBom) offset_ = kBom.size();
+  if (file_.text().substr(0, kUtf8Bom.size()) == kUtf8Bom) offset_ = kUtf8Bom.size();
   std::string_view header;
   if (!next_line(header)) {
     throw InputError(path + ": empty file, expected a header line");

@@ -8,7 +8,7 @@
 #include <charconv>
 #include <cstring>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/decimal_seconds.hpp"
 
 namespace imucal::io {

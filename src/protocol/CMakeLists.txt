@@ -24,7 +24,6 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_message_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_messages.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_options.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/option_reader.cpp
   ${CMAKE_CURRENT_LIST_DIR}/physical_unit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/protocol_table.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sony_calibration.cpp

@@ -4,8 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/error.hpp"
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/core/option_reader.hpp"
 
 namespace imucal::protocol {
 

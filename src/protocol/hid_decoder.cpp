@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "imucal/protocol/sony_calibration.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::protocol {
 

@@ -5,9 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/layout_lookup.hpp"
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/option_reader.hpp"
 #include "imucal/protocol/physical_unit.hpp"
 
 namespace imucal::protocol {

@@ -1,5 +1,5 @@
 #include "imucal/protocol/layout_lookup.hpp"
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/option_reader.hpp"
 
 #include <cstdlib>
 #include <fstream>
@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/error.hpp"
-#include "imucal/io/json_text.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/core/json_text.hpp"
 
 #ifndef IMUCAL_PROTOCOLS_INSTALL_DIR
 #define IMUCAL_PROTOCOLS_INSTALL_DIR "/usr/share/imucal/protocols"
@@ -59,8 +59,8 @@ nlohmann::json read_json_file(const fs::path& path) {
   std::stringstream text;
   text << in.rdbuf();
   try {
-    return io::parse_json_text(text.str(), kMaxLayoutDepth);
-  } catch (const io::JsonTextError& e) {
+    return imucal::parse_json_text(text.str(), kMaxLayoutDepth);
+  } catch (const imucal::JsonTextError& e) {
     throw ConfigError(path.string() + ": " + e.what());
   }
 }

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/option_reader.hpp"
 
 namespace imucal::protocol {
 

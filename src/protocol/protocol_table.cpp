@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/csv_column_map.hpp"
 #include "imucal/protocol/can_decoder.hpp"
 #include "imucal/protocol/candump_decoder.hpp"
@@ -12,7 +12,7 @@
 #include "imucal/protocol/dataflash_decoder.hpp"
 #include "imucal/protocol/hid_decoder.hpp"
 #include "imucal/protocol/mavlink_decoder.hpp"
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/option_reader.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
 #include "imucal/protocol/tlog_decoder.hpp"
 #include "imucal/protocol/ulog_decoder.hpp"

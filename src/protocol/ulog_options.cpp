@@ -1,6 +1,6 @@
 #include "imucal/protocol/ulog_options.hpp"
 
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/option_reader.hpp"
 
 namespace imucal::protocol {
 

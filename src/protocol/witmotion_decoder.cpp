@@ -4,7 +4,7 @@
 
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/civil_time.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::protocol {
 

@@ -2,7 +2,7 @@
 
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/witmotion_frame.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::protocol {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::reference {
 

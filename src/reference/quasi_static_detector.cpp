@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::reference {
 

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::service {
 

@@ -8,7 +8,7 @@
 
 #include "imucal/math/so3.hpp"
 #include "imucal/sim/sensor_model.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 #include "motion_timeline.hpp"
 #include "scenario_motion.hpp"
 #include "sim_rng.hpp"

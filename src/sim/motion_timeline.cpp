@@ -6,7 +6,7 @@
 #include <utility>
 
 #include "imucal/math/so3.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::sim::detail {
 

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::sim {
 

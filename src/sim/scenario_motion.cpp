@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "imucal/sim/sim_config.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::sim::detail {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <string_view>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::sim {
 

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <random>
 
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::sim::detail {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/atomic_file.hpp"
 
 namespace imucal::sim {

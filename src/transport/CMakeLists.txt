@@ -1,5 +1,6 @@
 # transport sources of imucal::daemon: one reader per kind of device
 target_sources(imucal_daemon PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/device_config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/reader.cpp
   ${CMAKE_CURRENT_LIST_DIR}/record_reader.cpp
   ${CMAKE_CURRENT_LIST_DIR}/make_reader.cpp

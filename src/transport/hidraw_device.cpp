@@ -44,7 +44,7 @@ std::optional<HidIdentity> read_uevent(const std::filesystem::path& file) {
   return id;
 }
 
-bool matches(const HidIdentity& id, const daemon::DeviceMatch& match) {
+bool matches(const HidIdentity& id, const transport::DeviceMatch& match) {
   if (!match.vid.empty() && match.vid != id.vid) return false;
   if (!match.pid.empty() && match.pid != id.pid) return false;
   if (!match.serial.empty() && lower(match.serial) != lower(id.serial)) return false;
@@ -55,7 +55,7 @@ bool matches(const HidIdentity& id, const daemon::DeviceMatch& match) {
 
 }  // namespace
 
-std::optional<std::string> find_hidraw_device(const daemon::DeviceMatch& match,
+std::optional<std::string> find_hidraw_device(const transport::DeviceMatch& match,
                                               const std::filesystem::path& sysfs_class_dir,
                                               const std::filesystem::path& dev_dir) {
   std::error_code ec;

@@ -11,7 +11,7 @@
 
 namespace imucal::transport {
 
-HidrawReader::HidrawReader(asio::io_context& io, const daemon::DeviceConfig& device,
+HidrawReader::HidrawReader(asio::io_context& io, const transport::DeviceConfig& device,
                            SampleRing& ring)
     : RecordReader(io, device, ring,
                    protocol::make_decoder(device.protocol, device.decoder_options())) {}

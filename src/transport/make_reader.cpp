@@ -6,13 +6,13 @@
 
 namespace imucal::transport {
 
-std::unique_ptr<Reader> make_reader(asio::io_context& io, const daemon::DeviceConfig& device,
+std::unique_ptr<Reader> make_reader(asio::io_context& io, const transport::DeviceConfig& device,
                                     SampleRing& ring) {
   switch (device.transport) {
-    case daemon::Transport::serial: return std::make_unique<SerialReader>(io, device, ring);
-    case daemon::Transport::hidraw: return std::make_unique<HidrawReader>(io, device, ring);
-    case daemon::Transport::socketcan: return std::make_unique<SocketCanReader>(io, device, ring);
-    case daemon::Transport::replay: return std::make_unique<ReplayReader>(io, device, ring);
+    case transport::Transport::serial: return std::make_unique<SerialReader>(io, device, ring);
+    case transport::Transport::hidraw: return std::make_unique<HidrawReader>(io, device, ring);
+    case transport::Transport::socketcan: return std::make_unique<SocketCanReader>(io, device, ring);
+    case transport::Transport::replay: return std::make_unique<ReplayReader>(io, device, ring);
   }
   return nullptr;
 }

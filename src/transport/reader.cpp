@@ -30,7 +30,7 @@ class Reader::RingSink final : public protocol::SampleSink {
   SampleRing& ring_;
 };
 
-Reader::Reader(asio::io_context& io, const daemon::DeviceConfig& device, SampleRing& ring,
+Reader::Reader(asio::io_context& io, const transport::DeviceConfig& device, SampleRing& ring,
                std::unique_ptr<protocol::Decoder> decoder)
     : io_(io),
       device_(device),

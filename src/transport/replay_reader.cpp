@@ -1,7 +1,7 @@
 #include "imucal/transport/replay_reader.hpp"
 
-#include "imucal/error.hpp"
-#include "imucal/io/capture_player.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/capture_player.hpp"
 #include "imucal/transport/wake_grid.hpp"
 
 namespace imucal::transport {
@@ -21,7 +21,7 @@ class ReplayReader::PushSink final : public protocol::SampleSink {
   SampleRing& ring_;
 };
 
-ReplayReader::ReplayReader(asio::io_context& io, const daemon::DeviceConfig& device,
+ReplayReader::ReplayReader(asio::io_context& io, const transport::DeviceConfig& device,
                            SampleRing& ring)
     : Reader(io, device, ring, nullptr), sink_(std::make_unique<PushSink>(ring)), timer_(io) {}
 
@@ -47,12 +47,12 @@ nlohmann::json ReplayReader::details() const {
 std::error_code ReplayReader::open(std::string& what) {
   if (ended()) return {};
   try {
-    io::CapturePlayerOptions options;
+    capture::CapturePlayerOptions options;
     options.protocol = device().protocol;
     options.decoder_options = device().decoder_options();
     options.speed = device().speed;
     options.loop = device().loop;
-    player_ = std::make_unique<io::CapturePlayer>(device().path, options);
+    player_ = std::make_unique<capture::CapturePlayer>(device().path, options);
   } catch (const std::exception& e) {
     what = e.what();
     return std::make_error_code(std::errc::io_error);

@@ -15,7 +15,7 @@ std::string lower_hex4(int value) {
   return buffer;
 }
 
-bool matches(sp_port* port, const daemon::DeviceMatch& match) {
+bool matches(sp_port* port, const transport::DeviceMatch& match) {
   if (sp_get_port_transport(port) != SP_TRANSPORT_USB) return false;
   int vid = 0, pid = 0;
   if (sp_get_port_usb_vid_pid(port, &vid, &pid) != SP_OK) return false;
@@ -37,7 +37,7 @@ bool matches(sp_port* port, const daemon::DeviceMatch& match) {
 
 }  // namespace
 
-std::optional<std::string> find_serial_port(const daemon::DeviceMatch& match) {
+std::optional<std::string> find_serial_port(const transport::DeviceMatch& match) {
   sp_port** ports = nullptr;
   if (sp_list_ports(&ports) != SP_OK) return std::nullopt;
   std::optional<std::string> found;
@@ -49,7 +49,7 @@ std::optional<std::string> find_serial_port(const daemon::DeviceMatch& match) {
 }
 
 std::error_code open_serial_port(asio::serial_port& port, const std::string& path,
-                                 const daemon::SerialSettings& settings, std::string& what) {
+                                 const transport::SerialSettings& settings, std::string& what) {
   asio_error_code ec;
   const auto fail = [&](const char* step) -> std::error_code {
     what = path + ": " + step + ": " + ec.message();

@@ -11,7 +11,7 @@
 
 namespace imucal::transport {
 
-SerialReader::SerialReader(asio::io_context& io, const daemon::DeviceConfig& device,
+SerialReader::SerialReader(asio::io_context& io, const transport::DeviceConfig& device,
                            SampleRing& ring)
     : Reader(io, device, ring, protocol::make_decoder(device.protocol, device.decoder_options())),
       port_(configuration_io_),

@@ -16,7 +16,7 @@
 namespace imucal::transport {
 namespace {
 
-std::vector<std::uint32_t> layout_ids(const daemon::DeviceConfig& device) {
+std::vector<std::uint32_t> layout_ids(const transport::DeviceConfig& device) {
   protocol::CanLayout layout = protocol::CanLayout::load(device.layout);
   if (device.protocol_options.contains("ids"))
     layout.override_ids(device.protocol_options["ids"], device.name + ".options.ids");
@@ -30,7 +30,7 @@ std::error_code errno_code() { return {errno, std::generic_category()}; }
 
 }  // namespace
 
-SocketCanReader::SocketCanReader(asio::io_context& io, const daemon::DeviceConfig& device,
+SocketCanReader::SocketCanReader(asio::io_context& io, const transport::DeviceConfig& device,
                                  SampleRing& ring)
     : RecordReader(io, device, ring,
                    protocol::make_decoder(device.protocol, device.decoder_options())),

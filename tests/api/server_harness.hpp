@@ -9,7 +9,7 @@
 
 #include "fake_rpc_handler.hpp"
 #include "imucal/api/rpc_server.hpp"
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::test_support {

@@ -13,7 +13,7 @@
 #include <system_error>
 #include <thread>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "raw_client.hpp"
 #include "server_harness.hpp"
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/daemon/daemon_config.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::daemon {

@@ -14,13 +14,13 @@
 #include <thread>
 #include <vector>
 
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/hid_encoder.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/transport/reader.hpp"
 #include "imucal/transport/wake_grid.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 #include "support/device_configs.hpp"
 #include "support/run_io_until.hpp"
 #include "support/temp_dir.hpp"
@@ -50,9 +50,9 @@ void write_all(int fd, const void* data, std::size_t n) {
 }
 
 // A device whose records come through `fd`: a socketpair's end standing in for the kernel's.
-daemon::DeviceConfig descriptor_device(const char* name, daemon::Transport transport, int fd,
+transport::DeviceConfig descriptor_device(const char* name, transport::Transport transport, int fd,
                                        const char* protocol, const char* layout) {
-  daemon::DeviceConfig device;
+  transport::DeviceConfig device;
   device.name = name;
   device.transport = transport;
   device.fd = fd;
@@ -74,8 +74,8 @@ std::vector<ImuSample> collect(asio::io_context& io, SampleRing& ring, std::size
 TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
   int sv[2];
   ASSERT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
-  const daemon::DeviceConfig device =
-      descriptor_device("car", daemon::Transport::socketcan, sv[0], "can", "bosch-mm7");
+  const transport::DeviceConfig device =
+      descriptor_device("car", transport::Transport::socketcan, sv[0], "can", "bosch-mm7");
   asio::io_context io;
   SampleRing ring(1024);
   auto reader = make_reader(io, device, ring);
@@ -116,8 +116,8 @@ TEST(SocketCanReader, RecordsThroughADescriptorBecomeSamples) {
 TEST(HidrawReader, OneReportPerReadBecomesOneSample) {
   int sv[2];
   ASSERT_EQ(::socketpair(AF_UNIX, SOCK_SEQPACKET, 0, sv), 0);
-  const daemon::DeviceConfig device =
-      descriptor_device("pad", daemon::Transport::hidraw, sv[0], "hid", "dualsense");
+  const transport::DeviceConfig device =
+      descriptor_device("pad", transport::Transport::hidraw, sv[0], "hid", "dualsense");
   asio::io_context io;
   SampleRing ring(1024);
   auto reader = make_reader(io, device, ring);
@@ -170,7 +170,7 @@ TEST(SerialReader, PtyUnplugAndReplugResumes) {
   auto pty = std::make_unique<Pty>();
   std::filesystem::create_symlink(pty->slave, link);
 
-  const daemon::DeviceConfig device = test_support::serial_witmotion_device(link);
+  const transport::DeviceConfig device = test_support::serial_witmotion_device(link);
   asio::io_context io;
   SampleRing ring(4096);
   auto reader = make_reader(io, device, ring);
@@ -208,7 +208,7 @@ TEST(SerialReader, FramesGatheredOverOneGridPeriodKeepTheirOwnArrivalTimes) {
   // read on a 50 ms wake grid, so that each read gathers about ten samples
   set_wake_grid_period(std::chrono::milliseconds(50));
   Pty pty;
-  const daemon::DeviceConfig device = test_support::serial_witmotion_device(pty.slave);
+  const transport::DeviceConfig device = test_support::serial_witmotion_device(pty.slave);
   asio::io_context io;
   SampleRing ring(4096);
   auto reader = make_reader(io, device, ring);
@@ -246,7 +246,7 @@ TEST(SerialReader, FramesGatheredOverOneGridPeriodKeepTheirOwnArrivalTimes) {
 }
 
 TEST(SerialReader, MissingDeviceWaitsWithAReason) {
-  const daemon::DeviceConfig device = test_support::serial_witmotion_device("/nonexistent/tty");
+  const transport::DeviceConfig device = test_support::serial_witmotion_device("/nonexistent/tty");
   asio::io_context io;
   SampleRing ring(64);
   auto reader = make_reader(io, device, ring);

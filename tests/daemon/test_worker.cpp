@@ -18,7 +18,7 @@ namespace {
 
 using imucal::ImuSample;
 using imucal::daemon::DeviceChannel;
-using imucal::daemon::DeviceConfig;
+using imucal::transport::DeviceConfig;
 using imucal::daemon::Worker;
 using namespace std::chrono_literals;
 

@@ -16,7 +16,7 @@ set(_fuzz_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined
 
 # The decoders under test, instrumented for coverage (the core library is not).
 get_target_property(_core_sources imucal_core SOURCES)
-list(FILTER _core_sources INCLUDE REGEX "/src/protocol/|/src/io/")
+list(FILTER _core_sources INCLUDE REGEX "/src/core/|/src/protocol/|/src/io/|/src/capture/")
 add_library(imucal_fuzz_protocol STATIC ${_core_sources})
 target_include_directories(imucal_fuzz_protocol PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(imucal_fuzz_protocol PUBLIC nlohmann_json::nlohmann_json)
@@ -30,6 +30,7 @@ target_link_options(imucal_fuzz_protocol PUBLIC -fsanitize=address,undefined)
 # parameters), instrumented likewise; only these few daemon sources, to keep the build short.
 add_library(imucal_fuzz_daemon STATIC
   ${PROJECT_SOURCE_DIR}/src/daemon/daemon_config.cpp
+  ${PROJECT_SOURCE_DIR}/src/transport/device_config.cpp
   ${PROJECT_SOURCE_DIR}/src/filter/filter_config.cpp
   ${PROJECT_SOURCE_DIR}/src/filter/filter_options.cpp
   ${PROJECT_SOURCE_DIR}/src/api/line_reassembler.cpp

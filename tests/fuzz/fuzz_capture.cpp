@@ -9,13 +9,14 @@
 #include <chrono>
 #include <string>
 
-#include "imucal/error.hpp"
-#include "imucal/io/capture_player.hpp"
-#include "imucal/io/capture_reader.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/capture_player.hpp"
+#include "imucal/capture/capture_reader.hpp"
 #include "imucal/protocol/function_sink.hpp"
 
 using namespace imucal;
 using namespace imucal::io;
+using namespace imucal::capture;
 
 namespace {
 

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/daemon/daemon_config.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace {
 

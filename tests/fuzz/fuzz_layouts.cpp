@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/can_decoder.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/function_sink.hpp"

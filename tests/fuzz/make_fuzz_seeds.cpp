@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "imucal/io/candump_log_writer.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/capture/candump_log_writer.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/candump_record.hpp"
@@ -263,9 +263,9 @@ int main(int argc, char** argv) {
     };
     int k = 0;
     {
-      io::CaptureHeader h;
+      capture::CaptureHeader h;
       h.protocol = "witmotion";
-      io::CaptureWriter w(tmp.string(), h);
+      capture::CaptureWriter w(tmp.string(), h);
       WitmotionEncoder enc;
       for (int i = 0; i < 6; ++i) {
         Bytes b;
@@ -280,11 +280,11 @@ int main(int argc, char** argv) {
       write("capture", k++, cut);
     }
     {
-      io::CaptureHeader h;
+      capture::CaptureHeader h;
       h.transport = "hidraw";
       h.protocol = "hid";
       h.options = {{"layout", "dualsense"}};
-      io::CaptureWriter w(tmp.string(), h);
+      capture::CaptureWriter w(tmp.string(), h);
       HidEncoder enc(HidLayout::load("dualsense"));
       for (int i = 0; i < 4; ++i) w.write(i * 4'000'000LL, enc.encode(sample(i), i * 4'000'000LL));
       w.finish();
@@ -307,7 +307,7 @@ int main(int argc, char** argv) {
       write("capture", k++, raw);
     }
     {
-      io::CandumpLogWriter w(tmp.string());
+      capture::CandumpLogWriter w(tmp.string());
       CanEncoder enc(CanLayout::load("bosch-mm7"));
       for (int i = 0; i < 3; ++i) {
         std::vector<CanFdFrame> frames;

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "cli_support.hpp"
-#include "imucal/io/capture_reader.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/capture/capture_reader.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -89,9 +89,9 @@ class Emulator {
 
 // A serial capture of `records` records of 40 bytes each, 10 ms apart.
 Bytes write_capture(const std::string& path, int records) {
-  imucal::io::CaptureHeader h;
+  imucal::capture::CaptureHeader h;
   h.protocol = "witmotion";
-  imucal::io::CaptureWriter w(path, h);
+  imucal::capture::CaptureWriter w(path, h);
   Bytes all;
   for (int r = 0; r < records; ++r) {
     Bytes b(40);
@@ -170,12 +170,12 @@ TEST(capture_cli, records_what_an_emulated_device_sends) {
             0);
   EXPECT_EQ(emu.wait(), 0);
   // THEN the records hold the bytes in order, stamped with non-decreasing monotonic times
-  imucal::io::CaptureReader reader(out);
+  imucal::capture::CaptureReader reader(out);
   ASSERT_TRUE(reader.header().has_value());
   EXPECT_EQ(reader.header()->protocol, "witmotion");
   EXPECT_EQ(reader.header()->clock, "monotonic");
   Bytes got;
-  imucal::io::CaptureRecord r;
+  imucal::capture::CaptureRecord r;
   std::int64_t last = 0;
   while (reader.next(r)) {
     EXPECT_GE(r.time_ns, last);
@@ -188,10 +188,10 @@ TEST(capture_cli, records_what_an_emulated_device_sends) {
 
 TEST(emulate_cli, a_hid_capture_cannot_be_a_serial_device) {
   TempDir dir;
-  imucal::io::CaptureHeader h;
+  imucal::capture::CaptureHeader h;
   h.transport = "hidraw";
   h.protocol = "hid";
-  imucal::io::CaptureWriter(dir.file("h.imucap"), h).finish();
+  imucal::capture::CaptureWriter(dir.file("h.imucap"), h).finish();
   EXPECT_EQ(imucal::test_support::imucal("emulate " + dir.file("h.imucap") + " --pty " +
                                          dir.file("l") + " 2>/dev/null"),
             2);

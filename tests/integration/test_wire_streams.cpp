@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "cli_support.hpp"
-#include "imucal/io/candump_log_writer.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/capture/candump_log_writer.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "imucal/io/sample_csv_writer.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/mavlink_encoder.hpp"
@@ -45,9 +45,9 @@ void write_file(const std::string& path, const Bytes& bytes) {
 // The same stream as an imucal capture, split into records of random sizes (1..64 bytes).
 void write_split_capture(const std::string& path, const std::string& protocol, const Bytes& stream,
                          std::mt19937& rng) {
-  imucal::io::CaptureHeader h;
+  imucal::capture::CaptureHeader h;
   h.protocol = protocol;
-  imucal::io::CaptureWriter w(path, h);
+  imucal::capture::CaptureWriter w(path, h);
   std::uniform_int_distribution<std::size_t> size(1, 64);
   for (std::size_t pos = 0; pos < stream.size();) {
     const std::size_t n = std::min(size(rng), stream.size() - pos);
@@ -219,7 +219,7 @@ TEST(wire_streams, candump_log_with_garbage_and_broken_frames) {
   const std::string clean = dir.file("clean.log");
   {
     imucal::protocol::CanEncoder encoder(imucal::protocol::CanLayout::load("bosch-mm7"));
-    imucal::io::CandumpLogWriter w(clean);
+    imucal::capture::CandumpLogWriter w(clean);
     std::vector<imucal::protocol::CanFdFrame> frames;
     for (int k = 0; k < 300; ++k) {
       frames.clear();

@@ -7,12 +7,12 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/can_bits.hpp"
 #include "imucal/protocol/can_decoder.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 #if __has_include(<linux/can.h>)
 #include <linux/can.h>

@@ -9,10 +9,10 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/sample_csv_writer.hpp"
 #include "imucal/protocol/csv_line_decoder.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::protocol {
 namespace {

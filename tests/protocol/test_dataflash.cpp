@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/dataflash_decoder.hpp"
 #include "reference_reader.hpp"
 

@@ -5,12 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/hid_decoder.hpp"
 #include "imucal/protocol/hid_encoder.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::protocol {
 namespace {

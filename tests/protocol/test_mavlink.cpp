@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/mavlink_crc.hpp"
 #include "imucal/protocol/mavlink_decoder.hpp"

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/candump_record.hpp"

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/ulog_decoder.hpp"
 #include "reference_reader.hpp"

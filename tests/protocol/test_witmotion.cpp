@@ -2,10 +2,10 @@
 #include <gtest/gtest.h>
 
 #include "decoder_test_util.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/witmotion_decoder.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 #include <nlohmann/json.hpp>
 

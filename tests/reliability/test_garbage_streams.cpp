@@ -71,7 +71,7 @@
 #include "imucal/protocol/witmotion_decoder.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/protocol/witmotion_frame.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <functional>
 
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "imucal/transport/reader.hpp"
 #include "support/device_configs.hpp"
@@ -32,7 +32,7 @@ using test_support::run_io_until;
 TEST(Reliability, HundredUnplugReplugCycles) {
   test_support::TempDir dir;
   const std::string link = dir.file("tty");
-  const daemon::DeviceConfig device = test_support::serial_witmotion_device(link);
+  const transport::DeviceConfig device = test_support::serial_witmotion_device(link);
   asio::io_context io;
   SampleRing ring(4096);
   auto reader = make_reader(io, device, ring);

@@ -17,7 +17,7 @@
 #include <functional>
 #include <string>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/service/listen_fds.hpp"
 #include "support/temp_dir.hpp"
 

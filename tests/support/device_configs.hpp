@@ -8,10 +8,10 @@
 namespace imucal::test_support {
 
 // A WitMotion IMU named imu0 on the serial port at `path`.
-inline daemon::DeviceConfig serial_witmotion_device(const std::string& path = "/dev/ttyUSB0") {
-  daemon::DeviceConfig device;
+inline transport::DeviceConfig serial_witmotion_device(const std::string& path = "/dev/ttyUSB0") {
+  transport::DeviceConfig device;
   device.name = "imu0";
-  device.transport = daemon::Transport::serial;
+  device.transport = transport::Transport::serial;
   device.path = path;
   device.protocol = "witmotion";
   return device;

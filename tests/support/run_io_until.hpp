@@ -5,7 +5,7 @@
 #include <chrono>
 #include <functional>
 
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 
 namespace imucal::test_support {
 

@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/filter/calibration.hpp"
 
 using namespace imucal::filter;

@@ -8,16 +8,16 @@
 #include <string>
 #include <vector>
 
-#include "imucal/error.hpp"
-#include "imucal/io/candump_log_writer.hpp"
-#include "imucal/io/capture_format.hpp"
-#include "imucal/io/capture_reader.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/candump_log_writer.hpp"
+#include "imucal/capture/capture_format.hpp"
+#include "imucal/capture/capture_reader.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "imucal/protocol/mavlink_encoder.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "support/temp_dir.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 namespace {
 
 using ::testing::HasSubstr;
@@ -279,4 +279,4 @@ TEST(capture_file, content_detection) {
 }
 
 }  // namespace
-}  // namespace imucal::io
+}  // namespace imucal::capture

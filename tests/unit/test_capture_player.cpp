@@ -8,15 +8,15 @@
 #include <string>
 #include <vector>
 
-#include "imucal/error.hpp"
-#include "imucal/io/capture_player.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/capture_player.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "imucal/protocol/function_sink.hpp"
 #include "imucal/protocol/hid_encoder.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
 #include "support/temp_dir.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 namespace {
 
 using std::chrono::milliseconds;
@@ -255,9 +255,9 @@ TEST(capture_player, protocol_and_option_errors_name_the_problem) {
 }
 
 }  // namespace
-}  // namespace imucal::io
+}  // namespace imucal::capture
 
-namespace imucal::io {
+namespace imucal::capture {
 namespace {
 
 TEST(capture_player, a_looped_hid_capture_keeps_its_sample_times_increasing) {
@@ -292,4 +292,4 @@ TEST(capture_player, a_looped_hid_capture_keeps_its_sample_times_increasing) {
 }
 
 }  // namespace
-}  // namespace imucal::io
+}  // namespace imucal::capture

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/filter/calibration.hpp"
 #include "imucal/filter/coverage.hpp"
 #include "imucal/filter/guidance.hpp"

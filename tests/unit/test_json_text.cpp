@@ -5,11 +5,11 @@
 
 #include <string>
 
-#include "imucal/io/json_text.hpp"
+#include "imucal/core/json_text.hpp"
 
 namespace {
-using imucal::io::JsonTextError;
-using imucal::io::parse_json_text;
+using imucal::JsonTextError;
+using imucal::parse_json_text;
 
 JsonTextError error_of(const std::string& text, int max_depth = 8) {
   try {

@@ -21,9 +21,9 @@
 #include <vector>
 
 #include "support/temp_dir.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/sample_csv.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::io {
 namespace {

@@ -21,13 +21,13 @@
 #include "../../tools/imucal/cli_args.hpp"
 #include "../../tools/imucal/command.hpp"
 #include "support/temp_dir.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/io/sample_csv_reader.hpp"
 #include "imucal/math/so3.hpp"
 #include "imucal/sim/imu_simulator.hpp"
 #include "imucal/sim/sensor_model.hpp"
 #include "imucal/sim/truth_json.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::sim {
 namespace {

@@ -17,8 +17,8 @@
 
 #include "cli_args.hpp"
 #include "command.hpp"
-#include "imucal/error.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
 #include "stop_signals.hpp"
 
@@ -78,7 +78,7 @@ std::string utc_now() {
 
 int run_capture(int argc, char** argv) {
   std::string device, output;
-  io::CaptureHeader header;
+  capture::CaptureHeader header;
   std::optional<double> duration_s;
   try {
     const ParsedArgs parsed(argc, argv, kCaptureOptions);
@@ -142,7 +142,7 @@ int run_capture(int argc, char** argv) {
     header.clock = "monotonic";
     header.created_utc = utc_now();
     header.program = std::string("imucal ") + IMUCAL_VERSION;
-    io::CaptureWriter writer(output, header, /*live=*/true);
+    capture::CaptureWriter writer(output, header, /*live=*/true);
     std::fprintf(stderr, "imucal capture: %s -> %s\n", device.c_str(), output.c_str());
     std::fflush(stderr);
 
@@ -150,7 +150,7 @@ int run_capture(int argc, char** argv) {
     const auto end = duration_s ? start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                               std::chrono::duration<double>(*duration_s))
                                 : std::chrono::steady_clock::time_point::max();
-    std::vector<std::uint8_t> buffer(header.datagrams() ? io::CaptureWriter::kMaxRecordBytes : kReadBytes);
+    std::vector<std::uint8_t> buffer(header.datagrams() ? capture::CaptureWriter::kMaxRecordBytes : kReadBytes);
     const char* why = "stopped";
     for (;;) {
       const auto wake = signals.wait(end, fd);

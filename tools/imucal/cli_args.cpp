@@ -5,7 +5,7 @@
 #include <string>
 #include <system_error>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::cli {
 

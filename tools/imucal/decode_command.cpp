@@ -8,9 +8,9 @@
 
 #include "cli_args.hpp"
 #include "command.hpp"
-#include "imucal/error.hpp"
-#include "imucal/io/capture_format.hpp"
-#include "imucal/io/capture_player.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/capture_format.hpp"
+#include "imucal/capture/capture_player.hpp"
 #include "imucal/io/sample_csv_writer.hpp"
 #include "imucal/protocol/decoder_counters.hpp"
 #include "imucal/protocol/function_sink.hpp"
@@ -36,7 +36,7 @@ constexpr OptionSpec kDecodeOptions[] = {OptionSpec{"--help", false, "-h"}, Opti
                                    OptionSpec{"--list", false}};
 
 // --list: the whole capture through the decoder, then its sources, one JSON object a line.
-int list_sources(io::CapturePlayer& player) {
+int list_sources(capture::CapturePlayer& player) {
   protocol::FunctionSink sink([](const ImuSample&) {});
   while (player.play(std::chrono::nanoseconds::zero(), sink)) {
   }
@@ -58,7 +58,7 @@ int list_sources(io::CapturePlayer& player) {
 int run_decode(int argc, char** argv) {
   std::string input, output;
   bool list = false;
-  io::CapturePlayerOptions options;
+  capture::CapturePlayerOptions options;
   options.speed = 0.0;
   try {
     const ParsedArgs parsed(argc, argv, kDecodeOptions);
@@ -86,7 +86,7 @@ int run_decode(int argc, char** argv) {
     return 2;
   }
   try {
-    io::CapturePlayer player(input, options);
+    capture::CapturePlayer player(input, options);
     if (list) return list_sources(player);
     const protocol::ProtocolDescriptor* descriptor = protocol::find_protocol(player.protocol());
     const bool with_temperature = descriptor != nullptr && descriptor->reports_temperature;
@@ -110,7 +110,7 @@ int run_decode(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "imucal decode: %s\n", e.what());
     return 2;
-  } catch (const io::UnrecognisedCaptureError& e) {
+  } catch (const capture::UnrecognisedCaptureError& e) {
     // The user must name the protocol.
     std::fprintf(stderr, "imucal decode: %s\n", e.what());
     return 2;

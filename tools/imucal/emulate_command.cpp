@@ -20,9 +20,9 @@
 #include "cli_args.hpp"
 #include "command.hpp"
 #include "stop_signals.hpp"
-#include "imucal/error.hpp"
-#include "imucal/io/capture_format.hpp"
-#include "imucal/io/capture_reader.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/capture_format.hpp"
+#include "imucal/capture/capture_reader.hpp"
 #include "imucal/io/pacing_clock.hpp"
 
 namespace imucal::cli {
@@ -168,9 +168,9 @@ int run_emulate(int argc, char** argv) {
   }
 
   try {
-    io::CaptureReader probe(input);
-    const io::CaptureKind kind = probe.kind();
-    if (kind == io::CaptureKind::kRecords && probe.header()->datagrams()) {
+    capture::CaptureReader probe(input);
+    const capture::CaptureKind kind = probe.kind();
+    if (kind == capture::CaptureKind::kRecords && probe.header()->datagrams()) {
       throw ConfigError(input + ": a HID capture (one report per record) cannot be played over a "
                                 "serial line");
     }
@@ -181,7 +181,7 @@ int run_emulate(int argc, char** argv) {
     // Raw dumps go out in pieces of about 5 ms of line time.
     const std::size_t chunk =
         std::clamp<std::size_t>(static_cast<std::size_t>(bits_per_s / 10 / 200), 1, 4096);
-    io::CaptureReader reader(input, kind, chunk);
+    capture::CaptureReader reader(input, kind, chunk);
 
     StopSignals signals;
     Pty pty;
@@ -195,7 +195,7 @@ int run_emulate(int argc, char** argv) {
     std::int64_t last_time = 0;
     bool stopped = false;
     for (;;) {
-      io::CaptureRecord record;
+      capture::CaptureRecord record;
       if (!reader.next(record)) {
         if (!loop) break;
         reader.rewind();
@@ -204,7 +204,7 @@ int run_emulate(int argc, char** argv) {
         continue;
       }
       std::int64_t raw;
-      if (kind == io::CaptureKind::kRawStream || kind == io::CaptureKind::kFlightLog) {
+      if (kind == capture::CaptureKind::kRawStream || kind == capture::CaptureKind::kFlightLog) {
         raw = static_cast<std::int64_t>(static_cast<double>(record.offset + record.bytes.size()) *
                                         ns_per_byte);
       } else {
@@ -236,7 +236,7 @@ int run_emulate(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "imucal emulate: %s\n", e.what());
     return 2;
-  } catch (const io::UnrecognisedCaptureError& e) {
+  } catch (const capture::UnrecognisedCaptureError& e) {
     std::fprintf(stderr, "imucal emulate: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

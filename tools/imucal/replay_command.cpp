@@ -13,17 +13,17 @@
 
 #include "cli_args.hpp"
 #include "command.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/filter/filter_config.hpp"
 #include "imucal/filter/filter_options.hpp"
-#include "imucal/io/capture_format.hpp"
-#include "imucal/io/capture_player.hpp"
+#include "imucal/capture/capture_format.hpp"
+#include "imucal/capture/capture_player.hpp"
 #include "imucal/protocol/decoder_counters.hpp"
 #include "imucal/protocol/sample_sink.hpp"
 #include "imucal/pipeline/device_pipeline.hpp"
 #include "imucal/pipeline/sample_ring.hpp"
 #include "imucal/sim/truth_json.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::cli {
 namespace {
@@ -287,13 +287,13 @@ int run_replay(int argc, char** argv) {
   try {
     std::optional<sim::SimTruth> truth;
     if (!args.truth_path.empty()) truth = sim::read_truth_json(args.truth_path);
-    io::CapturePlayerOptions player_options;
+    capture::CapturePlayerOptions player_options;
     player_options.protocol = args.protocol;
     player_options.decoder_options = args.decoder_options;
     player_options.speed = args.speed;
     // A malformed sample CSV row is an error here, reported with its file and line.
     player_options.strict = true;
-    io::CapturePlayer player(args.input, player_options);
+    capture::CapturePlayer player(args.input, player_options);
     DevicePipeline pipeline(args.filter, args.rate_hz);
     TraceWriter trace(args.trace_path, args.trace_rate_hz);
     SampleRing ring(8192);
@@ -387,7 +387,7 @@ int run_replay(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "imucal replay: %s\n", e.what());
     return 2;
-  } catch (const io::UnrecognisedCaptureError& e) {
+  } catch (const capture::UnrecognisedCaptureError& e) {
     // The user must name the protocol.
     std::fprintf(stderr, "imucal replay: %s\n", e.what());
     return 2;

@@ -8,8 +8,8 @@
 
 #include "cli_args.hpp"
 #include "command.hpp"
-#include "imucal/error.hpp"
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/io/sample_csv_writer.hpp"
 #include "imucal/sim/imu_simulator.hpp"
 #include "imucal/sim/scenario.hpp"

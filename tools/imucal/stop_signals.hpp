@@ -14,7 +14,7 @@
 #include <cstring>
 #include <string>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
 namespace imucal::cli {
 

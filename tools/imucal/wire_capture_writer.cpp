@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "imucal/error.hpp"
-#include "imucal/io/candump_log_writer.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/candump_log_writer.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "imucal/io/decimal_seconds.hpp"
 #include "imucal/protocol/can_encoder.hpp"
 #include "imucal/protocol/can_layout.hpp"
@@ -16,15 +16,15 @@
 #include "imucal/protocol/hid_layout.hpp"
 #include "imucal/protocol/mavlink_encoder.hpp"
 #include "imucal/protocol/witmotion_encoder.hpp"
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::cli {
 namespace {
 
 constexpr std::int64_t kHeartbeatPeriodNs = 1'000'000'000;
 
-io::CaptureHeader serial_header(std::string protocol, std::uint32_t baud) {
-  io::CaptureHeader h;
+capture::CaptureHeader serial_header(std::string protocol, std::uint32_t baud) {
+  capture::CaptureHeader h;
   h.transport = "serial";
   h.protocol = std::move(protocol);
   h.serial.baud = baud;
@@ -70,7 +70,7 @@ class CsvLinesWriter final : public WireCaptureWriter {
   void finish() override { writer_.finish(); }
 
  private:
-  io::CaptureWriter writer_;
+  capture::CaptureWriter writer_;
   bool header_written_ = false;
 };
 
@@ -102,7 +102,7 @@ class MavlinkWriter final : public WireCaptureWriter {
   void finish() override { writer_.finish(); }
 
  private:
-  io::CaptureWriter writer_;
+  capture::CaptureWriter writer_;
   std::string message_;
   protocol::MavlinkEncoder encoder_;
   std::vector<std::uint8_t> bytes_;
@@ -172,13 +172,13 @@ class WitmotionWriter final : public WireCaptureWriter {
   void finish() override { writer_.finish(); }
 
  private:
-  io::CaptureWriter writer_;
+  capture::CaptureWriter writer_;
   protocol::WitmotionEncoder encoder_;
   std::vector<std::uint8_t> bytes_;
 };
 
-io::CaptureHeader hid_header(const std::string& layout) {
-  io::CaptureHeader h;
+capture::CaptureHeader hid_header(const std::string& layout) {
+  capture::CaptureHeader h;
   h.transport = "hidraw";
   h.protocol = "hid";
   h.options = {{"layout", layout}};
@@ -201,7 +201,7 @@ class HidWriter final : public WireCaptureWriter {
 
  private:
   protocol::HidEncoder encoder_;
-  io::CaptureWriter writer_;
+  capture::CaptureWriter writer_;
 };
 
 class CandumpWriter final : public WireCaptureWriter {
@@ -218,7 +218,7 @@ class CandumpWriter final : public WireCaptureWriter {
 
  private:
   protocol::CanEncoder encoder_;
-  io::CandumpLogWriter writer_;
+  capture::CandumpLogWriter writer_;
   std::vector<protocol::CanFdFrame> frames_;
   std::uint32_t counter_ = 0;
 };

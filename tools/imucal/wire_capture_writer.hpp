@@ -15,7 +15,7 @@
 #include <memory>
 #include <string>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 
 namespace imucal::cli {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "cli_args.hpp"
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "rpc_client.hpp"
 #include "views.hpp"
 #include "watch_command.hpp"

@@ -19,7 +19,7 @@
 #include <string_view>
 #include <vector>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "stop_signals.hpp"
 
 namespace imucal::ctl {

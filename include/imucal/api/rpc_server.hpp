@@ -28,7 +28,7 @@
 #include "imucal/api/rpc_handler.hpp"
 #include "imucal/api/server_options.hpp"
 #include "imucal/api/server_stats.hpp"
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 
 namespace imucal::api {
 

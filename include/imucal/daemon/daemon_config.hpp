@@ -14,50 +14,15 @@
 #include <vector>
 
 #include "imucal/filter/filter_options.hpp"
+#include "imucal/transport/device_config.hpp"
 
 namespace imucal::daemon {
 
-enum class Transport { serial, hidraw, socketcan, replay };
-std::string_view to_string(Transport transport);
-
-// USB identity used to find a device whose node name changes between plugs. Empty fields match
-// anything; vid/pid are 4 lower-case hex digits.
-struct DeviceMatch {
-  std::string vid;
-  std::string pid;
-  std::string serial;       // USB serial number, exact
-  std::string description;  // substring of the product/description string
-  bool empty() const { return vid.empty() && pid.empty() && serial.empty() && description.empty(); }
-};
-
-struct SerialSettings {
-  unsigned baud = 115200;           // bit/s
-  unsigned data_bits = 8;           // 5..8
-  std::string parity = "none";      // none | odd | even
-  unsigned stop_bits = 1;           // 1 | 2
-  std::string flow_control = "none";  // none | hardware | software
-};
-
-struct DeviceConfig {
-  std::string name;  // [A-Za-z0-9_.-], unique; names the state file and the API's "device"
-  Transport transport = Transport::serial;
-  std::string path;     // device node (serial, hidraw) or capture file (replay)
-  DeviceMatch match;    // instead of path (serial, hidraw)
-  SerialSettings serial;
-  std::string interface;  // socketcan: network interface name
-  int fd = -1;            // socketcan, hidraw: an inherited, already-open descriptor instead
-  bool can_fd = false;    // socketcan: also receive CAN FD frames
-  std::string protocol;   // a name of the protocol table (protocol_descriptor.hpp)
-  std::string layout;     // hid, can, candump: layout name or file
-  nlohmann::json protocol_options = nlohmann::json::object();  // the decoder's own options
-  double speed = 1.0;     // replay: capture time × speed; 0 = as fast as possible
-  bool loop = false;      // replay: start again at the end
-  std::size_t ring_samples = 4096;  // capacity of the reader → worker ring
-  filter::FilterOptions filter;     // the daemon's filter with this device's overrides
-
-  // options for make_decoder / CapturePlayer: protocol_options plus "layout" when set
-  nlohmann::json decoder_options() const;
-};
+// The devices' own part of the configuration (transport/device_config.hpp).
+using transport::DeviceConfig;
+using transport::DeviceMatch;
+using transport::SerialSettings;
+using transport::Transport;
 
 struct SocketConfig {
   std::string path = "/run/imucald/imucald.sock";

@@ -15,7 +15,7 @@
 
 #include "imucal/daemon/daemon_config.hpp"
 #include "imucal/filter/calibration.hpp"
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/pipeline/device_pipeline.hpp"
 #include "imucal/pipeline/sample_ring.hpp"
 #include "imucal/pipeline/triple_buffer.hpp"

@@ -17,7 +17,7 @@
 #include <string_view>
 #include <vector>
 
-#include "imucal/asio.hpp"
+#include "imucal/core/asio.hpp"
 #include "imucal/daemon/daemon_config.hpp"
 #include "imucal/daemon/device_channel.hpp"
 #include "imucal/daemon/worker.hpp"

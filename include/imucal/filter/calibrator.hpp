@@ -10,7 +10,7 @@
 
 #include "imucal/filter/calibration.hpp"
 #include "imucal/filter/filter_options.hpp"
-#include "imucal/pipeline/tick.hpp"
+#include "imucal/core/tick.hpp"
 
 namespace imucal::filter {
 

@@ -24,9 +24,12 @@
 #include <string_view>
 #include <vector>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 
 namespace imucal::io {
+
+// the UTF-8 byte order mark some spreadsheet programs write before the header
+inline constexpr std::string_view kUtf8Bom = "\xEF\xBB\xBF";
 
 class CsvColumnMap {
  public:

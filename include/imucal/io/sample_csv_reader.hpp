@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/io/csv_column_map.hpp"
 #include "imucal/io/mapped_file.hpp"
 

@@ -8,7 +8,7 @@
 
 #include "imucal/filter/calibrator.hpp"
 #include "imucal/filter/filter_options.hpp"
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/pipeline/input_monitor.hpp"
 #include "imucal/pipeline/resampler.hpp"
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 
 namespace imucal {
 

@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <optional>
 
-#include "imucal/imu_sample.hpp"
-#include "imucal/pipeline/tick.hpp"
+#include "imucal/core/imu_sample.hpp"
+#include "imucal/core/tick.hpp"
 
 namespace imucal {
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 
 namespace imucal {
 

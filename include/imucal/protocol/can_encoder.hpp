@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/protocol/can_frame.hpp"
 #include "imucal/protocol/can_layout.hpp"
 

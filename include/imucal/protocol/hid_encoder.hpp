@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/protocol/hid_layout.hpp"
 
 namespace imucal::protocol {

@@ -13,6 +13,10 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+namespace imucal {
+class OptionReader;
+}  // namespace imucal
+
 namespace imucal::protocol {
 
 std::filesystem::path find_layout_file(std::string_view kind, std::string_view name_or_path);
@@ -20,7 +24,6 @@ std::filesystem::path find_layout_file(std::string_view kind, std::string_view n
 // Reads and parses a JSON file; throws ConfigError("PATH: ...") naming the file and line.
 nlohmann::json read_json_file(const std::filesystem::path& path);
 
-class OptionReader;
 // The keys every layout file starts with: "name" (required), "description", and the
 // documentation-only "source", "body_frame" and "notes".
 void read_layout_identity(OptionReader& reader, std::string& name, std::string& description);

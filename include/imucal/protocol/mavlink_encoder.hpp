@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/protocol/mavlink_options.hpp"
 
 namespace imucal::protocol {

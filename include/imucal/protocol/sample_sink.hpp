@@ -2,7 +2,7 @@
 // pipeline's ring, a test vector or `imucal decode`'s CSV writer can all sit behind a decoder.
 #pragma once
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 
 namespace imucal::protocol {
 

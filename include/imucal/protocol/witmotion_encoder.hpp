@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/protocol/witmotion_options.hpp"
 
 namespace imucal::protocol {

@@ -36,7 +36,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/sim/sim_config.hpp"
 #include "imucal/sim/sim_state.hpp"
 #include "imucal/sim/sim_truth.hpp"

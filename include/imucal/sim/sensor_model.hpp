@@ -13,7 +13,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
-#include "imucal/units.hpp"
+#include "imucal/core/units.hpp"
 
 namespace imucal::sim {
 

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "imucal/imu_sample.hpp"
+#include "imucal/core/imu_sample.hpp"
 #include "imucal/sim/scenario.hpp"
 
 namespace imucal::sim {

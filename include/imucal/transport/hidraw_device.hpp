@@ -9,7 +9,7 @@
 #include <system_error>
 #include <vector>
 
-#include "imucal/daemon/daemon_config.hpp"
+#include "imucal/transport/device_config.hpp"
 
 namespace imucal::transport {
 
@@ -17,7 +17,7 @@ namespace imucal::transport {
 // (HID_ID=BUS:VID:PID, HID_UNIQ=serial, HID_NAME=name) matches. Tests pass a directory of
 // their own that mimics /sys/class/hidraw.
 std::optional<std::string> find_hidraw_device(
-    const daemon::DeviceMatch& match,
+    const transport::DeviceMatch& match,
     const std::filesystem::path& sysfs_class_dir = "/sys/class/hidraw",
     const std::filesystem::path& dev_dir = "/dev");
 

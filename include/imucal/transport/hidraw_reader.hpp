@@ -10,7 +10,7 @@ namespace imucal::transport {
 
 class HidrawReader final : public RecordReader {
  public:
-  HidrawReader(asio::io_context& io, const daemon::DeviceConfig& device, SampleRing& ring);
+  HidrawReader(asio::io_context& io, const transport::DeviceConfig& device, SampleRing& ring);
   nlohmann::json details() const override;
 
  private:

@@ -16,9 +16,9 @@
 #include <string>
 #include <system_error>
 
-#include "imucal/asio.hpp"
-#include "imucal/daemon/daemon_config.hpp"
-#include "imucal/daemon/rate_limited_log.hpp"
+#include "imucal/core/asio.hpp"
+#include "imucal/transport/device_config.hpp"
+#include "imucal/core/rate_limited_log.hpp"
 #include "imucal/pipeline/sample_ring.hpp"
 #include "imucal/protocol/decoder.hpp"
 
@@ -30,7 +30,7 @@ std::string_view to_string(ReaderState state);
 class Reader {
  public:
   // `decoder` decodes what the device delivers (null for transports that decode themselves).
-  Reader(asio::io_context& io, const daemon::DeviceConfig& device, SampleRing& ring,
+  Reader(asio::io_context& io, const transport::DeviceConfig& device, SampleRing& ring,
          std::unique_ptr<protocol::Decoder> decoder);
   virtual ~Reader();
   Reader(const Reader&) = delete;
@@ -50,7 +50,7 @@ class Reader {
   virtual nlohmann::json decoder_sources() const;
   // True once a reader has delivered everything it ever will (a replay at its end).
   bool ended() const { return ended_; }
-  const daemon::DeviceConfig& device() const { return device_; }
+  const transport::DeviceConfig& device() const { return device_; }
   // Transport-specific facts for `status` (e.g. the node a match resolved to); may be empty.
   virtual nlohmann::json details() const { return nlohmann::json::object(); }
 
@@ -84,7 +84,7 @@ class Reader {
   void schedule_retry();
 
   asio::io_context& io_;
-  daemon::DeviceConfig device_;
+  transport::DeviceConfig device_;
   SampleRing& ring_;
   std::unique_ptr<protocol::Decoder> decoder_;
   std::unique_ptr<RingSink> sink_;
@@ -96,12 +96,12 @@ class Reader {
   std::uint64_t read_errors_ = 0;
   bool ever_connected_ = false;
   bool ended_ = false;
-  daemon::RateLimitedLog log_;
+  imucal::RateLimitedLog log_;
   bool stopping_ = false;
 };
 
 // The reader for `device.transport` (serial, hidraw, socketcan, replay).
-std::unique_ptr<Reader> make_reader(asio::io_context& io, const daemon::DeviceConfig& device,
+std::unique_ptr<Reader> make_reader(asio::io_context& io, const transport::DeviceConfig& device,
                                     SampleRing& ring);
 
 }  // namespace imucal::transport

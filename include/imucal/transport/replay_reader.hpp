@@ -1,4 +1,4 @@
-// The mock device: plays a capture file (io/capture_player.hpp) into the device's ring with
+// The mock device: plays a capture file (capture/capture_player.hpp) into the device's ring with
 // the capture's own timing × speed, or as fast as the ring drains (speed 0), optionally
 // looping. Unlike a live device it never drops: it pushes only what the ring has room for.
 // At the end of a capture that does not loop it reports ended() and stays `waiting`.
@@ -9,7 +9,7 @@
 
 #include "imucal/transport/reader.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 class CapturePlayer;
 }
 
@@ -17,7 +17,7 @@ namespace imucal::transport {
 
 class ReplayReader final : public Reader {
  public:
-  ReplayReader(asio::io_context& io, const daemon::DeviceConfig& device, SampleRing& ring);
+  ReplayReader(asio::io_context& io, const transport::DeviceConfig& device, SampleRing& ring);
   ~ReplayReader() override;
   const protocol::DecoderCounters& decoder_counters() const override;
   nlohmann::json decoder_sources() const override;
@@ -30,7 +30,7 @@ class ReplayReader final : public Reader {
   void close() override;
   void play_due();
 
-  std::unique_ptr<io::CapturePlayer> player_;
+  std::unique_ptr<capture::CapturePlayer> player_;
   std::unique_ptr<PushSink> sink_;
   asio::steady_timer timer_;
   std::chrono::steady_clock::time_point started_{};

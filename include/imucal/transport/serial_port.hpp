@@ -7,18 +7,18 @@
 #include <string>
 #include <system_error>
 
-#include "imucal/asio.hpp"
-#include "imucal/daemon/daemon_config.hpp"
+#include "imucal/core/asio.hpp"
+#include "imucal/transport/device_config.hpp"
 
 namespace imucal::transport {
 
 // The device node of the first USB serial port matching `match`, or nullopt.
-std::optional<std::string> find_serial_port(const daemon::DeviceMatch& match);
+std::optional<std::string> find_serial_port(const transport::DeviceMatch& match);
 
 // Opens `path` in raw mode with `settings` and exclusive access (TIOCEXCL), so that a second
 // program opening the port cannot steal bytes. On failure the port is closed and the error
 // returned; `what` says which step failed ("PATH: cannot open: ...").
 std::error_code open_serial_port(asio::serial_port& port, const std::string& path,
-                                 const daemon::SerialSettings& settings, std::string& what);
+                                 const transport::SerialSettings& settings, std::string& what);
 
 }  // namespace imucal::transport

@@ -25,7 +25,7 @@ namespace imucal::transport {
 
 class SerialReader final : public Reader {
  public:
-  SerialReader(asio::io_context& io, const daemon::DeviceConfig& device, SampleRing& ring);
+  SerialReader(asio::io_context& io, const transport::DeviceConfig& device, SampleRing& ring);
   ~SerialReader() override;
   nlohmann::json details() const override;
 

@@ -12,7 +12,7 @@ namespace imucal::transport {
 
 class SocketCanReader final : public RecordReader {
  public:
-  SocketCanReader(asio::io_context& io, const daemon::DeviceConfig& device, SampleRing& ring);
+  SocketCanReader(asio::io_context& io, const transport::DeviceConfig& device, SampleRing& ring);
 
  private:
   int open_fd(std::string& what, std::error_code& ec) override;

@@ -13,7 +13,7 @@
 
 #include "imucal/protocol/can_frame.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 
 class CandumpLogWriter {
  public:
@@ -38,4 +38,4 @@ class CandumpLogWriter {
   std::uint64_t lines_ = 0;
 };
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

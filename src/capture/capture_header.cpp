@@ -1,8 +1,8 @@
-#include "imucal/io/capture_header.hpp"
+#include "imucal/capture/capture_header.hpp"
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 namespace {
 
 [[noreturn]] void fail(std::string_view source, std::string_view key, std::string_view what) {
@@ -81,4 +81,4 @@ std::string CaptureHeader::to_line() const {
   return std::string(kMagic) + " " + std::to_string(kVersion) + " " + to_json().dump() + "\n";
 }
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

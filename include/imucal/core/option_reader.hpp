@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace imucal::protocol {
+namespace imucal {
 
 class OptionReader {
  public:
@@ -51,4 +51,4 @@ class OptionReader {
 // Integer from a JSON number or a string ("0x174", "372"), as ids are written in layouts.
 std::optional<std::int64_t> parse_json_integer(const nlohmann::json& value);
 
-}  // namespace imucal::protocol
+}  // namespace imucal

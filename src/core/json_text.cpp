@@ -1,9 +1,9 @@
-#include "imucal/io/json_text.hpp"
+#include "imucal/core/json_text.hpp"
 
 #include <algorithm>
 #include <vector>
 
-namespace imucal::io {
+namespace imucal {
 namespace {
 
 using Json = nlohmann::json;
@@ -124,4 +124,4 @@ nlohmann::json parse_json_text(std::string_view text, int max_depth) {
   return value;
 }
 
-}  // namespace imucal::io
+}  // namespace imucal

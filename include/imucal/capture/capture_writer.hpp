@@ -20,9 +20,9 @@
 #include <span>
 #include <string>
 
-#include "imucal/io/capture_header.hpp"
+#include "imucal/capture/capture_header.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 
 class CaptureWriter {
  public:
@@ -64,4 +64,4 @@ class CaptureWriter {
   std::uint64_t bytes_written_ = 0;
 };
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

@@ -1,16 +1,16 @@
-#include "imucal/io/capture_reader.hpp"
+#include "imucal/capture/capture_reader.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <limits>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/byte_order.hpp"
 #include "imucal/protocol/candump_record.hpp"
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/capture/capture_writer.hpp"
 #include "imucal/io/foreign_file.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 namespace {
 
 constexpr std::uint8_t kMavlinkV1 = 0xFE;
@@ -35,7 +35,7 @@ CaptureReader::CaptureReader(const std::string& path, CaptureKind kind, std::siz
   const CaptureFormat detected = detect_capture_format(head);
   if (kind_ == CaptureKind::kUnknown) {
     if (detected.kind == CaptureKind::kUnknown) {
-      throw UnrecognisedCaptureError(unrecognised_capture_message(path, head));
+      throw UnrecognisedCaptureError(io::unrecognised_capture_message(path, head));
     }
     kind_ = detected.kind;
   }
@@ -47,7 +47,7 @@ CaptureReader::CaptureReader(const std::string& path, CaptureKind kind, std::siz
     const std::size_t nl = text.find('\n');
     std::string_view line = text.substr(0, nl);
     if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
-    csv_columns_ = CsvColumnMap::from_header(line, path + ":1");
+    csv_columns_ = io::CsvColumnMap::from_header(line, path + ":1");
     protocol_ = "csv";
   }
   position_ = body_offset_;
@@ -203,4 +203,4 @@ double CaptureReader::progress() const noexcept {
   return static_cast<double>(position_) / static_cast<double>(file_.size());
 }
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

@@ -1,4 +1,4 @@
-#include "imucal/io/capture_writer.hpp"
+#include "imucal/capture/capture_writer.hpp"
 
 #include <fcntl.h>
 #include <sys/uio.h>
@@ -7,10 +7,10 @@
 #include <cerrno>
 #include <cstring>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/byte_order.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 namespace {
 
 void encode_record_header(std::uint8_t* out, std::int64_t time_ns, std::uint32_t length) {
@@ -121,4 +121,4 @@ void CaptureWriter::fail(const char* what, int error_number) const {
   throw InputError(path_ + ": " + what + ": " + std::strerror(error_number));
 }
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

@@ -23,12 +23,12 @@
 #include <span>
 #include <string>
 
-#include "imucal/io/capture_format.hpp"
-#include "imucal/io/capture_header.hpp"
+#include "imucal/capture/capture_format.hpp"
+#include "imucal/capture/capture_header.hpp"
 #include "imucal/io/csv_column_map.hpp"
 #include "imucal/io/mapped_file.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 
 struct CaptureRecord {
   std::span<const std::uint8_t> bytes;  // what the transport delivered
@@ -81,11 +81,11 @@ class CaptureReader {
   bool next_line(CaptureRecord& out) noexcept;
   bool next_tlog(CaptureRecord& out) noexcept;
 
-  MappedFile file_;
+  io::MappedFile file_;
   CaptureKind kind_;
   std::string protocol_;
   std::optional<CaptureHeader> header_;
-  CsvColumnMap csv_columns_;  // kSampleCsv: times the rows
+  io::CsvColumnMap csv_columns_;  // kSampleCsv: times the rows
   bool csv_header_seen_ = false;
   std::size_t raw_chunk_bytes_;
   std::uint64_t body_offset_ = 0;
@@ -95,4 +95,4 @@ class CaptureReader {
   std::string error_;  // scratch for CSV rows
 };
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

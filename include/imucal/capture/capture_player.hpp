@@ -32,7 +32,7 @@
 #include "imucal/protocol/decoder_counters.hpp"
 #include "imucal/protocol/sample_sink.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 
 struct CapturePlayerOptions {
   // auto | csv | mavlink | tlog | witmotion | candump | can | hid | hidrec (protocol_table()
@@ -91,4 +91,4 @@ class CapturePlayer {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

@@ -1,11 +1,11 @@
-#include "imucal/protocol/option_reader.hpp"
+#include "imucal/core/option_reader.hpp"
 
 #include <charconv>
 #include <cmath>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
-namespace imucal::protocol {
+namespace imucal {
 
 OptionReader::OptionReader(const nlohmann::json& options, std::string context)
     : options_(options), context_(std::move(context)) {
@@ -124,4 +124,4 @@ void OptionReader::finish() const {
   }
 }
 
-}  // namespace imucal::protocol
+}  // namespace imucal

@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace imucal::io {
+namespace imucal::capture {
 
 // The serial line settings the bytes were received with (informational on replay; a raw dump's
 // timing is derived from the baud rate).
@@ -49,4 +49,4 @@ struct CaptureHeader {
   std::string to_line() const;
 };
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

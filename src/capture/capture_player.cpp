@@ -1,12 +1,12 @@
-#include "imucal/io/capture_player.hpp"
+#include "imucal/capture/capture_player.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "imucal/error.hpp"
-#include "imucal/io/capture_reader.hpp"
+#include "imucal/core/error.hpp"
+#include "imucal/capture/capture_reader.hpp"
 #include "imucal/io/foreign_file.hpp"
 #include "imucal/io/mapped_file.hpp"
 #include "imucal/io/pacing_clock.hpp"
@@ -16,7 +16,7 @@
 #include "imucal/protocol/mavlink_decoder.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 namespace {
 
 using std::chrono::nanoseconds;
@@ -59,13 +59,13 @@ class SampleCsvSource final : public Source {
     if (ended_) return false;
     ImuSample sample;
     for (std::size_t i = 0; i < kRowsPerFill; ++i) {
-      const SampleCsvReader::Row row = reader_.try_next(sample);
-      if (row == SampleCsvReader::Row::kEnd) {
+      const io::SampleCsvReader::Row row = reader_.try_next(sample);
+      if (row == io::SampleCsvReader::Row::kEnd) {
         ended_ = true;
         break;
       }
       ++counters_.frames;
-      if (row == SampleCsvReader::Row::kMalformed) {
+      if (row == io::SampleCsvReader::Row::kMalformed) {
         ++counters_.malformed;
         if (strict_) throw InputError(reader_.last_error());
         continue;
@@ -87,7 +87,7 @@ class SampleCsvSource final : public Source {
   std::uint64_t size() const override { return reader_.size_bytes(); }
 
  private:
-  SampleCsvReader reader_;
+  io::SampleCsvReader reader_;
   bool strict_;
   bool ended_ = false;
   std::size_t last_offset_ = reader_.offset_bytes();
@@ -231,7 +231,7 @@ struct CapturePlayer::Impl {
   std::vector<Pending> buffer;
   std::size_t head = 0;
 
-  PacingClock pacing{kMaxPacingGap};
+  io::PacingClock pacing{kMaxPacingGap};
   // sample times of the current pass, before the loop offset
   bool pass_has_sample = false;
   std::int64_t pass_first_time = 0;
@@ -287,7 +287,7 @@ struct CapturePlayer::Impl {
     }
   }
 
-  nanoseconds to_elapsed(std::int64_t due) const { return PacingClock::scaled(due, speed); }
+  nanoseconds to_elapsed(std::int64_t due) const { return io::PacingClock::scaled(due, speed); }
 };
 
 CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions& options)
@@ -308,11 +308,11 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
   std::string foreign;     // what the file is, if a kind imucal does not read
   int forced_score = 100;  // how well a protocol named by the caller fits the file's start
   {
-    const MappedFile probe(path);
+    const io::MappedFile probe(path);
     const auto head = probe.bytes().first(std::min(probe.size(), CaptureReader::kDetectBytes));
     format = detect_capture_format(head);
-    if (format.kind == CaptureKind::kUnknown) unrecognised = unrecognised_capture_message(path, head);
-    foreign = std::string(name_foreign_file(head));
+    if (format.kind == CaptureKind::kUnknown) unrecognised = io::unrecognised_capture_message(path, head);
+    foreign = std::string(io::name_foreign_file(head));
     if (const protocol::ProtocolDescriptor* p = protocol::find_protocol(requested);
         p != nullptr && is_framed_binary(requested)) {
       forced_score = p->probe(probe.bytes().first(std::min(probe.size(), kForcedProbeBytes)));
@@ -464,4 +464,4 @@ std::uint64_t CapturePlayer::truncated_records() const {
 }
 nlohmann::json CapturePlayer::sources() const { return impl_->source->sources(); }
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

@@ -1,12 +1,12 @@
-#include "imucal/io/capture_format.hpp"
+#include "imucal/capture/capture_format.hpp"
 
 #include <string_view>
 
-#include "imucal/io/capture_header.hpp"
+#include "imucal/capture/capture_header.hpp"
 #include "imucal/io/csv_column_map.hpp"
 #include "imucal/protocol/protocol_descriptor.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 
 std::string_view to_string(CaptureKind kind) {
   switch (kind) {
@@ -29,7 +29,7 @@ CaptureFormat detect_capture_format(std::span<const std::uint8_t> head) {
   const std::string_view text(reinterpret_cast<const char*>(head.data()), head.size());
   const std::string magic = std::string(CaptureHeader::kMagic) + " ";
   if (text.substr(0, magic.size()) == magic) return {CaptureKind::kRecords, {}};
-  if (CsvColumnMap::looks_like_header(text)) return {CaptureKind::kSampleCsv, "csv"};
+  if (io::CsvColumnMap::looks_like_header(text)) return {CaptureKind::kSampleCsv, "csv"};
   const protocol::ProtocolDescriptor* p = protocol::probe_protocol(head);
   if (p == nullptr) return {};
   const std::string_view name = p->name;
@@ -40,4 +40,4 @@ CaptureFormat detect_capture_format(std::span<const std::uint8_t> head) {
   return {CaptureKind::kRawStream, std::string(name)};
 }
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

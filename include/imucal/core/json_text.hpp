@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-namespace imucal::io {
+namespace imucal {
 
 class JsonTextError : public std::runtime_error {
  public:
@@ -33,4 +33,4 @@ class JsonTextError : public std::runtime_error {
 // without naming the source ("not valid JSON at byte 17: ..."), for the caller to prefix.
 nlohmann::json parse_json_text(std::string_view text, int max_depth);
 
-}  // namespace imucal::io
+}  // namespace imucal

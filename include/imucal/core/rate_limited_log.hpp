@@ -8,7 +8,7 @@
 #include <spdlog/spdlog.h>
 #include <string>
 
-namespace imucal::daemon {
+namespace imucal {
 
 class RateLimitedLog {
  public:
@@ -46,4 +46,4 @@ class RateLimitedLog {
   bool logged_once_ = false;
 };
 
-}  // namespace imucal::daemon
+}  // namespace imucal

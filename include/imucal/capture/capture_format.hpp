@@ -6,9 +6,9 @@
 #include <string>
 #include <string_view>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 
 // A file whose content matches no capture kind: the user has to name the protocol.
 class UnrecognisedCaptureError : public InputError {
@@ -43,4 +43,4 @@ CaptureFormat detect_capture_format(std::span<const std::uint8_t> head);
 // True for the protocols whose input is a whole log file of kind kFlightLog.
 bool is_flight_log_protocol(std::string_view protocol);
 
-}  // namespace imucal::io
+}  // namespace imucal::capture

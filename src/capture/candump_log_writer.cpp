@@ -1,13 +1,13 @@
-#include "imucal/io/candump_log_writer.hpp"
+#include "imucal/capture/candump_log_writer.hpp"
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
 
-#include "imucal/error.hpp"
+#include "imucal/core/error.hpp"
 #include "imucal/protocol/candump_record.hpp"
 
-namespace imucal::io {
+namespace imucal::capture {
 
 CandumpLogWriter::CandumpLogWriter(const std::string& path, std::string interface)
     : path_(path), interface_(std::move(interface)) {
@@ -48,4 +48,4 @@ void CandumpLogWriter::finish() {
   }
 }
 
-}  // namespace imucal::io
+}  // namespace imucal::capture
