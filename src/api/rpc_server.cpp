@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "connection_manager.hpp"
+#include "imucal/core/rate_limited_log.hpp"
 #include "listener.hpp"
 #include "request_dispatcher.hpp"
 #include "rpc_connection.hpp"
@@ -60,7 +61,8 @@ class RpcServer::Impl {
       std::filesystem::remove(path, ignored);
       fail(ec, name + ": listen");
     }
-    created_sockets_.push_back(path);
+    struct stat bound {};
+    if (::lstat(name.c_str(), &bound) == 0) created_sockets_.push_back({path, bound.st_dev, bound.st_ino});
     add_listener<asio::local::stream_protocol>(std::move(acceptor), name);
   }
 
@@ -119,9 +121,14 @@ class RpcServer::Impl {
     for (const auto& listener : listeners_) listener->close();
     listeners_.clear();
     manager_.stop_all();
-    for (const auto& path : created_sockets_) {
+    // only the socket this server bound: the path may since be another server's
+    for (const auto& created : created_sockets_) {
+      struct stat now {};
+      if (::lstat(created.path.c_str(), &now) != 0 || !S_ISSOCK(now.st_mode) || now.st_dev != created.device ||
+          now.st_ino != created.inode)
+        continue;
       std::error_code ignored;
-      std::filesystem::remove(path, ignored);
+      std::filesystem::remove(created.path, ignored);
     }
     created_sockets_.clear();
   }
@@ -151,7 +158,8 @@ class RpcServer::Impl {
   void refuse(asio::generic::stream_protocol::socket& socket) {
     count(counters_.refused_full);
     count(counters_.errors);
-    spdlog::warn("api: refusing a client: {} clients connected", manager_.size());
+    // a flood of connections must not flood the log: the first, then one line per 30 s
+    refusal_log_.warn("api: refusing a client: " + std::to_string(manager_.size()) + " clients connected");
     const std::string line = to_line(error_reply(
         nullptr, rpc_code::kServerError,
         "too many clients (" + std::to_string(options_.max_clients) + " connected)"));
@@ -169,7 +177,13 @@ class RpcServer::Impl {
   ConnectionManager manager_;
   ServerContext context_;
   std::vector<std::shared_ptr<Listener>> listeners_;
-  std::vector<std::filesystem::path> created_sockets_;
+  struct CreatedSocket {  // a Unix socket this server bound, by path and inode
+    std::filesystem::path path;
+    dev_t device;
+    ino_t inode;
+  };
+  std::vector<CreatedSocket> created_sockets_;
+  RateLimitedLog refusal_log_;
 };
 
 RpcServer::RpcServer(asio::io_context& io, RpcHandler& handler, ServerOptions options)

@@ -29,7 +29,8 @@ WatchRequest parse_watch_params(const nlohmann::json& params, const RpcHandler& 
     } else if (key == "rate_hz") {
       if (!value.is_number()) invalid("'rate_hz' must be a number (Hz)");
       const double rate_hz = value.get<double>();
-      if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) invalid("'rate_hz' must be positive");
+      if (!(rate_hz >= kMinWatchRate_hz) || !std::isfinite(rate_hz))
+        invalid("'rate_hz' must be at least 0.01 Hz (kMinWatchRate_hz: one message per 100 s)");
       request.rate_hz = std::min(rate_hz, options.max_watch_rate_hz);
     } else if (key == "streams") {
       if (!value.is_array() || value.empty())

@@ -24,6 +24,9 @@
 namespace imucal::api {
 
 inline constexpr std::string_view kCalibrationStream = "calibration";
+// The slowest watch: one message per 100 s. Slower rates are refused (-32602), so that the
+// period always fits the clock's range.
+inline constexpr double kMinWatchRate_hz = 0.01;
 inline constexpr std::string_view kSampleStream = "sample";
 
 struct WatchRequest {
@@ -35,7 +38,7 @@ struct WatchRequest {
 
 // Reads watch's params ({"device"?, "rate_hz"?, "streams"?}, or null). Throws RpcError:
 // kUnknownDevice for a device the handler does not know, kInvalidParams for anything else.
-// rate_hz is clamped to options.max_watch_rate_hz.
+// rate_hz is clamped to options.max_watch_rate_hz; below kMinWatchRate_hz it is refused.
 WatchRequest parse_watch_params(const nlohmann::json& params, const RpcHandler& handler,
                                 const ServerOptions& options);
 

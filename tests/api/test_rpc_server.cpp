@@ -10,8 +10,13 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <memory>
+#include <sstream>
 #include <system_error>
 #include <thread>
+
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include "imucal/core/error.hpp"
 #include "raw_client.hpp"
@@ -72,6 +77,8 @@ TEST(rpc_server, every_error_code_leaves_the_connection_usable) {
       {R"({"jsonrpc":"2.0","id":9,"method":"reset","params":{}})", -32602, 9},
       {R"({"jsonrpc":"2.0","id":10,"method":"watch","params":{"rate_hz":-1}})", -32602, 10},
       {R"({"jsonrpc":"2.0","id":11,"method":"watch","params":{"rate_hz":"fast"}})", -32602, 11},
+      // below the slowest watch (0.01 Hz): a period of 1e10 s would not fit the clock
+      {R"({"jsonrpc":"2.0","id":11,"method":"watch","params":{"rate_hz":1e-10}})", -32602, 11},
       {R"({"jsonrpc":"2.0","id":12,"method":"watch","params":{"streams":["bogus"]}})", -32602, 12},
       {R"({"jsonrpc":"2.0","id":13,"method":"watch","params":{"streams":[]}})", -32602, 13},
       {R"({"jsonrpc":"2.0","id":14,"method":"watch","params":{"colour":"red"}})", -32602, 14},
@@ -224,6 +231,35 @@ TEST(rpc_server, clients_over_the_limit_are_refused_with_an_error_line) {
   ASSERT_TRUE(eventually([&] { return server.stats().clients == 1; }));
   RawClient fourth(server.socket_path());
   expect_usable(fourth);
+}
+
+TEST(rpc_server, a_flood_of_refused_clients_logs_one_line) {
+  // GIVEN a full server, and the log captured
+  auto captured = std::make_shared<std::ostringstream>();
+  auto logger = std::make_shared<spdlog::logger>("captured", std::make_shared<spdlog::sinks::ostream_sink_mt>(*captured));
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(logger);
+  ServerOptions options;
+  options.max_clients = 1;
+  {
+    ServerHarness server(options);
+    RawClient first(server.socket_path());
+    expect_usable(first);
+    // WHEN 50 more clients connect, one after the other
+    for (int k = 0; k < 50; ++k) {
+      RawClient refused(server.socket_path());
+      EXPECT_EQ(error_code(refused.read_json()), -32001);
+    }
+    // THEN every one is refused and counted, and the log holds one line for them (the next
+    // would come 30 s later, with the count of those suppressed)
+    EXPECT_EQ(server.stats().refused_full, 50u);
+  }
+  spdlog::set_default_logger(previous);
+  const std::string log = captured->str();
+  std::size_t lines = 0;
+  for (std::size_t at = log.find("refusing a client"); at != std::string::npos; at = log.find("refusing a client", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, 1u) << log;
 }
 
 TEST(rpc_server, a_client_half_closing_after_its_request_still_gets_the_reply) {
@@ -381,6 +417,25 @@ TEST(rpc_server, listen_unix_replaces_a_stale_socket_but_not_a_live_one) {
   EXPECT_TRUE(std::filesystem::exists(file));
   // close() removes the socket the server created
   server.close();
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+TEST(rpc_server, close_leaves_a_socket_another_server_put_at_its_path) {
+  // GIVEN a server on a path, whose socket file another daemon then replaced with its own
+  imucal::test_support::TempDir dir;
+  const std::string path = dir.file("s.sock");
+  imucal::asio::io_context io;
+  imucal::test_support::FakeRpcHandler handler;
+  imucal::api::RpcServer first(io, handler);
+  first.listen_unix(path, 0600);
+  ASSERT_TRUE(std::filesystem::remove(path));
+  imucal::api::RpcServer second(io, handler);
+  second.listen_unix(path, 0600);
+  // WHEN the first server closes
+  first.close();
+  // THEN the second one's socket is still there, and still its own to remove
+  EXPECT_TRUE(std::filesystem::exists(path));
+  second.close();
   EXPECT_FALSE(std::filesystem::exists(path));
 }
 
