@@ -2,6 +2,8 @@
 // covariance inflated; a corrupt, truncated or foreign file is set aside, never fatal.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -177,6 +179,51 @@ TEST(StateFile, ForeignDeviceOrModelIsSetAside) {
   DeviceConfig full = device();
   full.filter.model = filter::GyroModel::full;
   EXPECT_EQ(load_state_file(path, full, 4.0).outcome, LoadedState::Outcome::set_aside);
+}
+
+// GIVEN state files that are not regular files, or far too large, WHEN loaded, THEN none is
+// read (a symbolic link to /dev/zero would be read without end, a FIFO would wait for a
+// writer) and each is set aside with the reason.
+TEST(StateFile, ALinkAFifoAndAnOversizeFileAreSetAsideUnread) {
+  test_support::TempDir dir;
+  const std::string link = dir.file("link.json");
+  std::filesystem::create_symlink("/dev/zero", link);
+  const LoadedState linked = load_state_file(link, device(), 4.0);
+  EXPECT_EQ(linked.outcome, LoadedState::Outcome::set_aside);
+  EXPECT_NE(linked.message.find("symbolic link"), std::string::npos) << linked.message;
+
+  const std::string fifo = dir.file("fifo.json");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const LoadedState piped = load_state_file(fifo, device(), 4.0);
+  EXPECT_EQ(piped.outcome, LoadedState::Outcome::set_aside);
+  EXPECT_NE(piped.message.find("not a regular file"), std::string::npos) << piped.message;
+
+  const std::string large = dir.write("large.json", std::string(2 << 20, ' '));
+  const LoadedState oversize = load_state_file(large, device(), 4.0);
+  EXPECT_EQ(oversize.outcome, LoadedState::Outcome::set_aside);
+  EXPECT_NE(oversize.message.find("larger than 1 MiB"), std::string::npos) << oversize.message;
+}
+
+// GIVEN a file already set aside, WHEN the next one is, THEN both are kept: a state set aside
+// (say, for a device whose path changed and will change back) is never overwritten.
+TEST(StateFile, ASecondFileSetAsideKeepsTheFirst) {
+  test_support::TempDir dir;
+  const auto path = state_file_path(dir.file(""), "imu0");
+  save_state_file(path, device(), calibration());
+  DeviceConfig moved = device();
+  moved.path = "/dev/ttyUSB1";
+  EXPECT_EQ(load_state_file(path, moved, 4.0).outcome, LoadedState::Outcome::set_aside);
+  save_state_file(path, moved, calibration());
+  const LoadedState second = load_state_file(path, device(), 4.0);
+  EXPECT_EQ(second.outcome, LoadedState::Outcome::set_aside);
+  std::filesystem::path first_aside = path, second_aside = path;
+  first_aside += ".corrupt";
+  second_aside += ".corrupt.1";
+  EXPECT_NE(second.message.find(second_aside.string()), std::string::npos) << second.message;
+  // the first, saved for the original path, loads again once renamed back
+  std::filesystem::rename(first_aside, path);
+  EXPECT_EQ(load_state_file(path, device(), 4.0).outcome, LoadedState::Outcome::loaded);
+  EXPECT_TRUE(std::filesystem::exists(second_aside));
 }
 
 }  // namespace

@@ -38,7 +38,9 @@ std::size_t remove_interrupted_saves(const std::filesystem::path& state_dir);
 
 // Reads the file as a prior for `device`. A file that does not parse, or that belongs to a
 // different device identity, protocol, method or model (gyro, accelerometer or magnetometer),
-// is renamed to PATH.corrupt and reported in the outcome; this never throws. Sigmas are
+// is renamed to PATH.corrupt (PATH.corrupt.1, .2, … when that is taken: nothing set aside is
+// overwritten) and reported in the outcome; this never throws. So is a symbolic link, a FIFO
+// or any other non-regular file, and one over 1 MiB: none of them is read. Sigmas are
 // multiplied by sqrt(inflation), so the covariance grows by `inflation`.
 LoadedState load_state_file(const std::filesystem::path& path, const DeviceConfig& device,
                             double inflation);
