@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 #include <stdexcept>
 #include <system_error>
 
@@ -58,11 +60,29 @@ void DeviceManager::stop_device(Device& device, bool save_state) {
   device.channel->process(std::chrono::steady_clock::now(), true);
   if (device.channel->take_snapshot()) device.latest = device.channel->snapshot();
   if (!save_state) return;
+  std::string ignored;
+  save_device(device, ignored);
+}
+
+namespace {
+double unix_now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+bool DeviceManager::save_device(Device& device, std::string& error) {
   try {
     save_state_file(state_file_path(config_.state_dir, device.config.name), device.config,
                     device.latest.calibration);
-  } catch (const InputError& e) {
-    spdlog::error("device {}: {}", device.config.name, e.what());
+    device.save.saved_unix_s = unix_now_s();
+    device.save.error.clear();
+    return true;
+  } catch (const std::exception& e) {
+    error = e.what();
+    device.save.failed_unix_s = unix_now_s();
+    device.save.error = error;
+    spdlog::error("device {}: {}", device.config.name, error);
+    return false;
   }
 }
 
@@ -165,15 +185,33 @@ std::vector<std::string> DeviceManager::save(std::optional<std::string_view> nam
   std::vector<std::string> files;
   std::error_code ec;
   std::filesystem::create_directories(config_.state_dir, ec);
+  std::string failures;
+  bool found = false;
   for (auto& d : devices_) {
     if (name && d->config.name != *name) continue;
-    const auto path = state_file_path(config_.state_dir, d->config.name);
-    save_state_file(path, d->config, d->latest.calibration);
-    files.push_back(path.string());
+    found = true;
+    std::string error;
+    if (save_device(*d, error))
+      files.push_back(state_file_path(config_.state_dir, d->config.name).string());
+    else
+      failures += (failures.empty() ? "" : "; ") + error;
   }
-  if (name && files.empty()) throw std::out_of_range("unknown device \"" + std::string(*name) + "\"");
+  if (name && !found) throw std::out_of_range("unknown device \"" + std::string(*name) + "\"");
+  if (!failures.empty())
+    throw InputError("state not saved: " + failures + (files.empty() ? "" : " (" + std::to_string(files.size()) + " other file(s) saved)"));
   return files;
 }
+
+namespace {
+// `status`'s view of a device's state file: null where there was no save, or no failure
+nlohmann::json state_file_json(const std::filesystem::path& path, const DeviceManager::SaveRecord& save) {
+  const auto time_or_null = [](double unix_s) { return unix_s > 0.0 ? nlohmann::json(unix_s) : nlohmann::json(); };
+  return {{"path", path.string()},
+          {"saved_unix_s", time_or_null(save.saved_unix_s)},
+          {"failed_unix_s", time_or_null(save.failed_unix_s)},
+          {"error", save.error.empty() ? nlohmann::json() : nlohmann::json(save.error)}};
+}
+}  // namespace
 
 nlohmann::json DeviceManager::status_json() const {
   nlohmann::json out = nlohmann::json::array();
@@ -186,6 +224,7 @@ nlohmann::json DeviceManager::status_json() const {
         {"protocol", d->config.protocol},
         {"state", transport::to_string(d->reader->state())},
         {"reconnects", d->reader->reconnects()},
+        {"state_file", state_file_json(state_file_path(config_.state_dir, d->config.name), d->save)},
         {"counters",
          {{"bytes", counters.bytes},
           {"frames", counters.frames},

@@ -50,15 +50,25 @@ class DeviceManager {
   std::vector<std::string> names() const;
 
   void reset(std::string_view name);
-  // Writes the state file of one device (or all); returns the paths. Throws InputError.
+  // Writes the state file of one device (or all); returns the paths written. Every device is
+  // saved on its own: one that fails never keeps another from saving. Throws InputError
+  // naming each device that failed, after the others are written; `status` shows per device
+  // the last save and the last failure.
   std::vector<std::string> save(std::optional<std::string_view> name);
 
   nlohmann::json status_json() const;   // the "devices" array of `status`
   nlohmann::json devices_json() const;  // the result of `devices`
 
+  struct SaveRecord {  // the device's state file: its last save and its last failure
+    double saved_unix_s = 0.0;  // 0 = not saved since start
+    double failed_unix_s = 0.0;
+    std::string error;  // empty once a save succeeds again
+  };
+
  private:
   struct Device {
     DeviceConfig config;
+    SaveRecord save;
     std::shared_ptr<DeviceChannel> channel;
     std::unique_ptr<transport::Reader> reader;
     DeviceSnapshot latest;
@@ -67,6 +77,8 @@ class DeviceManager {
 
   std::unique_ptr<Device> make_device(const DeviceConfig& config);
   void stop_device(Device& device, bool save_state);
+  // Writes the device's state file and records the outcome; false (and logged) on failure.
+  bool save_device(Device& device, std::string& error);
   Device& find(std::string_view name);
   const Device& find(std::string_view name) const;
 

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""State saves that fail, against a running imucald.
+
+GIVEN imucald with three replay devices, and the state file of the first replaced by a
+directory while it runs (a save there cannot succeed)
+WHEN `save` is called, and then the daemon gets SIGTERM
+THEN the second and third devices' state files are written all the same, both times; the
+`save` reply is an error naming the first device's file; `status` shows, per device, the
+last save time and the last failure with its reason, and the failure clears once the path is
+writable again; SIGTERM exits 1 (a state was lost) after saving the others.
+
+usage: save_failures.py BUILD_DIR
+"""
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import daemon_harness as h  # noqa: E402
+
+
+def main():
+    build_dir = h.build_dir_from_argv()
+    paths = h.Paths(build_dir)
+    checker = h.Checker()
+    tmp = h.scratch_dir("imucal-save-failures-")
+    capture = h.make_capture(paths, tmp, duration_s=5.0)
+    names = ["a", "b", "c"]
+    config = h.base_config(tmp, [{"name": n, "transport": "replay", "path": capture, "protocol": "csv",
+                                  "speed": 1.0, "loop": True} for n in names])
+    state_dir = config["state_dir"]
+    daemon = h.Daemon(paths, h.write_config(tmp, config), os.path.join(tmp, "imucald.log"),
+                      config["socket"]["path"])
+    client = daemon.connect()
+    # once the daemon runs, the first device's state file becomes a directory
+    os.makedirs(os.path.join(state_dir, "a.json"))
+
+    before = time.time()
+    reply = client.request("save")
+    checker.check("error" in reply and "a.json" in reply["error"].get("message", ""),
+                  "save reports the device that failed: %s" % reply)
+    for n in ("b", "c"):
+        checker.check(os.path.isfile(os.path.join(state_dir, n + ".json")),
+                      "device %s is saved although device a failed before it" % n)
+
+    devices = {d["name"]: d for d in client.call("status")["devices"]}
+    a_file = devices["a"].get("state_file", {})
+    checker.check(a_file.get("error") and a_file.get("failed_unix_s", 0) >= before - 1,
+                  "status shows device a's failed save and its time: %s" % a_file)
+    checker.check(a_file.get("saved_unix_s") is None, "device a was never saved: %s" % a_file)
+    for n in ("b", "c"):
+        f = devices[n].get("state_file", {})
+        checker.check(f.get("error") is None and (f.get("saved_unix_s") or 0) >= before - 1,
+                      "status shows device %s saved, without error: %s" % (n, f))
+
+    # the path becomes writable again: the next save clears the failure
+    os.rmdir(os.path.join(state_dir, "a.json"))
+    checker.check("result" in client.request("save"), "save succeeds once the path is writable")
+    a_file = {d["name"]: d for d in client.call("status")["devices"]}["a"]["state_file"]
+    checker.check(a_file.get("error") is None and a_file.get("saved_unix_s"),
+                  "device a's failure clears with its next save: %s" % a_file)
+
+    # SIGTERM with device a's file blocked again: the others are saved, the exit says a state was lost
+    os.remove(os.path.join(state_dir, "a.json"))
+    os.makedirs(os.path.join(state_dir, "a.json"))
+    for n in ("b", "c"):
+        os.remove(os.path.join(state_dir, n + ".json"))
+    client.close()
+    code = daemon.stop()
+    checker.check(code == 1, "SIGTERM exits 1 when a state could not be saved (got %s)" % code)
+    for n in ("b", "c"):
+        checker.check(os.path.isfile(os.path.join(state_dir, n + ".json")),
+                      "device %s is saved at shutdown although device a failed" % n)
+    if h.sanitizer_report(daemon.log_text()):
+        checker.check(False, "no sanitizer report")
+    return h.remove_scratch(tmp, checker.finish(daemon.log_tail()))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
