@@ -96,6 +96,7 @@ void DeviceChannel::publish() {
         Eigen::Vector3d(last_sample_.mag_uT[0], last_sample_.mag_uT[1], last_sample_.mag_uT[2]));
   s.rates_hz = rates_hz_;
   s.resampler = pipeline_.resampler_counters();
+  s.timeline = pipeline_.timeline_counters();
   s.filter = pipeline_.calibrator().counters();
   s.rate_radps = pipeline_.calibrator().rate_estimate_radps();
   s.samples = samples_;

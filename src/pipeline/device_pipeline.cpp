@@ -7,15 +7,19 @@ DevicePipeline::DevicePipeline(const filter::FilterOptions& options, double rate
 
 bool DevicePipeline::push(const ImuSample& sample) {
   input_.observe(sample);
-  if (auto tick = resampler_.push(sample)) {
-    calibrator_->step(*tick);
-    last_tick_ = *tick;
-    return true;
+  bool stepped = false;
+  for (const ImuSample& on_timeline : timeline_.feed(sample)) {
+    if (auto tick = resampler_.push(on_timeline)) {
+      calibrator_->step(*tick);
+      last_tick_ = *tick;
+      stepped = true;
+    }
   }
-  return false;
+  return stepped;
 }
 
 void DevicePipeline::finish() {
+  timeline_.finish();
   if (auto tick = resampler_.flush()) {
     calibrator_->step(*tick);
     last_tick_ = *tick;

@@ -352,12 +352,17 @@ int run_replay(int argc, char** argv) {
     auto calibration = pipeline.calibration();
     calibration.device = args.device;
     const auto& counters = pipeline.resampler_counters();
+    const auto& timeline = pipeline.timeline_counters();
     if (!args.quiet)
-      std::fprintf(stderr, "imucal replay: %llu samples, %llu ticks, %llu gaps, %llu non-monotonic\n",
+      std::fprintf(stderr,
+                   "imucal replay: %llu samples, %llu ticks, %llu gaps, %llu non-monotonic, %llu time outliers, "
+                   "%llu clock restarts\n",
                    static_cast<unsigned long long>(counters.samples),
                    static_cast<unsigned long long>(counters.ticks),
                    static_cast<unsigned long long>(counters.gaps),
-                   static_cast<unsigned long long>(counters.non_monotonic));
+                   static_cast<unsigned long long>(counters.non_monotonic),
+                   static_cast<unsigned long long>(timeline.time_outliers),
+                   static_cast<unsigned long long>(timeline.clock_restarts));
     if (!args.quiet)
       std::fprintf(stderr, "imucal replay: filter %s\n",
                    filter::to_json(pipeline.calibrator().counters()).dump().c_str());

@@ -33,6 +33,7 @@ struct DeviceSnapshot {
   std::optional<Eigen::Vector3d> mag_calibrated_uT;
   std::array<double, 3> rates_hz{0.0, 0.0, 0.0};  // measured gyro, accel, mag sample rates
   ResamplerCounters resampler{};
+  TimelineCounters timeline{};
   filter::FilterCounters filter{};
   Eigen::Vector3d rate_radps = Eigen::Vector3d::Zero();  // the filter's smoothed, calibrated rate
   std::uint64_t samples = 0;               // samples taken from the ring

@@ -1,5 +1,6 @@
 // One device's processing chain, the same in the daemon's worker and in `imucal replay`:
-// samples → Resampler (tick grid) → Calibrator, with an InputMonitor watching the samples. Driven by whatever clock the caller uses
+// samples → TimelineGuard → Resampler (tick grid) → Calibrator, with an InputMonitor watching
+// the samples. Driven by whatever clock the caller uses
 // (wall clock in the daemon, the capture's own clock in replay). Not thread-safe: the worker
 // thread owns it. push() does not allocate.
 #pragma once
@@ -11,6 +12,7 @@
 #include "imucal/core/imu_sample.hpp"
 #include "imucal/pipeline/input_monitor.hpp"
 #include "imucal/pipeline/resampler.hpp"
+#include "imucal/pipeline/timeline_guard.hpp"
 
 namespace imucal {
 
@@ -26,11 +28,13 @@ class DevicePipeline {
   filter::Calibration calibration() const { return calibrator_->calibration(); }
   filter::Calibrator& calibrator() { return *calibrator_; }
   const ResamplerCounters& resampler_counters() const { return resampler_.counters(); }
+  const TimelineCounters& timeline_counters() const { return timeline_.counters(); }
   const InputMonitor& input() const { return input_; }
   const Tick& last_tick() const { return last_tick_; }
 
  private:
   InputMonitor input_;
+  TimelineGuard timeline_;
   Resampler resampler_;
   std::unique_ptr<filter::Calibrator> calibrator_;
   Tick last_tick_{};
