@@ -14,6 +14,14 @@ void ConnectionManager::stop(const std::shared_ptr<RpcConnection>& connection) {
   connection->stop();
 }
 
+std::shared_ptr<RpcConnection> ConnectionManager::longest_idle(RpcConnection::Clock::time_point since) const {
+  std::shared_ptr<RpcConnection> found;
+  for (const auto& connection : connections_)
+    if (connection->idle_since(since) && (!found || connection->last_request() < found->last_request()))
+      found = connection;
+  return found;
+}
+
 void ConnectionManager::stop_all() {
   for (const auto& connection : connections_) connection->stop();
   connections_.clear();

@@ -18,6 +18,8 @@ class ConnectionManager {
   void start(const std::shared_ptr<RpcConnection>& connection);
   void stop(const std::shared_ptr<RpcConnection>& connection);
   void stop_all();
+  // The connection idle longest, if one has been idle (RpcConnection::idle_since) since `since`.
+  std::shared_ptr<RpcConnection> longest_idle(RpcConnection::Clock::time_point since) const;
   std::size_t size() const { return connections_.size(); }
   const std::set<std::shared_ptr<RpcConnection>>& connections() const { return connections_; }
 

@@ -92,6 +92,7 @@ void RpcConnection::on_read(const ErrorCode& ec, std::size_t bytes) {
 }
 
 void RpcConnection::handle_line(const std::string& line) {
+  last_request_ = Clock::now();
   std::string reply = context_.dispatcher.handle_line(line, subscription_);
   if (!reply.empty())
     enqueue(std::make_shared<const std::string>(std::move(reply)), OutputQueue::Kind::reply);

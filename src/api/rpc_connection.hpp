@@ -51,6 +51,11 @@ class RpcConnection : public std::enable_shared_from_this<RpcConnection> {
   double watch_rate_hz(std::string_view stream, std::string_view device) const {
     return stopped_ ? 0.0 : subscription_.rate_hz(stream, device);
   }
+  // Idle: no request since `since` and no watch; such a connection may yield its place.
+  bool idle_since(Clock::time_point since) const {
+    return !stopped_ && !subscription_.active() && last_request_ <= since;
+  }
+  Clock::time_point last_request() const { return last_request_; }
   // A notification for (stream, device), queued now or held until its pacing allows.
   void offer(std::string_view stream, std::string_view device, const SharedBytes& bytes,
              Clock::time_point now);
@@ -81,6 +86,7 @@ class RpcConnection : public std::enable_shared_from_this<RpcConnection> {
   asio::steady_timer flush_timer_;
   Clock::time_point last_progress_{};  // last write progress, or when the queue filled
   Clock::time_point flush_at_{};
+  Clock::time_point last_request_ = Clock::now();  // the connection's start, then each line
   bool reading_ = false;
   bool writing_ = false;
   bool stall_armed_ = false;

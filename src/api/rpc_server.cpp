@@ -147,8 +147,14 @@ class RpcServer::Impl {
   void on_accept(asio::generic::stream_protocol::socket socket) {
     count(counters_.connections);
     if (manager_.size() >= options_.max_clients) {
-      refuse(socket);
-      return;
+      const auto idle = manager_.longest_idle(RpcConnection::Clock::now() - options_.idle_yield);
+      if (!idle) {
+        refuse(socket);
+        return;
+      }
+      count(counters_.closed_idle);
+      idle_log_.info("api: closing the longest idle client to make room for a new one");
+      manager_.stop(idle);
     }
     manager_.start(std::make_shared<RpcConnection>(std::move(socket), context_));
   }
@@ -184,6 +190,7 @@ class RpcServer::Impl {
   };
   std::vector<CreatedSocket> created_sockets_;
   RateLimitedLog refusal_log_;
+  RateLimitedLog idle_log_;
 };
 
 RpcServer::RpcServer(asio::io_context& io, RpcHandler& handler, ServerOptions options)

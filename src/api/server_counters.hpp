@@ -20,6 +20,7 @@ struct ServerCounters {
   std::atomic<std::uint64_t> disconnected_oversize{0};
   std::atomic<std::uint64_t> disconnected_stalled{0};
   std::atomic<std::uint64_t> refused_full{0};
+  std::atomic<std::uint64_t> closed_idle{0};
 
   ServerStats snapshot() const {
     constexpr auto r = std::memory_order_relaxed;
@@ -31,7 +32,8 @@ struct ServerCounters {
                        notifications_dropped.load(r),
                        disconnected_oversize.load(r),
                        disconnected_stalled.load(r),
-                       refused_full.load(r)};
+                       refused_full.load(r),
+                       closed_idle.load(r)};
   }
 };
 

@@ -72,7 +72,8 @@ nlohmann::json DaemonApi::status() const {
             {"notifications_dropped", server.notifications_dropped},
             {"disconnected_oversize", server.disconnected_oversize},
             {"disconnected_stalled", server.disconnected_stalled},
-            {"refused_full", server.refused_full}}},
+            {"refused_full", server.refused_full},
+            {"closed_idle", server.closed_idle}}},
           {"devices", devices_.status_json()}};
 }
 

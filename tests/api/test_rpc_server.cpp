@@ -233,6 +233,29 @@ TEST(rpc_server, clients_over_the_limit_are_refused_with_an_error_line) {
   expect_usable(fourth);
 }
 
+TEST(rpc_server, at_the_limit_the_longest_idle_client_yields_its_place) {
+  // GIVEN a server for two clients, one of them idle, the other watching
+  ServerOptions options;
+  options.max_clients = 2;
+  options.idle_yield = std::chrono::milliseconds(200);
+  ServerHarness server(options);
+  RawClient idle(server.socket_path());
+  expect_usable(idle);
+  RawClient watcher(server.socket_path());
+  const Json watching = watcher.call(R"({"jsonrpc":"2.0","id":1,"method":"watch"})");
+  ASSERT_TRUE(watching.contains("result")) << watching.dump();
+  // WHEN a third client connects once the idle one has been idle for longer than idle_yield
+  // (a client active within idle_yield keeps its place: clients_over_the_limit_are_refused…)
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  RawClient late(server.socket_path());
+  // THEN the idle one is closed and the new one served; the watcher is left alone
+  expect_usable(late);
+  EXPECT_TRUE(idle.closed_by_peer());
+  EXPECT_FALSE(watcher.closed_by_peer(100));
+  EXPECT_EQ(server.stats().closed_idle, 1u);
+  EXPECT_EQ(server.stats().refused_full, 0u);
+}
+
 TEST(rpc_server, a_flood_of_refused_clients_logs_one_line) {
   // GIVEN a full server, and the log captured
   auto captured = std::make_shared<std::ostringstream>();

@@ -10,8 +10,11 @@ struct ServerOptions {
   // A request line longer than this (bytes, without its LF) gets an error reply and its
   // connection is closed.
   std::size_t max_request_bytes = 64 * 1024;
-  // Connections beyond this many get one error line and are closed.
+  // Connections beyond this many get one error line and are closed, unless a connection has
+  // been idle (no request, no watch) for idle_yield: the longest idle one is then closed to
+  // make room, so that idle connections cannot lock every new client out.
   std::size_t max_clients = 64;
+  std::chrono::milliseconds idle_yield{5000};
   // Per client. When full, the oldest queued notification is dropped and counted; replies are
   // never dropped (the server stops reading from a client whose queue is full instead).
   std::size_t max_queued_messages = 256;

@@ -17,6 +17,7 @@ struct ServerStats {
   std::uint64_t disconnected_oversize = 0;   // closed for a request line over the limit
   std::uint64_t disconnected_stalled = 0;    // closed for not reading within stall_timeout
   std::uint64_t refused_full = 0;            // refused because max_clients were connected
+  std::uint64_t closed_idle = 0;             // closed to make room for a new client (idle_yield)
 };
 
 }  // namespace imucal::api

@@ -15,6 +15,7 @@ class RateLimitedLog {
   explicit RateLimitedLog(std::chrono::seconds interval = std::chrono::seconds(30))
       : interval_(interval) {}
 
+  void info(const std::string& message) { log(spdlog::level::info, message); }
   void warn(const std::string& message) { log(spdlog::level::warn, message); }
   void error(const std::string& message) { log(spdlog::level::err, message); }
 
