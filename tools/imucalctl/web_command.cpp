@@ -257,8 +257,9 @@ class WebServer {
 }  // namespace
 
 int run_web(RpcClient& client, const WebOptions& options) {
-  const std::string root = find_root(options);
+  // a usage error (exit 2) before anything that depends on the installation
   const sockaddr_in address = parse_listen(options.listen);
+  const std::string root = find_root(options);
   Json params = Json::object();
   if (options.device) params["device"] = *options.device;
   if (options.rate_hz) params["rate_hz"] = *options.rate_hz;
