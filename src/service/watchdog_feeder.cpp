@@ -20,19 +20,32 @@ bool WatchdogFeeder::tick(bool deadline_met, Clock::time_point now) {
   if (!half_interval_) return false;
   ++window_ticks_;
   if (!deadline_met) ++window_missed_;
+  healthy_run_ = deadline_met ? healthy_run_ + 1 : 0;
+  // after a withheld ping, the worker shows it keeps up again by a run of met deadlines, and
+  // the ping goes out then rather than a whole half interval later
+  if (recovering_ && healthy_run_ >= options_.recovery_ticks) return ping(now);
   // The first healthy tick pings at once; later ones once half the interval has passed.
   const bool due = !window_start_ || now - *window_start_ >= *half_interval_;
   if (!due) return false;
   const bool window_healthy = static_cast<double>(window_missed_) <=
                               options_.max_missed_fraction * static_cast<double>(window_ticks_);
   if (window_healthy && !deadline_met) return false;  // an isolated overrun: wait one tick
+  if (!window_healthy) {
+    window_start_ = now;
+    window_ticks_ = 0;
+    window_missed_ = 0;
+    ++pings_withheld_;
+    recovering_ = true;
+    return false;
+  }
+  return ping(now);
+}
+
+bool WatchdogFeeder::ping(Clock::time_point now) {
   window_start_ = now;
   window_ticks_ = 0;
   window_missed_ = 0;
-  if (!window_healthy) {
-    ++pings_withheld_;
-    return false;
-  }
+  recovering_ = false;
   if (const std::error_code ec = notifier_.watchdog()) {
     last_error_ = ec;
     return false;

@@ -2,6 +2,8 @@
 // manager: the exact messages of the sd_notify protocol arrive, nothing is sent outside a
 // service manager, and the watchdog pings stop while the worker misses its deadlines.
 #include <gtest/gtest.h>
+
+#include <vector>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -148,6 +150,30 @@ TEST(watchdog_feeder, pings_stop_while_deadlines_are_missed_and_resume_after) {
   // WHEN it keeps up again, pings resume within half an interval plus one window
   EXPECT_GE(run_worker(feeder, kStart + 21s, 5s, [](long) { return true; }), 1);
   EXPECT_GE(manager.drain(), 1);
+}
+
+TEST(watchdog_feeder, a_short_stall_never_lets_the_pings_lapse) {
+  TempDir dir;
+  NotifyListener manager(dir.file("notify"));
+  const ServiceNotifier notifier;
+  // GIVEN WatchdogSec=10s, a healthy worker, then one stall of 150 ms at 3 s: no tick for
+  // 150 ms, then the 30 ticks it owes, late
+  WatchdogFeeder feeder(notifier, std::chrono::microseconds(10s), {});
+  std::vector<WatchdogFeeder::Clock::time_point> pings;
+  const long ticks = 20s / kWorkerPeriod;
+  const long stall_from = 3s / kWorkerPeriod, stall_ticks = 150ms / kWorkerPeriod;
+  for (long k = 0; k < ticks; ++k) {
+    const bool late = k >= stall_from && k < stall_from + stall_ticks;
+    auto now = kStart + k * kWorkerPeriod;
+    if (late) now = kStart + (stall_from + stall_ticks) * kWorkerPeriod;  // served all at once
+    if (feeder.tick(!late, now)) pings.push_back(now);
+  }
+  // THEN the window with the stall withholds its ping, and the next follows within 0.5 s of
+  // met deadlines: no two pings are as far apart as WatchdogSec
+  EXPECT_EQ(feeder.pings_withheld(), 1u);
+  ASSERT_GE(pings.size(), 2u);
+  for (std::size_t k = 1; k < pings.size(); ++k) EXPECT_LT(pings[k] - pings[k - 1], 6s) << "ping " << k;
+  EXPECT_EQ(manager.drain(), static_cast<int>(pings.size()));
 }
 
 TEST(watchdog_feeder, without_a_watchdog_the_feeder_is_inert) {

@@ -11,7 +11,9 @@
 // Threading: one thread (the worker) calls tick(); the const observers may be read from that
 // thread only. Time comes in as an argument, so the decision is the same at any execution
 // speed. tick() makes no system call and allocates nothing except when a ping is due (once per
-// half interval).
+// half interval). After a window that was not healthy (a stall of 150 ms is 30 missed ticks,
+// 3 % of a 5 s window), the next ping goes out once recovery_ticks deadlines in a row were met,
+// not a whole half interval later.
 #pragma once
 
 #include <chrono>
@@ -31,6 +33,9 @@ class WatchdogFeeder {
     // Largest share of ticks per half interval that may miss their deadline while the worker
     // still counts as keeping up (0.01 = 1 %; the reliability target is ≤ 0.1 %).
     double max_missed_fraction = 0.01;
+    // After a withheld ping: this many met deadlines in a row send the next one at once
+    // (100 ticks: 0.5 s at 200 Hz), so that one short stall never costs a restart.
+    std::uint64_t recovery_ticks = 100;
   };
 
   // Pings through `notifier` at half its watchdog interval; inert when the notifier has no
@@ -58,7 +63,11 @@ class WatchdogFeeder {
   const ServiceNotifier& notifier_;
   Options options_;
   std::optional<Clock::duration> half_interval_;
+  bool ping(Clock::time_point now);  // WATCHDOG=1 now, and a new window
+
   std::optional<Clock::time_point> window_start_;
+  std::uint64_t healthy_run_ = 0;  // met deadlines in a row
+  bool recovering_ = false;        // the last ping due was withheld
   std::uint64_t window_ticks_ = 0;
   std::uint64_t window_missed_ = 0;
   std::uint64_t pings_sent_ = 0;
