@@ -69,6 +69,9 @@ void Worker::run_once(bool force_publish) {
 }
 
 void Worker::record_jitter(std::chrono::nanoseconds late) {
+  // the largest lateness itself, beyond the histogram's last bucket (a machine suspended 30 s)
+  if (late.count() > jitter_max_ns_.load(std::memory_order_relaxed))
+    jitter_max_ns_.store(late.count(), std::memory_order_relaxed);  // one writer: the worker
   const auto us = std::clamp<std::int64_t>(late.count() / 1000, 0, kJitterBuckets - 1);
   (*jitter_us_)[static_cast<std::size_t>(us)].fetch_add(1, std::memory_order_relaxed);
 }
@@ -132,8 +135,8 @@ WorkerStats Worker::stats() const {
     seen += n;
     if (!have50 && seen >= p50) s.jitter_p50_us = static_cast<double>(us), have50 = true;
     if (!have99 && seen >= p99) s.jitter_p99_us = static_cast<double>(us), have99 = true;
-    s.jitter_max_us = static_cast<double>(us);
   }
+  s.jitter_max_us = static_cast<double>(std::max<std::int64_t>(jitter_max_ns_.load(std::memory_order_relaxed), 0) / 1000);
   return s;
 }
 

@@ -11,6 +11,7 @@
 #include "imucal/core/asio.hpp"
 #include "imucal/daemon/daemon_api.hpp"
 #include "imucal/daemon/device_manager.hpp"
+#include "imucal/daemon/state_dir_lock.hpp"
 #include "imucal/daemon/worker.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/filter/calibration.hpp"
@@ -46,6 +47,7 @@ class Daemon::Impl {
         status_timer_(io_) {}
 
   int run() {
+    state_lock_.emplace(config_.state_dir);  // before anything another daemon could disturb
     set_up_server();
     watchdog_.emplace(notifier_);
     worker_.set_tick_observer([this](bool met) { watchdog_->tick(met); });
@@ -236,6 +238,7 @@ class Daemon::Impl {
   daemon::DaemonConfig config_;
   service::ServiceNotifier notifier_;
   std::optional<service::WatchdogFeeder> watchdog_;
+  std::optional<daemon::StateDirLock> state_lock_;
   asio::io_context io_;
   asio::signal_set signals_;
   daemon::Worker worker_;

@@ -34,6 +34,9 @@ exec_start=$(sed -n 's/^ExecStart=\([^ ]*\).*/\1/p' "$root$unitdir/imucald.servi
 grep -q '^ExecStart=/usr/bin/imucald --config /etc/imucald/imucald.json$' \
   "$root$unitdir/imucald.service" || fail "ExecStart= does not read /etc/imucald/imucald.json"
 grep -q '^FileDescriptorName=unix$' "$root$unitdir/imucald.socket" || fail "socket fd name"
+# the largest socket.max_clients the configuration accepts (4096) must fit the descriptor limit
+nofile=$(sed -n 's/^LimitNOFILE=\([0-9]*\)$/\1/p' "$root$unitdir/imucald.service")
+[ -n "$nofile" ] && [ "$nofile" -ge $((4096 + 256)) ] || fail "LimitNOFILE='$nofile' below 4096 clients and the daemon's own"
 grep -q '^ListenStream=/run/imucald/imucald.sock$' "$root$unitdir/imucald.socket" ||
   fail "socket path"
 

@@ -35,8 +35,8 @@ struct WorkerStats {
   std::uint64_t wakes = 0;
   std::uint64_t overruns = 0;   // wake-ups that ended past the next deadline
   double jitter_p50_us = 0.0;   // wake-up lateness percentiles since start
-  double jitter_p99_us = 0.0;
-  double jitter_max_us = 0.0;
+  double jitter_p99_us = 0.0;   // (the histogram ends at 20 ms: a p99 there reads 19,999)
+  double jitter_max_us = 0.0;   // the largest lateness, unbounded
 };
 
 class Worker {
@@ -96,6 +96,7 @@ class Worker {
   std::atomic<std::uint64_t> overruns_{0};
   static constexpr std::size_t kJitterBuckets = 20000;  // 1 µs each; the last is "or more"
   std::unique_ptr<std::array<std::atomic<std::uint32_t>, kJitterBuckets>> jitter_us_;
+  std::atomic<std::int64_t> jitter_max_ns_{0};  // not bounded by the buckets
 };
 
 }  // namespace imucal::daemon
