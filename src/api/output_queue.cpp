@@ -6,7 +6,10 @@ namespace imucal::api {
 
 std::size_t OutputQueue::push(SharedBytes bytes, Kind kind) {
   std::size_t dropped = 0;
-  if (messages_.size() >= max_messages_) {
+  const auto over = [&] {
+    return messages_.size() >= max_messages_ || (bytes_ > 0 && bytes_ + bytes->size() > max_bytes_);
+  };
+  while (over()) {
     // Messages being written, and a partly written front message, must stay.
     const std::size_t first_free = std::max(in_flight_, front_offset_ > 0 ? std::size_t{1} : 0);
     const auto oldest = std::find_if(messages_.begin() + static_cast<std::ptrdiff_t>(
@@ -14,14 +17,16 @@ std::size_t OutputQueue::push(SharedBytes bytes, Kind kind) {
                                      messages_.end(), [](const Message& m) {
                                        return m.kind == Kind::notification;
                                      });
-    if (oldest != messages_.end()) {
-      messages_.erase(oldest);
-      dropped = 1;
-    } else if (kind == Kind::notification) {
-      return 1;
+    if (oldest == messages_.end()) {
+      if (kind == Kind::notification) return dropped + 1;
+      break;  // a reply always goes in: reading stops while replies_full()
     }
+    bytes_ -= oldest->bytes->size();
+    messages_.erase(oldest);
+    ++dropped;
   }
   if (kind == Kind::reply) ++replies_;
+  bytes_ += bytes->size();
   messages_.push_back(Message{std::move(bytes), kind});
   return dropped;
 }
@@ -47,6 +52,7 @@ void OutputQueue::consume(std::size_t bytes_written) {
     }
     bytes_written -= remaining;
     front_offset_ = 0;
+    bytes_ -= messages_.front().bytes->size();
     if (messages_.front().kind == Kind::reply) --replies_;
     messages_.pop_front();
   }

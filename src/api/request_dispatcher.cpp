@@ -9,6 +9,8 @@ namespace {
 
 // Deeper requests are refused before anything recurses over them.
 constexpr int kMaxNestingDepth = 64;
+// Larger batches are refused whole (-32600).
+constexpr std::size_t kMaxBatchRequests = 64;
 
 using Json = nlohmann::json;
 
@@ -58,6 +60,14 @@ std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscript
   if (message.empty()) {
     count(counters_.requests);
     return to_line(error(nullptr, rpc_code::kInvalidRequest, "empty batch"));
+  }
+  // a batch's reply is one message: bounded in count here, so that one request line cannot
+  // ask for megabytes of replies (1,500 status calls fit in 64 KiB)
+  if (message.size() > kMaxBatchRequests) {
+    count(counters_.requests);
+    return to_line(error(nullptr, rpc_code::kInvalidRequest,
+                         "batch of " + std::to_string(message.size()) + " requests; at most " +
+                             std::to_string(kMaxBatchRequests)));
   }
   std::string replies;
   for (const Json& request : message) {

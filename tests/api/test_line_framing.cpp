@@ -88,6 +88,28 @@ TEST(output_queue, full_queue_drops_the_oldest_notification_and_keeps_replies) {
   EXPECT_TRUE(q.empty());
 }
 
+TEST(output_queue, the_byte_budget_bounds_notifications_and_stops_reading_for_replies) {
+  // GIVEN a queue of 100 messages but 1000 bytes, holding notifications of 300 bytes
+  OutputQueue q(100, 1000);
+  const auto n300 = bytes(std::string(299, 'n') + "\n");
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(q.push(n300, OutputQueue::Kind::notification), 0u);
+  // WHEN a fourth would pass the budget, THEN the oldest goes
+  EXPECT_EQ(q.push(n300, OutputQueue::Kind::notification), 1u);
+  EXPECT_EQ(q.bytes(), 900u);
+  EXPECT_FALSE(q.replies_full());
+  // WHEN a reply of 2000 bytes comes, THEN it gets in, every notification making room for it,
+  // and the queue counts as full: the connection reads no further request until it drains
+  EXPECT_EQ(q.push(bytes(std::string(1999, 'r') + "\n"), OutputQueue::Kind::reply), 3u);
+  EXPECT_EQ(q.bytes(), 2000u);
+  EXPECT_TRUE(q.replies_full());
+  // AND once written, the budget is free again
+  std::size_t written = 0;
+  for (const auto& b : q.prepare_write(10)) written += b.size();
+  q.consume(written);
+  EXPECT_EQ(q.bytes(), 0u);
+  EXPECT_FALSE(q.replies_full());
+}
+
 TEST(output_queue, replies_are_never_dropped_and_mark_the_queue_full) {
   OutputQueue q(2);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(q.push(bytes("r\n"), OutputQueue::Kind::reply), 0u);

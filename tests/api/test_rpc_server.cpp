@@ -169,6 +169,26 @@ TEST(rpc_server, a_batch_gets_one_array_of_the_replies_due) {
   expect_usable(client);
 }
 
+TEST(rpc_server, a_batch_of_more_than_64_requests_is_refused_whole) {
+  ServerHarness server;
+  RawClient client(server.socket_path());
+  const auto batch = [](int n) {
+    std::string line = "[";
+    for (int k = 0; k < n; ++k)
+      line += std::string(k ? "," : "") + R"({"jsonrpc":"2.0","id":)" + std::to_string(k) + R"(,"method":"version"})";
+    return line + "]";
+  };
+  // GIVEN 64 requests in one batch, THEN 64 replies
+  const Json full = client.call(batch(64));
+  ASSERT_TRUE(full.is_array());
+  EXPECT_EQ(full.size(), 64u);
+  // GIVEN 65, THEN one error and no reply to any of them, on a connection that stays usable
+  const Json refused = client.call(batch(65));
+  ASSERT_TRUE(refused.is_object()) << refused.dump().substr(0, 200);
+  EXPECT_EQ(error_code(refused), -32600);
+  expect_usable(client);
+}
+
 TEST(rpc_server, a_line_at_the_limit_is_served) {
   ServerOptions options;
   options.max_request_bytes = 1000;

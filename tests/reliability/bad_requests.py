@@ -216,8 +216,10 @@ CORPUS = [
     # batches
     (raw("[%s]" % ",".join([req("version", rid=i).decode().strip() for i in range(3)])),
      [OK] * 3, "batch of three"),
-    (raw("[%s]" % ",".join([req("version", rid=i).decode().strip() for i in range(1000)])),
-     [OK] * 1000, "batch of 1000 (under 64 KiB)"),
+    (raw("[%s]" % ",".join([req("version", rid=i).decode().strip() for i in range(64)])),
+     [OK] * 64, "batch of 64, the most one may hold"),
+    (raw("[%s]" % ",".join([req("status", rid=i).decode().strip() for i in range(1000)])),
+     INVALID, "batch of 1000 status calls (under 64 KiB): refused whole, not a megabyte of replies"),
     (raw("[%s,1,%s]" % (req("version", rid=None).decode().strip(),
                         req("nope", rid=3).decode().strip())), [INVALID, METHOD],
      "batch of a notification, a number and an unknown method"),
