@@ -51,7 +51,8 @@ class Source {
 
 class SampleCsvSource final : public Source {
  public:
-  SampleCsvSource(const std::string& path, bool strict) : reader_(path), strict_(strict) {
+  SampleCsvSource(const std::string& path, bool strict, io::FileAccess access)
+      : reader_(path, access), strict_(strict) {
     counters_.bytes = reader_.offset_bytes();
   }
 
@@ -308,7 +309,7 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
   std::string foreign;     // what the file is, if a kind imucal does not read
   int forced_score = 100;  // how well a protocol named by the caller fits the file's start
   {
-    const io::MappedFile probe(path);
+    const io::MappedFile probe(path, options.access);
     const auto head = probe.bytes().first(std::min(probe.size(), CaptureReader::kDetectBytes));
     format = detect_capture_format(head);
     if (format.kind == CaptureKind::kUnknown) unrecognised = io::unrecognised_capture_message(path, head);
@@ -322,7 +323,8 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
   std::string proto;  // decoder protocol name
   if (kind == CaptureKind::kRecords) {
     // The header decides; an explicit protocol must agree with it.
-    auto reader = std::make_unique<CaptureReader>(path, CaptureKind::kRecords);
+    auto reader = std::make_unique<CaptureReader>(path, CaptureKind::kRecords, CaptureReader::kDefaultRawChunkBytes,
+                                                  options.access);
     proto = reader->protocol();
     const bool hid_asked = requested == "hid" || requested == "hidrec";
     if (!is_auto && !(hid_asked ? proto == "hid" : proto == requested)) {
@@ -370,7 +372,7 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
     if (!options.decoder_options.is_null()) {
       protocol::CsvLineOptions::from_json(merged_options({}, options.decoder_options));
     }
-    m.source = std::make_unique<SampleCsvSource>(path, options.strict);
+    m.source = std::make_unique<SampleCsvSource>(path, options.strict, options.access);
     return;
   }
 
@@ -378,11 +380,12 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
   std::uint32_t baud = kDefaultBaud;
   std::unique_ptr<CaptureReader> reader;
   if (kind == CaptureKind::kRecords) {
-    reader = std::make_unique<CaptureReader>(path, CaptureKind::kRecords);
+    reader = std::make_unique<CaptureReader>(path, CaptureKind::kRecords, CaptureReader::kDefaultRawChunkBytes,
+                                             options.access);
     base = reader->header()->options;
     baud = reader->header()->serial.baud;
   } else {
-    reader = std::make_unique<CaptureReader>(path, kind, CaptureReader::kDefaultRawChunkBytes);
+    reader = std::make_unique<CaptureReader>(path, kind, CaptureReader::kDefaultRawChunkBytes, options.access);
   }
   nlohmann::json decoder_options = merged_options(base, options.decoder_options);
   if (const auto it = decoder_options.find("baud"); it != decoder_options.end()) {

@@ -29,8 +29,9 @@ std::size_t mavlink_frame_size(const std::uint8_t* p, std::size_t available) {
 
 }  // namespace
 
-CaptureReader::CaptureReader(const std::string& path, CaptureKind kind, std::size_t raw_chunk_bytes)
-    : file_(path), kind_(kind), raw_chunk_bytes_(std::max<std::size_t>(raw_chunk_bytes, 1)) {
+CaptureReader::CaptureReader(const std::string& path, CaptureKind kind, std::size_t raw_chunk_bytes,
+                             io::FileAccess access)
+    : file_(path, access), kind_(kind), raw_chunk_bytes_(std::max<std::size_t>(raw_chunk_bytes, 1)) {
   const auto head = file_.bytes().first(std::min(file_.size(), kDetectBytes));
   const CaptureFormat detected = detect_capture_format(head);
   if (kind_ == CaptureKind::kUnknown) {

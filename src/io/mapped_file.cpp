@@ -33,7 +33,7 @@ class FileDescriptor {
 
 }  // namespace
 
-MappedFile::MappedFile(const std::string& path) : path_(path) {
+MappedFile::MappedFile(const std::string& path, FileAccess access) : path_(path) {
   const FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd.get() < 0) throw_errno(path, "cannot open", errno);
 
@@ -41,7 +41,7 @@ MappedFile::MappedFile(const std::string& path) : path_(path) {
   if (::fstat(fd.get(), &info) != 0) throw_errno(path, "cannot open", errno);
   if (S_ISDIR(info.st_mode)) throw_errno(path, "cannot open", EISDIR);
 
-  if (S_ISREG(info.st_mode) && info.st_size > 0) {
+  if (access == FileAccess::map && S_ISREG(info.st_mode) && info.st_size > 0) {
     const auto size = static_cast<std::size_t>(info.st_size);
     // A capture is read once from start to end: prefault ordinary ones in one go, but let a
     // huge file stream in through readahead so that the first records come without delay.

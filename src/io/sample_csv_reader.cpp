@@ -7,7 +7,8 @@
 
 namespace imucal::io {
 
-SampleCsvReader::SampleCsvReader(const std::string& path) : path_(path), file_(path) {
+SampleCsvReader::SampleCsvReader(const std::string& path, FileAccess access)
+    : path_(path), file_(path, access) {
   data_ = file_.text().data();
   size_ = file_.size();
   if (file_.text().substr(0, kUtf8Bom.size()) == kUtf8Bom) offset_ = kUtf8Bom.size();

@@ -52,6 +52,9 @@ std::error_code ReplayReader::open(std::string& what) {
     options.decoder_options = device().decoder_options();
     options.speed = device().speed;
     options.loop = device().loop;
+    // read into memory: the capture replaced or truncated while it plays must not kill the
+    // daemon (a mapping would take SIGBUS)
+    options.access = io::FileAccess::copy;
     player_ = std::make_unique<capture::CapturePlayer>(device().path, options);
   } catch (const std::exception& e) {
     what = e.what();

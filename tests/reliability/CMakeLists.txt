@@ -8,7 +8,7 @@ target_link_libraries(test_unplug_cycles PRIVATE util)
 # The real imucald driven by independent Python clients (standard library only); each script
 # takes the build directory and finds imucald and imucal in it, so it runs on sanitizer builds too.
 find_program(IMUCAL_PYTHON3 NAMES python3 REQUIRED)
-foreach(name bad_requests bad_configs load_clients save_failures stopped_daemon shared_state_dir)
+foreach(name bad_requests bad_configs load_clients save_failures stopped_daemon shared_state_dir changed_capture)
   add_test(NAME reliability.${name}
            COMMAND ${IMUCAL_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/${name}.py ${PROJECT_BINARY_DIR})
   set_tests_properties(reliability.${name} PROPERTIES LABELS reliability TIMEOUT 300)

@@ -4,8 +4,8 @@
 GIVEN imucald with one looping replay device
 WHEN it is stopped for 300 ms and continued
 THEN it serves on, and `status` shows the stop as it was: the worker's largest lateness
-(jitter_max_us) is at least the 300 ms it was stopped, not the 20 ms where the lateness
-histogram ends.
+(jitter_max_us) is of the 300 ms it was stopped (at least half of it), not the 20 ms where the
+lateness histogram ends.
 
 usage: stopped_daemon.py BUILD_DIR
 """
@@ -37,7 +37,9 @@ def main():
     checker.check(h.wait_for(lambda: client.call("status")["worker"]["overruns"] >= 1),
                   "the stop shows as an overrun")
     worker = client.call("status")["worker"]
-    checker.check(worker["jitter_max_us"] >= 0.9 * STOP_S * 1e6,
+    # at least half the stop: the worker may have been up to one wake period (50 ms) from its
+    # next deadline when stopped; either way far above the 20 ms where the histogram ends
+    checker.check(worker["jitter_max_us"] >= 0.5 * STOP_S * 1e6,
                   "jitter_max_us %.0f µs covers the %.0f ms stop" % (worker["jitter_max_us"], STOP_S * 1e3))
     checker.check(client.call("version")["name"] == "imucald", "it serves on")
     client.close()

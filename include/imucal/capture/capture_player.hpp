@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "imucal/io/mapped_file.hpp"
 #include "imucal/protocol/decoder_counters.hpp"
 #include "imucal/protocol/sample_sink.hpp"
 
@@ -46,6 +47,9 @@ struct CapturePlayerOptions {
   // Sample CSV only: a malformed row makes play() throw InputError("PATH:LINE: ...") instead
   // of being counted and skipped (`imucal replay` reports bad input; the daemon goes on).
   bool strict = false;
+  // map: the file is mapped (imucal replay); copy: read into memory at open, so that the file
+  // truncated or replaced while it plays changes nothing (the daemon's replay device)
+  io::FileAccess access = io::FileAccess::map;
 };
 
 class CapturePlayer {

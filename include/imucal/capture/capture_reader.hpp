@@ -46,7 +46,8 @@ class CaptureReader {
   // kind kUnknown: recognised by content (detect_capture_format), InputError("PATH: ...") if
   // nothing matches.
   explicit CaptureReader(const std::string& path, CaptureKind kind = CaptureKind::kUnknown,
-                         std::size_t raw_chunk_bytes = kDefaultRawChunkBytes);
+                         std::size_t raw_chunk_bytes = kDefaultRawChunkBytes,
+                         io::FileAccess access = io::FileAccess::map);
 
   CaptureReader(const CaptureReader&) = delete;
   CaptureReader& operator=(const CaptureReader&) = delete;

@@ -1,6 +1,9 @@
 // A whole file's bytes in memory, read once: mapped read-only when the file is a regular file
 // (so that replaying a capture costs little more than parsing it), else (pipes, character
-// devices, file systems without mmap) read in one go into an owned buffer.
+// devices, file systems without mmap) read in one go into an owned buffer. With
+// FileAccess::copy a regular file is read into the buffer too: a process that must outlive the
+// file being truncated or replaced under it (the daemon's replay device) cannot take a
+// mapping's SIGBUS then.
 //
 // Not thread-safe to construct or move; the bytes may be read from any thread. Errors throw
 // InputError naming the path: "PATH: cannot open: REASON", "PATH: cannot read: REASON".
@@ -14,9 +17,11 @@
 
 namespace imucal::io {
 
+enum class FileAccess { map, copy };
+
 class MappedFile {
  public:
-  explicit MappedFile(const std::string& path);
+  explicit MappedFile(const std::string& path, FileAccess access = FileAccess::map);
   ~MappedFile();
 
   MappedFile(const MappedFile&) = delete;

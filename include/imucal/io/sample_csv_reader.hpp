@@ -24,7 +24,7 @@ class SampleCsvReader {
   // Opens path and parses its header line. Throws InputError("PATH: cannot open: REASON"),
   // InputError("PATH: empty file, expected a header line") or the header's InputError
   // ("PATH:LINE: header: ...").
-  explicit SampleCsvReader(const std::string& path);
+  explicit SampleCsvReader(const std::string& path, FileAccess access = FileAccess::map);
 
   SampleCsvReader(const SampleCsvReader&) = delete;
   SampleCsvReader& operator=(const SampleCsvReader&) = delete;
