@@ -70,12 +70,22 @@ double unix_now_s() {
 }
 }  // namespace
 
-bool DeviceManager::save_device(Device& device, std::string& error) {
+bool DeviceManager::save_device(Device& device, std::string& error, SaveWhen when) {
+  if (when == SaveWhen::coalesced && device.save.writes > 0 && device.save.error.empty()) {
+    const bool current = device.save.saved_sequence == device.latest.sequence;
+    const bool recent = std::chrono::steady_clock::now() - device.save.written < kMinSaveInterval;
+    std::error_code ec;
+    const bool present = std::filesystem::is_regular_file(state_file_path(config_.state_dir, device.config.name), ec);
+    if (present && (current || recent)) return true;  // the file holds it, or a state < 1 s old
+  }
   try {
     save_state_file(state_file_path(config_.state_dir, device.config.name), device.config,
                     device.latest.calibration);
     device.save.saved_unix_s = unix_now_s();
     device.save.error.clear();
+    ++device.save.writes;
+    device.save.saved_sequence = device.latest.sequence;
+    device.save.written = std::chrono::steady_clock::now();
     return true;
   } catch (const std::exception& e) {
     error = e.what();
@@ -181,7 +191,7 @@ void DeviceManager::reset(std::string_view name) {
   spdlog::info("device {}: estimate reset to its prior", d.config.name);
 }
 
-std::vector<std::string> DeviceManager::save(std::optional<std::string_view> name) {
+std::vector<std::string> DeviceManager::save(std::optional<std::string_view> name, SaveWhen when) {
   std::vector<std::string> files;
   std::error_code ec;
   std::filesystem::create_directories(config_.state_dir, ec);
@@ -191,7 +201,7 @@ std::vector<std::string> DeviceManager::save(std::optional<std::string_view> nam
     if (name && d->config.name != *name) continue;
     found = true;
     std::string error;
-    if (save_device(*d, error))
+    if (save_device(*d, error, when))
       files.push_back(state_file_path(config_.state_dir, d->config.name).string());
     else
       failures += (failures.empty() ? "" : "; ") + error;
@@ -209,7 +219,8 @@ nlohmann::json state_file_json(const std::filesystem::path& path, const DeviceMa
   return {{"path", path.string()},
           {"saved_unix_s", time_or_null(save.saved_unix_s)},
           {"failed_unix_s", time_or_null(save.failed_unix_s)},
-          {"error", save.error.empty() ? nlohmann::json() : nlohmann::json(save.error)}};
+          {"error", save.error.empty() ? nlohmann::json() : nlohmann::json(save.error)},
+          {"writes", save.writes}};
 }
 }  // namespace
 

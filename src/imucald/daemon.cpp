@@ -141,7 +141,7 @@ class Daemon::Impl {
     worker_.stop();
     devices_.poll({});
     try {
-      const auto files = devices_.save(std::nullopt);
+      const auto files = devices_.save(std::nullopt, daemon::DeviceManager::SaveWhen::now);
       spdlog::info("state saved: {} file(s)", files.size());
     } catch (const std::exception& e) {
       spdlog::error("state not saved: {}", e.what());

@@ -7,7 +7,8 @@ WHEN `save` is called, and then the daemon gets SIGTERM
 THEN the second and third devices' state files are written all the same, both times; the
 `save` reply is an error naming the first device's file; `status` shows, per device, the
 last save time and the last failure with its reason, and the failure clears once the path is
-writable again; SIGTERM exits 1 (a state was lost) after saving the others.
+writable again; a flood of 1,920 saves is answered in full while the files are written at
+most once per device and second; SIGTERM exits 1 (a state was lost) after saving the others.
 
 usage: save_failures.py BUILD_DIR
 """
@@ -59,6 +60,26 @@ def main():
     a_file = {d["name"]: d for d in client.call("status")["devices"]}["a"]["state_file"]
     checker.check(a_file.get("error") is None and a_file.get("saved_unix_s"),
                   "device a's failure clears with its next save: %s" % a_file)
+
+    # a flood of saves: 30 lines of 64 save calls each; the files are written at most once per
+    # device and second (they coalesce), every call is answered, and a bystander is served
+    bystander = daemon.connect()
+    writes_before = {d["name"]: d["state_file"]["writes"] for d in client.call("status")["devices"]}
+    started = time.monotonic()
+    batch = ("[" + ",".join('{"jsonrpc":"2.0","id":%d,"method":"save"}' % k for k in range(64)) + "]\n").encode()
+    answered = 0
+    for _ in range(30):
+        client.send_raw(batch)
+        reply = client.read_reply()
+        answered += sum(1 for r in reply if "result" in r) if isinstance(reply, list) else 0
+        checker.check(bystander.call("version")["name"] == "imucald", "a bystander is served during the flood")
+    elapsed_s = time.monotonic() - started
+    checker.check(answered == 30 * 64, "every save of the flood is answered (%d)" % answered)
+    for d in client.call("status")["devices"]:
+        written = d["state_file"]["writes"] - writes_before[d["name"]]
+        checker.check(written <= elapsed_s + 2, "device %s written %d times in %.1f s of 1920 saves"
+                      % (d["name"], written, elapsed_s))
+    bystander.close()
 
     # SIGTERM with device a's file blocked again: the others are saved, the exit says a state was lost
     os.remove(os.path.join(state_dir, "a.json"))

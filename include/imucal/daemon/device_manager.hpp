@@ -8,6 +8,7 @@
 // ConfigError from start()/apply() naming the device; I/O problems while running are states.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -54,7 +55,13 @@ class DeviceManager {
   // saved on its own: one that fails never keeps another from saving. Throws InputError
   // naming each device that failed, after the others are written; `status` shows per device
   // the last save and the last failure.
-  std::vector<std::string> save(std::optional<std::string_view> name);
+  // Saves coalesce (SaveWhen::coalesced, the API's and the periodic saves): a device whose
+  // file already holds its latest snapshot is not written again, nor one written less than
+  // kMinSaveInterval ago, so that a flood of save requests costs one write per device and
+  // second. SaveWhen::now (shutdown, a device stopped) always writes.
+  enum class SaveWhen { coalesced, now };
+  static constexpr std::chrono::seconds kMinSaveInterval{1};
+  std::vector<std::string> save(std::optional<std::string_view> name, SaveWhen when = SaveWhen::coalesced);
 
   nlohmann::json status_json() const;   // the "devices" array of `status`
   nlohmann::json devices_json() const;  // the result of `devices`
@@ -63,6 +70,9 @@ class DeviceManager {
     double saved_unix_s = 0.0;  // 0 = not saved since start
     double failed_unix_s = 0.0;
     std::string error;  // empty once a save succeeds again
+    std::uint64_t writes = 0;           // files written since start
+    std::uint64_t saved_sequence = 0;   // the snapshot the file holds
+    std::chrono::steady_clock::time_point written{};
   };
 
  private:
@@ -78,7 +88,7 @@ class DeviceManager {
   std::unique_ptr<Device> make_device(const DeviceConfig& config);
   void stop_device(Device& device, bool save_state);
   // Writes the device's state file and records the outcome; false (and logged) on failure.
-  bool save_device(Device& device, std::string& error);
+  bool save_device(Device& device, std::string& error, SaveWhen when = SaveWhen::now);
   Device& find(std::string_view name);
   const Device& find(std::string_view name) const;
 
