@@ -33,7 +33,9 @@ def main():
     daemon = h.Daemon(paths, h.write_config(tmp, config), os.path.join(tmp, "imucald.log"),
                       config["socket"]["path"])
     client = daemon.connect()
-    # once the daemon runs, the first device's state file becomes a directory
+    # once the daemon serves (a reply: the devices have loaded their states, which would set
+    # a directory aside), the first device's state file becomes a directory
+    client.call("status")
     os.makedirs(os.path.join(state_dir, "a.json"))
 
     before = time.time()

@@ -52,7 +52,9 @@ def main():
 
     third = h.Daemon(paths, h.write_config(tmp, second_config, "third.json"), os.path.join(tmp, "third.log"),
                      second_config["socket"]["path"])
-    third.connect().close()
+    later = third.connect()
+    checker.check(later.call("version")["name"] == "imucald", "a daemon started later serves")
+    later.close()
     checker.check(third.stop() == 0, "after the first has stopped, the state_dir serves a new daemon")
     return h.remove_scratch(tmp, checker.finish(second.log_tail() if code != 1 else ""))
 
