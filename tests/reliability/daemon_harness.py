@@ -88,6 +88,18 @@ def base_config(directory, devices, **socket_options):
     }
 
 
+def replay_devices(capture, names=("sim",), speed=1.0):
+    """Looping replay devices of one sample CSV capture, one per name."""
+    return [{"name": n, "transport": "replay", "path": capture, "protocol": "csv", "speed": speed, "loop": True}
+            for n in names]
+
+
+def start_daemon(paths, directory, config, name="imucald"):
+    """Writes `config` as NAME.json, starts imucald on it with its log in NAME.log."""
+    return Daemon(paths, write_config(directory, config, name + ".json"), os.path.join(directory, name + ".log"),
+                  config["socket"]["path"])
+
+
 def write_config(directory, config, name="imucald.json"):
     path = os.path.join(directory, name)
     with open(path, "w") as out:

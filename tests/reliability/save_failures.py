@@ -27,11 +27,9 @@ def main():
     tmp = h.scratch_dir("imucal-save-failures-")
     capture = h.make_capture(paths, tmp, duration_s=5.0)
     names = ["a", "b", "c"]
-    config = h.base_config(tmp, [{"name": n, "transport": "replay", "path": capture, "protocol": "csv",
-                                  "speed": 1.0, "loop": True} for n in names])
+    config = h.base_config(tmp, h.replay_devices(capture, names))
     state_dir = config["state_dir"]
-    daemon = h.Daemon(paths, h.write_config(tmp, config), os.path.join(tmp, "imucald.log"),
-                      config["socket"]["path"])
+    daemon = h.start_daemon(paths, tmp, config)
     client = daemon.connect()
     # once the daemon serves (a reply: the devices have loaded their states, which would set
     # a directory aside), the first device's state file becomes a directory

@@ -17,10 +17,7 @@ import daemon_harness as h  # noqa: E402
 
 
 def config_for(tmp, capture, socket_name):
-    config = h.base_config(tmp, [{"name": "sim", "transport": "replay", "path": capture, "protocol": "csv",
-                                  "speed": 1.0, "loop": True}])
-    config["socket"]["path"] = os.path.join(tmp, socket_name)
-    return config
+    return h.base_config(tmp, h.replay_devices(capture), path=os.path.join(tmp, socket_name))
 
 
 def main():
@@ -29,13 +26,11 @@ def main():
     tmp = h.scratch_dir("imucal-shared-state-")
     capture = h.make_capture(paths, tmp, duration_s=5.0)
     first_config = config_for(tmp, capture, "first.sock")
-    first = h.Daemon(paths, h.write_config(tmp, first_config, "first.json"), os.path.join(tmp, "first.log"),
-                     first_config["socket"]["path"])
+    first = h.start_daemon(paths, tmp, first_config, "first")
     client = first.connect()
 
     second_config = config_for(tmp, capture, "second.sock")
-    second = h.Daemon(paths, h.write_config(tmp, second_config, "second.json"), os.path.join(tmp, "second.log"),
-                      second_config["socket"]["path"])
+    second = h.start_daemon(paths, tmp, second_config, "second")
     try:
         code = second.process.wait(timeout=h.LIVENESS_S)
     except Exception:  # still running: the lock did not hold it back
@@ -50,8 +45,7 @@ def main():
     client.close()
     checker.check(first.stop() == 0, "the first stops cleanly")
 
-    third = h.Daemon(paths, h.write_config(tmp, second_config, "third.json"), os.path.join(tmp, "third.log"),
-                     second_config["socket"]["path"])
+    third = h.start_daemon(paths, tmp, second_config, "third")
     later = third.connect()
     checker.check(later.call("version")["name"] == "imucald", "a daemon started later serves")
     later.close()

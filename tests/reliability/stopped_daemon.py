@@ -25,10 +25,8 @@ def main():
     checker = h.Checker()
     tmp = h.scratch_dir("imucal-stopped-")
     capture = h.make_capture(paths, tmp, duration_s=5.0)
-    config = h.base_config(tmp, [{"name": "sim", "transport": "replay", "path": capture, "protocol": "csv",
-                                  "speed": 1.0, "loop": True}])
-    daemon = h.Daemon(paths, h.write_config(tmp, config), os.path.join(tmp, "imucald.log"),
-                      config["socket"]["path"])
+    config = h.base_config(tmp, h.replay_devices(capture))
+    daemon = h.start_daemon(paths, tmp, config)
     client = daemon.connect()
     h.wait_for(lambda: client.call("status")["worker"]["ticks"] > 200)
     os.kill(daemon.pid, signal.SIGSTOP)
