@@ -121,7 +121,8 @@ DeviceConfig read_device(const nlohmann::json& object, const std::string& contex
   d.name = reader.get_string("name", "");
   if (!valid_device_name(d.name))
     reader.fail("name", "required: 1..64 of A-Z a-z 0-9 _ - . (not starting with .)");
-  const std::string transport = reader.get_choice("transport", "", {"serial", "hidraw", "socketcan", "replay"});
+  const std::string transport = reader.get_choice(
+      "transport", "", std::vector<std::string>(transport::kTransportNames.begin(), transport::kTransportNames.end()));
   const std::optional<Transport> kind = transport::transport_from_string(transport);
   if (!kind) reader.fail("transport", "required");
   d.transport = *kind;
