@@ -58,9 +58,10 @@ class SampleCsvSource final : public Source {
 
   bool fill(std::vector<Pending>& out) override {
     if (ended_) return false;
-    ImuSample sample;
     for (std::size_t i = 0; i < kRowsPerFill; ++i) {
-      const io::SampleCsvReader::Row row = reader_.try_next(sample);
+      Pending& pending = out.emplace_back();  // parsed in place: no copy of the sample
+      const io::SampleCsvReader::Row row = reader_.try_next(pending.sample);
+      if (row != io::SampleCsvReader::Row::kSample) out.pop_back();
       if (row == io::SampleCsvReader::Row::kEnd) {
         ended_ = true;
         break;
@@ -72,7 +73,7 @@ class SampleCsvSource final : public Source {
         continue;
       }
       ++counters_.samples;
-      out.push_back({sample, sample.time_ns});
+      pending.pace_ns = pending.sample.time_ns;
     }
     counters_.bytes += reader_.offset_bytes() - last_offset_;
     last_offset_ = reader_.offset_bytes();
@@ -309,7 +310,9 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
   std::string foreign;     // what the file is, if a kind imucal does not read
   int forced_score = 100;  // how well a protocol named by the caller fits the file's start
   {
-    const io::MappedFile probe(path, options.access);
+    // Only the start decides, so only the start is read.
+    const io::MappedFile probe(path, io::FileAccess::copy,
+                               std::max(CaptureReader::kDetectBytes, kForcedProbeBytes));
     const auto head = probe.bytes().first(std::min(probe.size(), CaptureReader::kDetectBytes));
     format = detect_capture_format(head);
     if (format.kind == CaptureKind::kUnknown) unrecognised = io::unrecognised_capture_message(path, head);

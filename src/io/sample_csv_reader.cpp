@@ -9,9 +9,11 @@ namespace imucal::io {
 
 SampleCsvReader::SampleCsvReader(const std::string& path, FileAccess access)
     : path_(path), file_(path, access) {
-  data_ = file_.text().data();
-  size_ = file_.size();
-  if (file_.text().substr(0, kUtf8Bom.size()) == kUtf8Bom) offset_ = kUtf8Bom.size();
+  data_ = file_.data();
+  ready_ = file_.ready(kUtf8Bom.size());
+  if (std::string_view(data_, ready_).substr(0, kUtf8Bom.size()) == kUtf8Bom) {
+    offset_ = kUtf8Bom.size();
+  }
   std::string_view header;
   if (!next_line(header)) {
     throw InputError(path + ": empty file, expected a header line");
@@ -26,11 +28,23 @@ void SampleCsvReader::rewind() {
   line_number_ = first_row_line_;
 }
 
+bool SampleCsvReader::wait_beyond(std::size_t offset) {
+  if (offset < ready_) return true;
+  if (file_.complete()) return false;
+  ready_ = file_.ready(offset + 1);
+  return offset < ready_;
+}
+
 bool SampleCsvReader::next_line(std::string_view& line) {
-  while (offset_ < size_) {
+  while (wait_beyond(offset_)) {
     const char* const start = data_ + offset_;
-    const std::size_t left = size_ - offset_;
+    const std::size_t left = ready_ - offset_;
     const void* newline = std::memchr(start, '\n', left);
+    if (newline == nullptr && !file_.complete()) {
+      // the line goes on beyond what is read so far
+      ready_ = file_.ready(ready_ + 1);
+      continue;
+    }
     const std::size_t length =
         newline != nullptr ? static_cast<std::size_t>(static_cast<const char*>(newline) - start)
                            : left;
@@ -67,8 +81,9 @@ SampleCsvReader::Row SampleCsvReader::try_next(ImuSample& out) {
 }
 
 double SampleCsvReader::progress() const {
-  if (size_ == 0) return 1.0;
-  return static_cast<double>(offset_) / static_cast<double>(size_);
+  const std::size_t size = file_.expected_size();
+  if (size == 0) return 1.0;
+  return static_cast<double>(offset_) / static_cast<double>(size);
 }
 
 }  // namespace imucal::io

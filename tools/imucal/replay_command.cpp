@@ -332,7 +332,7 @@ int run_replay(int argc, char** argv) {
       const bool done = reader_done.load(std::memory_order_acquire);
       const std::size_t n = ring.drain(consume);
       if (done && n == 0) break;
-      if (n == 0) std::this_thread::yield();
+      if (n == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
       if (progress_bar) {
         const int percent =
             static_cast<int>(progress.load(std::memory_order_relaxed) * 100.0);

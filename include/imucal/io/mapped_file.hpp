@@ -1,9 +1,11 @@
-// A whole file's bytes in memory, read once: mapped read-only when the file is a regular file
-// (so that replaying a capture costs little more than parsing it), else (pipes, character
-// devices, file systems without mmap) read in one go into an owned buffer. With
-// FileAccess::copy a regular file is read into the buffer too: a process that must outlive the
+// A whole file's bytes in memory, read once. A regular file is mapped read-only, so that
+// replaying a capture costs little more than parsing it. Pipes and character devices are read
+// into an ordinary buffer.
+//
+// With FileAccess::copy a regular file is read, never mapped: a process that must outlive the
 // file being truncated or replaced under it (the daemon's replay device) cannot take a
-// mapping's SIGBUS then.
+// mapping's SIGBUS then. The copy goes to huge-page memory (docs/reading_captures.md). A head
+// limit reads only the file's first bytes, for a look at what kind of file it is.
 //
 // Not thread-safe to construct or move; the bytes may be read from any thread. Errors throw
 // InputError naming the path: "PATH: cannot open: REASON", "PATH: cannot read: REASON".
@@ -11,17 +13,24 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
 
 namespace imucal::io {
 
+class HugePageBuffer;
+
 enum class FileAccess { map, copy };
 
 class MappedFile {
  public:
-  explicit MappedFile(const std::string& path, FileAccess access = FileAccess::map);
+  static constexpr std::size_t kWholeFile = std::numeric_limits<std::size_t>::max();
+
+  explicit MappedFile(const std::string& path, FileAccess access = FileAccess::map,
+                      std::size_t head_limit_bytes = kWholeFile);
   ~MappedFile();
 
   MappedFile(const MappedFile&) = delete;
@@ -36,11 +45,14 @@ class MappedFile {
   const std::string& path() const noexcept { return path_; }
 
  private:
+  void read_stream(int fd, std::size_t limit_bytes);
+
   std::string path_;
-  const std::uint8_t* data_ = nullptr;  // mapped_ or owned_
+  const std::uint8_t* data_ = nullptr;  // mapped_, copy_ or owned_
   std::size_t size_ = 0;
-  void* mapped_ = nullptr;              // mmap() region, or nullptr when owned_ holds the data
-  std::string owned_;
+  void* mapped_ = nullptr;              // the file's mapping, or nullptr
+  std::unique_ptr<HugePageBuffer> copy_;  // a regular file read into memory
+  std::string owned_;                   // what a pipe or character device gave
 };
 
 }  // namespace imucal::io

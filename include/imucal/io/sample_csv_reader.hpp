@@ -1,8 +1,8 @@
 // Reads a sample CSV file (docs/contracts.md §2) row by row into ImuSample.
 //
-// The whole file is mapped into memory (MappedFile: or, for pipes and other unmappable files,
-// read in one go), so that replaying a capture costs little more than parsing it: no iostreams, no
-// allocation per row. Blank lines, a UTF-8 BOM and a trailing '\r' on every line are skipped.
+// The file is read into memory by a background thread while the rows already read are parsed
+// (ReadAheadFile), so that replaying a capture costs little more than parsing it: no iostreams,
+// no allocation per row. Blank lines, a UTF-8 BOM and a trailing '\r' on every line are skipped.
 //
 // Not thread-safe: one reader belongs to one thread. Errors are InputError with the path and,
 // for rows, the 1-based line number: "PATH:LINE: what is wrong".
@@ -15,7 +15,7 @@
 
 #include "imucal/core/imu_sample.hpp"
 #include "imucal/io/csv_column_map.hpp"
-#include "imucal/io/mapped_file.hpp"
+#include "imucal/io/read_ahead_file.hpp"
 
 namespace imucal::io {
 
@@ -48,7 +48,7 @@ class SampleCsvReader {
   // Fraction of the file's bytes consumed so far, 0..1 (1 for an exhausted or empty file).
   double progress() const;
   // Size of the file in bytes.
-  std::size_t size_bytes() const { return size_; }
+  std::size_t size_bytes() const { return file_.expected_size(); }
   // Bytes consumed so far (header and rows).
   std::size_t offset_bytes() const { return offset_; }
 
@@ -64,11 +64,13 @@ class SampleCsvReader {
  private:
   // Next non-blank line without its line terminator; false at end of data.
   bool next_line(std::string_view& line);
+  // Waits for the loader to have read beyond `offset`; false at the end of the file.
+  bool wait_beyond(std::size_t offset);
 
   std::string path_;
-  MappedFile file_;
+  ReadAheadFile file_;
   const char* data_ = nullptr;  // file contents
-  std::size_t size_ = 0;
+  std::size_t ready_ = 0;       // bytes of data_ read so far
   std::size_t offset_ = 0;      // start of the first unread line
   std::size_t first_row_offset_ = 0;
   std::size_t first_row_line_ = 0;
