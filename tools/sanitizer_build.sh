@@ -19,5 +19,6 @@ sanitizer_build() {
   esac
   CC=clang CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_UNITY_BUILD=ON \
-    -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 -DIMUCAL_BUILD_BENCH=OFF "${flags[@]}" "${@:2}" >/dev/null
+    -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 -DIMUCAL_BUILD_BENCH=OFF -DIMUCAL_WERROR=ON "${flags[@]}" "${@:2}" \
+    >/dev/null
 }

@@ -15,4 +15,4 @@ foreach(name bad_requests bad_configs load_clients save_failures stopped_daemon 
 endforeach()
 # It measures the worker's deadlines and the daemon's memory: nothing else may run beside it.
 set_tests_properties(reliability.load_clients PROPERTIES RUN_SERIAL TRUE)
-include(${CMAKE_CURRENT_LIST_DIR}/garbage.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/garbage.cmake)

@@ -1,1 +1,1 @@
-include(${CMAKE_CURRENT_LIST_DIR}/scenario.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/scenario.cmake)

@@ -9,7 +9,7 @@ add_executable(imucalctl
   ${CMAKE_CURRENT_LIST_DIR}/web_command.cpp
   ${PROJECT_SOURCE_DIR}/tools/imucal/cli_args.cpp)
 target_include_directories(imucalctl PRIVATE ${PROJECT_SOURCE_DIR}/tools/imucal)
-target_link_libraries(imucalctl PRIVATE imucal::daemon)
+target_link_libraries(imucalctl PRIVATE imucal::core)
 # imucalctl web serves the built view (web/): installed, else this build tree's
 target_compile_definitions(imucalctl PRIVATE
   IMUCAL_WEB_ROOT="${CMAKE_INSTALL_FULL_DATADIR}/imucald/web"
