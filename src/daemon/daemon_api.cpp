@@ -95,7 +95,13 @@ nlohmann::json DaemonApi::call(std::string_view method, const nlohmann::json& pa
     return {{"name", "imucald"}, {"version", std::string(program_version())}, {"api", kApiVersion}};
   if (method == "status") return status();
   if (method == "devices") return devices_.devices_json();
-  if (method == "calibration") return nlohmann::json::parse(*call_text(method, params));
+  if (method == "calibration") {
+    const std::string name = device_param(params, false);
+    if (!name.empty()) return filter::to_json(devices_.calibration(name));
+    nlohmann::json all = nlohmann::json::array();
+    for (const auto& n : devices_.names()) all.push_back(filter::to_json(devices_.calibration(n)));
+    return all;
+  }
   if (method == "reset") {
     const std::string name = device_param(params, true);
     devices_.reset(name);

@@ -224,6 +224,16 @@ nlohmann::json state_file_json(const std::filesystem::path& path, const DeviceMa
 }
 }  // namespace
 
+DeviceManager::Summary DeviceManager::summary() const {
+  Summary summary;
+  summary.devices = devices_.size();
+  for (const auto& d : devices_) {
+    if (d->reader->state() == transport::ReaderState::connected) ++summary.connected;
+    if (d->latest.calibration.converged) ++summary.converged;
+  }
+  return summary;
+}
+
 nlohmann::json DeviceManager::status_json() const {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& d : devices_) {

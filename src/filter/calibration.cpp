@@ -122,6 +122,54 @@ class CalibrationText {
   bool first_ = true;
 };
 
+// The same members as an nlohmann::json object, for documents that embed the calibration (the
+// state file) or hand it on as a value (DaemonApi::call): built directly, not parsed back from
+// the text.
+class CalibrationObject {
+ public:
+  template <typename Value>
+  void field(std::string_view name, const Value& value) {
+    (*current_)[std::string(name)] = json_of(value);
+  }
+  template <typename WriteMembers>
+  void object(std::string_view name, const WriteMembers& write_members) {
+    nlohmann::json* const outer = current_;
+    nlohmann::json& inner = (*outer)[std::string(name)] = nlohmann::json::object();
+    current_ = &inner;
+    write_members();
+    current_ = outer;
+  }
+  nlohmann::json finish() && { return std::move(root_); }
+
+ private:
+  static nlohmann::json json_of(double value) { return finite_or_zero(value); }
+  static nlohmann::json json_of(bool flag) { return flag; }
+  static nlohmann::json json_of(std::uint64_t count) { return count; }
+  static nlohmann::json json_of(std::string_view text) { return std::string(text); }
+  static nlohmann::json json_of(const Eigen::Vector3d& v) {
+    return {finite_or_zero(v[0]), finite_or_zero(v[1]), finite_or_zero(v[2])};
+  }
+  static nlohmann::json json_of(const std::array<double, 3>& v) {
+    return {finite_or_zero(v[0]), finite_or_zero(v[1]), finite_or_zero(v[2])};
+  }
+  static nlohmann::json json_of(const std::array<bool, 3>& flags) {
+    return {flags[0], flags[1], flags[2]};
+  }
+  static nlohmann::json json_of(const Eigen::Matrix3d& m) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (int r = 0; r < 3; ++r) rows.push_back(json_of(Eigen::Vector3d(m.row(r).transpose())));
+    return rows;
+  }
+  static nlohmann::json json_of(const std::vector<Need>& needs) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const Need& need : needs) list.push_back({{"code", need.code}, {"text", need.text}});
+    return list;
+  }
+
+  nlohmann::json root_ = nlohmann::json::object();
+  nlohmann::json* current_ = &root_;
+};
+
 // The readers name a key inside a nested object by its path: "accel.bias_mps2".
 [[noreturn]] void malformed(const std::string& where, const char* key, const char* what) {
   throw InputError("calibration: key '" + where + key + "' " + what);
@@ -195,7 +243,8 @@ Model model_from(const nlohmann::json& object, const char* key, const char* fall
   return *model;
 }
 
-void write_accel(CalibrationText& t, const AccelCalibration& a, AccelModel model) {
+template <typename Writer>
+void write_accel(Writer& t, const AccelCalibration& a, AccelModel model) {
   t.field("bias_mps2", a.bias_mps2);
   t.field("bias_sigma_mps2", a.bias_sigma_mps2);
   t.field("matrix", a.matrix);
@@ -205,7 +254,8 @@ void write_accel(CalibrationText& t, const AccelCalibration& a, AccelModel model
   t.field("scale_sigma", a.scale_sigma);
 }
 
-void write_mag(CalibrationText& t, const MagCalibration& m, MagModel model) {
+template <typename Writer>
+void write_mag(Writer& t, const MagCalibration& m, MagModel model) {
   t.field("field_uT", m.field_uT);
   t.field("hard_iron_sigma_uT", m.hard_iron_sigma_uT);
   t.field("hard_iron_uT", m.hard_iron_uT);
@@ -214,7 +264,8 @@ void write_mag(CalibrationText& t, const MagCalibration& m, MagModel model) {
   if (model == MagModel::soft_iron) t.field("soft_iron_sigma", m.soft_iron_sigma);
 }
 
-void write_coverage(CalibrationText& t, const Coverage& c) {
+template <typename Writer>
+void write_coverage(Writer& t, const Coverage& c) {
   t.field("field_disturbed", c.field_disturbed);
   if (c.field_estimated) t.field("field_sphere", c.field_sphere);
   t.field("rotation_rad", c.rotation_rad);
@@ -228,14 +279,16 @@ constexpr std::array<ParameterKind, kParameterKinds> kKindsByName{
     ParameterKind::gyro_misalignment,  ParameterKind::gyro_offset,  ParameterKind::gyro_scale,
     ParameterKind::hard_iron,          ParameterKind::soft_iron};
 
-void write_progress(CalibrationText& t, const Progress& p) {
+template <typename Writer>
+void write_progress(Writer& t, const Progress& p) {
   for (ParameterKind kind : kKindsByName) {
     const auto k = static_cast<std::size_t>(kind);
     if (p.estimated[k]) t.field(to_string(kind), p.value[k]);
   }
 }
 
-void write_thermal(CalibrationText& t, const ThermalCalibration& thermal) {
+template <typename Writer>
+void write_thermal(Writer& t, const ThermalCalibration& thermal) {
   t.field("observable", thermal.observable);
   t.field("offset_slope_radps_per_degC", thermal.offset_slope_radps_per_degC);
   t.field("offset_slope_sigma_radps_per_degC", thermal.offset_slope_sigma_radps_per_degC);
@@ -369,8 +422,10 @@ Eigen::Vector3d MagCalibration::correct(const Eigen::Vector3d& measured_uT) cons
   return soft_iron.inverse() * (measured_uT - hard_iron_uT);
 }
 
-std::string to_json_text(const Calibration& c) {
-  CalibrationText t;  // keys in sorted order
+namespace {
+
+template <typename Writer>
+void write_calibration(Writer& t, const Calibration& c) {  // keys in sorted order
   if (c.accel_model != AccelModel::none) t.object("accel", [&] { write_accel(t, c.accel, c.accel_model); });
   t.field("accel_model", to_string(c.accel_model));
   t.field("bias_radps", c.bias_radps);
@@ -395,10 +450,21 @@ std::string to_json_text(const Calibration& c) {
   if (c.has_thermal) t.object("thermal", [&] { write_thermal(t, c.thermal); });
   t.field("time_s", c.time_s);
   t.field("updates", c.updates);
+}
+
+}  // namespace
+
+std::string to_json_text(const Calibration& c) {
+  CalibrationText t;
+  write_calibration(t, c);
   return std::move(t).finish();
 }
 
-nlohmann::json to_json(const Calibration& c) { return nlohmann::json::parse(to_json_text(c)); }
+nlohmann::json to_json(const Calibration& c) {
+  CalibrationObject o;
+  write_calibration(o, c);
+  return std::move(o).finish();
+}
 
 Calibration calibration_from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw InputError("calibration: not a JSON object");

@@ -222,14 +222,9 @@ class Daemon::Impl {
 
   std::string status_line() const {
     const auto stats = worker_.stats();
-    std::size_t connected = 0, converged = 0;
-    const auto devices = devices_.status_json();
-    for (const auto& d : devices) {
-      if (d["state"] == "connected") ++connected;
-      if (d["converged"] == true) ++converged;
-    }
-    return std::to_string(connected) + "/" + std::to_string(devices.size()) + " devices connected, " +
-           std::to_string(converged) + " converged, worker " +
+    const auto devices = devices_.summary();
+    return std::to_string(devices.connected) + "/" + std::to_string(devices.devices) +
+           " devices connected, " + std::to_string(devices.converged) + " converged, worker " +
            std::to_string(static_cast<int>(stats.rate_hz + 0.5)) + " Hz, " +
            std::to_string(stats.overruns) + " overruns";
   }

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <random>
 
@@ -323,5 +325,30 @@ TEST(calibration_json, a_malformed_thermal_member_names_the_key) {
     FAIL();
   } catch (const imucal::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("thermal.temperature_degC"), std::string::npos) << e.what();
+  }
+}
+
+TEST(calibration_json, the_object_and_the_text_hold_the_same_members_and_values) {
+  // GIVEN calibrations with every optional member, or none of them, and values that are not finite
+  for (int variant = 0; variant < 8; ++variant) {
+    Calibration c = with_every_sensor();
+    c.accel_model = variant & 1 ? AccelModel::full : AccelModel::none;
+    c.mag_model = variant & 2 ? MagModel::soft_iron : MagModel::none;
+    c.has_thermal = (variant & 4) != 0;
+    c.thermal.temperature_degC = 31.25;
+    c.needs = {{"rotate_z", "turn it about z"}, {"rest", "hold it still"}};
+    c.eta_s = variant % 3 == 0 ? std::optional<double>(12.5) : std::nullopt;
+    c.device = "imu\"1";
+    c.bias_sigma_radps[1] = std::numeric_limits<double>::quiet_NaN();
+    c.time_s = std::numeric_limits<double>::infinity();
+
+    // WHEN built as an object and written as text
+    const nlohmann::json object = to_json(c);
+    const nlohmann::json from_text = nlohmann::json::parse(to_json_text(c));
+
+    // THEN both hold the same members with the same values, non-finite numbers as 0
+    EXPECT_EQ(object, from_text) << object.dump() << "\n" << from_text.dump();
+    EXPECT_EQ(object["time_s"].get<double>(), 0.0);
+    EXPECT_EQ(object.contains("thermal"), c.has_thermal);
   }
 }

@@ -384,7 +384,7 @@ int run_replay(int argc, char** argv) {
       return 1;
     }
     if (args.json) {
-      std::printf("%s\n", filter::to_json(calibration).dump().c_str());
+      std::printf("%s\n", filter::to_json_text(calibration).c_str());
     } else {
       print_table(calibration, truth ? &*truth : nullptr);
     }

@@ -64,6 +64,12 @@ class DeviceManager {
   std::vector<std::string> save(std::optional<std::string_view> name, SaveWhen when = SaveWhen::coalesced);
 
   nlohmann::json status_json() const;   // the "devices" array of `status`
+  struct Summary {  // what the service manager's one-line STATUS= counts
+    std::size_t devices = 0;
+    std::size_t connected = 0;
+    std::size_t converged = 0;
+  };
+  Summary summary() const;
   nlohmann::json devices_json() const;  // the result of `devices`
 
   struct SaveRecord {  // the device's state file: its last save and its last failure
