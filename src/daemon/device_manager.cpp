@@ -40,13 +40,16 @@ std::unique_ptr<DeviceManager::Device> DeviceManager::make_device(const DeviceCo
   return device;
 }
 
-void DeviceManager::start() {
+void DeviceManager::build() {
   std::error_code ec;
   std::filesystem::create_directories(config_.state_dir, ec);
   if (ec) spdlog::warn("state_dir {}: {}; state files cannot be written", config_.state_dir, ec.message());
   if (const std::size_t n = remove_interrupted_saves(config_.state_dir))
     spdlog::info("state_dir {}: removed {} file(s) of interrupted saves", config_.state_dir, n);
   for (const auto& config : config_.devices) devices_.push_back(make_device(config));
+}
+
+void DeviceManager::start() {
   for (auto& d : devices_) {
     worker_.add(d->channel);
     d->reader->start();

@@ -46,16 +46,18 @@ class Daemon::Impl {
         save_timer_(io_),
         status_timer_(io_) {}
 
+  // The set-up steps of daemon.hpp, in order; shut_down() takes them down in reverse.
   int run() {
-    state_lock_.emplace(config_.state_dir);  // before anything another daemon could disturb
-    set_up_server();
-    watchdog_.emplace(notifier_);
+    state_lock_.emplace(config_.state_dir);  // 1: before anything another daemon could disturb
+    devices_.build();                        // 2: a device that cannot be made fails here
+    set_up_server();                         // 3: clients can connect from here on
+    watchdog_.emplace(notifier_);            // 4
     worker_.set_tick_observer([this](bool met) { watchdog_->tick(met); });
     follow_watchers();
     worker_.follow_wake_grid();
-    worker_.start();
-    devices_.start();
-    wait_for_signal();
+    worker_.start();                         // 5
+    devices_.start();                        // 6
+    wait_for_signal();                       // 7
     schedule_poll();
     schedule_save();
     schedule_status_line();
@@ -131,14 +133,13 @@ class Daemon::Impl {
   }
 
   void shut_down() {
-    notifier_.stopping("shutting down, saving state");
+    notifier_.stopping("shutting down, saving state");  // 7: no more signals and timers
     signals_.cancel();
     poll_timer_.cancel();
     save_timer_.cancel();
     status_timer_.cancel();
-    if (server_) server_->close();
-    devices_.stop_readers();
-    worker_.stop();
+    devices_.stop_readers();  // 6
+    worker_.stop();           // 5, then the last snapshots and the state files
     devices_.poll({});
     try {
       const auto files = devices_.save(std::nullopt, daemon::DeviceManager::SaveWhen::now);
@@ -147,6 +148,7 @@ class Daemon::Impl {
       spdlog::error("state not saved: {}", e.what());
       exit_code_ = 1;
     }
+    if (server_) server_->close();  // 3; the devices (2) and the lock (1) go with the daemon
     io_.stop();
   }
 

@@ -1,11 +1,13 @@
 // imucald's lifecycle: modules set up in a fixed order and taken down in exactly the reverse
 // order (as chrony does). run() returns the process exit code.
 //
-//   set up:    service notifier, io context and signals, worker, devices (state files loaded),
-//              API server (socket-activated or its own socket), worker thread, readers,
-//              timers; then READY=1.
-//   take down: STOPPING=1, server closed, readers stopped, worker stopped, final snapshots,
-//              state files written.
+//   set up:    1 the state_dir lock; 2 the devices built (state files loaded, readers made, a
+//              bad device fails here, before any socket is bound); 3 the API server
+//              (socket-activated or its own socket); 4 the watchdog; 5 the worker thread;
+//              6 the readers started; 7 signals and timers, then READY=1.
+//   take down: 7 STOPPING=1, signals and timers cancelled; 6 readers stopped; 5 worker
+//              stopped, final snapshots, state files written; 3 server closed (its socket
+//              unlinked); 2 and 1 with the daemon object.
 // SIGTERM/SIGINT take it down and exit 0; SIGHUP re-reads the configuration file and applies
 // its device list.
 #pragma once

@@ -11,7 +11,9 @@
 #include "daemon.hpp"
 #include "imucal/daemon/daemon_config.hpp"
 #include "imucal/daemon/program_version.hpp"
+#include "imucal/core/cli_args.hpp"
 #include "imucal/core/error.hpp"
+#include "imucal/core/run_main.hpp"
 
 namespace {
 
@@ -25,11 +27,8 @@ constexpr const char* kUsage =
 
 constexpr const char* kDefaultConfig = "/etc/imucald/imucald.json";
 
-struct Arguments {
-  std::string config = kDefaultConfig;
-  std::string check_config;
-  std::string log_level;
-};
+constexpr imucal::cli::OptionSpec kOptions[] = {
+    {"--config"}, {"--check-config"}, {"--log-level"}, {"--version", false}, {"--help", false, "-h"}};
 
 // Logs go to stderr; under journald (JOURNAL_STREAM set) without our own timestamps.
 void set_up_logging() {
@@ -41,66 +40,52 @@ void set_up_logging() {
   spdlog::set_default_logger(logger);
 }
 
-int usage_error(const std::string& message) {
-  std::fprintf(stderr, "imucald: %s\n%s", message.c_str(), kUsage);
-  return 2;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  Arguments args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
-      return argv[++i];
-    };
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (arg == "--version") {
-      std::printf("imucald %s\n", std::string(imucal::daemon::program_version()).c_str());
-      return 0;
-    } else if (arg == "--config" || arg == "--check-config" || arg == "--log-level") {
-      const char* v = value(arg.c_str());
-      if (v == nullptr) return usage_error(arg + ": needs a value");
-      (arg == "--config" ? args.config : arg == "--check-config" ? args.check_config : args.log_level) = v;
-    } else {
-      return usage_error("unknown argument '" + arg + "'");
-    }
-  }
-  if (!args.log_level.empty() &&
-      spdlog::level::from_str(args.log_level) == spdlog::level::off && args.log_level != "off")
-    return usage_error("--log-level: unknown level '" + args.log_level + "'");
+  std::string config_path = kDefaultConfig;
+  std::string check_config;
+  std::string log_level;
+  constexpr int kGoOn = -1;  // the command line asks for more than --help or --version
+  const int parsed = imucal::run_main({"imucald", kUsage, nullptr}, [&] {
+    return imucal::parse_command_line([&] {
+      const imucal::cli::ParsedArgs args(argc, argv, kOptions);
+      if (args.has("--help")) {
+        std::fputs(kUsage, stdout);
+        return 0;
+      }
+      if (args.has("--version")) {
+        std::printf("imucald %s\n", std::string(imucal::daemon::program_version()).c_str());
+        return 0;
+      }
+      if (!args.positionals().empty())
+        throw imucal::ConfigError("unknown argument '" + std::string(args.positionals()[0]) + "'");
+      config_path = std::string(args.value("--config").value_or(kDefaultConfig));
+      check_config = std::string(args.value("--check-config").value_or(""));
+      log_level = std::string(args.value("--log-level").value_or(""));
+      if (!log_level.empty() && spdlog::level::from_str(log_level) == spdlog::level::off &&
+          log_level != "off")
+        throw imucal::ConfigError("--log-level: unknown level '" + log_level + "'");
+      return kGoOn;
+    });
+  });
+  if (parsed != kGoOn) return parsed;
 
-  if (!args.check_config.empty()) {
-    try {
-      const auto config = imucal::daemon::load_daemon_config(args.check_config);
+  if (!check_config.empty()) {
+    return imucal::run_main({"imucald", {}, nullptr}, [&] {
+      const auto config = imucal::daemon::load_daemon_config(check_config);
       std::printf("%s\n", imucal::daemon::to_json(config).dump(2).c_str());
       return 0;
-    } catch (const imucal::ConfigError& e) {
-      std::fprintf(stderr, "imucald: %s\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "imucald: %s: %s\n", args.check_config.c_str(), e.what());
-      return 1;
-    }
+    });
   }
 
   set_up_logging();
-  try {
-    auto config = imucal::daemon::load_daemon_config(args.config);
-    if (!args.log_level.empty()) config.log_level = args.log_level;
+  const auto log_critical = [](std::string_view message) { spdlog::critical("{}", message); };
+  return imucal::run_main({"imucald", {}, log_critical}, [&] {
+    auto config = imucal::daemon::load_daemon_config(config_path);
+    if (!log_level.empty()) config.log_level = log_level;
     spdlog::set_level(spdlog::level::from_str(config.log_level));
-    imucal::imucald::Daemon daemon(args.config, std::move(config));
+    imucal::imucald::Daemon daemon(config_path, std::move(config));
     return daemon.run();
-  } catch (const imucal::ConfigError& e) {
-    spdlog::critical("{}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::critical("{}", e.what());
-    return 1;
-  }
+  });
 }

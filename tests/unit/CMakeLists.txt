@@ -1,4 +1,5 @@
 # Unit tests, one fragment per concern so that each area lists its own test programs.
+include(${CMAKE_CURRENT_LIST_DIR}/core.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/math.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/io.cmake)
 include(${CMAKE_CURRENT_LIST_DIR}/sim.cmake)

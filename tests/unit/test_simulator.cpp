@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "../../tools/imucal/cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
 #include "../../tools/imucal/command.hpp"
 #include "support/temp_dir.hpp"
 #include "imucal/core/error.hpp"

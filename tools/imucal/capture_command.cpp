@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
+#include "imucal/core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/capture/capture_writer.hpp"
@@ -74,57 +75,65 @@ std::string utc_now() {
   return buf;
 }
 
+// The device's descriptor, closed however the capture ends.
+struct DeviceFd {
+  int fd = -1;
+  ~DeviceFd() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
 }  // namespace
 
 int run_capture(int argc, char** argv) {
-  std::string device, output;
-  capture::CaptureHeader header;
-  std::optional<double> duration_s;
-  try {
-    const ParsedArgs parsed(argc, argv, kCaptureOptions);
-    if (parsed.has("--help")) {
+  return run_main({"imucal capture", kCaptureUsage, nullptr}, [&] {
+    std::string device, output;
+    capture::CaptureHeader header;
+    std::optional<double> duration_s;
+    const bool help = parse_command_line([&] {
+      const ParsedArgs parsed(argc, argv, kCaptureOptions);
+      if (parsed.has("--help")) return true;
+      if (parsed.positionals().size() != 1) throw ConfigError("capture: expected one DEVICE");
+      device = std::string(parsed.positionals()[0]);
+      output = std::string(parsed.value("--output").value_or(""));
+      if (output.empty()) throw ConfigError("--output: required");
+      header.protocol = std::string(parsed.value("--protocol").value_or(""));
+      if (protocol::find_protocol(header.protocol) == nullptr) {
+        throw ConfigError("--protocol: expected a protocol name (mavlink, witmotion, csv, hid, ...), "
+                          "got '" + header.protocol + "'");
+      }
+      if (const auto text = parsed.value("--options")) {
+        header.options = nlohmann::json::parse(*text, nullptr, false);
+        if (header.options.is_discarded() || !header.options.is_object())
+          throw ConfigError("--options: expected a JSON object");
+      }
+      if (const auto layout = parsed.value("--layout")) header.options["layout"] = std::string(*layout);
+      // The options must make a decoder now, not when the capture is replayed.
+      protocol::make_decoder(header.protocol, header.options);
+      header.transport = std::string(parsed.value("--transport").value_or(
+          device.find("hidraw") != std::string::npos ? "hidraw" : "serial"));
+      if (header.transport != "serial" && header.transport != "hidraw")
+        throw ConfigError("--transport: expected serial or hidraw");
+      const bool datagram =
+          protocol::find_protocol(header.protocol)->framing == protocol::Framing::kDatagram;
+      if (datagram != header.datagrams())
+        throw ConfigError("--protocol: '" + header.protocol + "' does not fit transport " +
+                          header.transport);
+      if (const auto baud = parsed.get_uint("--baud")) {
+        if (!termios_speed(*baud)) throw ConfigError("--baud: not a standard rate");
+        header.serial.baud = static_cast<std::uint32_t>(*baud);
+      }
+      duration_s = parsed.get_double("--duration-s");
+      if (duration_s && !(*duration_s > 0.0)) throw ConfigError("--duration-s: must be positive");
+      return false;
+    });
+    if (help) {
       std::fputs(kCaptureUsage, stdout);
       return 0;
     }
-    if (parsed.positionals().size() != 1) throw ConfigError("capture: expected one DEVICE");
-    device = std::string(parsed.positionals()[0]);
-    output = std::string(parsed.value("--output").value_or(""));
-    if (output.empty()) throw ConfigError("--output: required");
-    header.protocol = std::string(parsed.value("--protocol").value_or(""));
-    if (protocol::find_protocol(header.protocol) == nullptr) {
-      throw ConfigError("--protocol: expected a protocol name (mavlink, witmotion, csv, hid, ...), "
-                        "got '" + header.protocol + "'");
-    }
-    if (const auto text = parsed.value("--options")) {
-      header.options = nlohmann::json::parse(*text, nullptr, false);
-      if (header.options.is_discarded() || !header.options.is_object())
-        throw ConfigError("--options: expected a JSON object");
-    }
-    if (const auto layout = parsed.value("--layout")) header.options["layout"] = std::string(*layout);
-    // The options must make a decoder now, not when the capture is replayed.
-    protocol::make_decoder(header.protocol, header.options);
-    header.transport = std::string(parsed.value("--transport").value_or(
-        device.find("hidraw") != std::string::npos ? "hidraw" : "serial"));
-    if (header.transport != "serial" && header.transport != "hidraw")
-      throw ConfigError("--transport: expected serial or hidraw");
-    const bool datagram =
-        protocol::find_protocol(header.protocol)->framing == protocol::Framing::kDatagram;
-    if (datagram != header.datagrams())
-      throw ConfigError("--protocol: '" + header.protocol + "' does not fit transport " +
-                        header.transport);
-    if (const auto baud = parsed.get_uint("--baud")) {
-      if (!termios_speed(*baud)) throw ConfigError("--baud: not a standard rate");
-      header.serial.baud = static_cast<std::uint32_t>(*baud);
-    }
-    duration_s = parsed.get_double("--duration-s");
-    if (duration_s && !(*duration_s > 0.0)) throw ConfigError("--duration-s: must be positive");
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal capture: %s\n%s", e.what(), kCaptureUsage);
-    return 2;
-  }
 
-  int fd = -1;
-  try {
+    DeviceFd device_fd;  // closed however the capture ends
+    int& fd = device_fd.fd;
     StopSignals signals;
     fd = ::open(device.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) throw InputError(device + ": cannot open: " + std::strerror(errno));
@@ -174,15 +183,7 @@ int run_capture(int argc, char** argv) {
     std::fprintf(stderr, "imucal capture: %s: %s, %llu records\n", output.c_str(), why,
                  static_cast<unsigned long long>(writer.records()));
     return 0;
-  } catch (const ConfigError& e) {
-    if (fd >= 0) ::close(fd);
-    std::fprintf(stderr, "imucal capture: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    if (fd >= 0) ::close(fd);
-    std::fprintf(stderr, "imucal capture: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace imucal::cli

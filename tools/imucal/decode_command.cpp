@@ -6,7 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
+#include "imucal/core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/capture/capture_format.hpp"
@@ -56,36 +57,35 @@ int list_sources(capture::CapturePlayer& player) {
 }  // namespace
 
 int run_decode(int argc, char** argv) {
-  std::string input, output;
-  bool list = false;
-  capture::CapturePlayerOptions options;
-  options.speed = 0.0;
-  try {
-    const ParsedArgs parsed(argc, argv, kDecodeOptions);
-    if (parsed.has("--help")) {
+  return run_main({"imucal decode", kDecodeUsage, nullptr}, [&] {
+    std::string input, output;
+    bool list = false;
+    capture::CapturePlayerOptions options;
+    options.speed = 0.0;
+    const bool help = parse_command_line([&] {
+      const ParsedArgs parsed(argc, argv, kDecodeOptions);
+      if (parsed.has("--help")) return true;
+      if (parsed.positionals().size() != 1) throw ConfigError("decode: expected one CAPTURE");
+      input = std::string(parsed.positionals()[0]);
+      output = std::string(parsed.value("--output").value_or("-"));
+      list = parsed.has("--list");
+      if (list && parsed.value("--output")) throw ConfigError("--list: writes no samples (no -o)");
+      options.protocol = std::string(parsed.value("--protocol").value_or("auto"));
+      if (const auto text = parsed.value("--options")) {
+        options.decoder_options = nlohmann::json::parse(*text, nullptr, false);
+        if (options.decoder_options.is_discarded() || !options.decoder_options.is_object())
+          throw ConfigError("--options: expected a JSON object");
+      }
+      if (const auto layout = parsed.value("--layout")) {
+        if (options.decoder_options.is_null()) options.decoder_options = nlohmann::json::object();
+        options.decoder_options["layout"] = std::string(*layout);
+      }
+      return false;
+    });
+    if (help) {
       std::fputs(kDecodeUsage, stdout);
       return 0;
     }
-    if (parsed.positionals().size() != 1) throw ConfigError("decode: expected one CAPTURE");
-    input = std::string(parsed.positionals()[0]);
-    output = std::string(parsed.value("--output").value_or("-"));
-    list = parsed.has("--list");
-    if (list && parsed.value("--output")) throw ConfigError("--list: writes no samples (no -o)");
-    options.protocol = std::string(parsed.value("--protocol").value_or("auto"));
-    if (const auto text = parsed.value("--options")) {
-      options.decoder_options = nlohmann::json::parse(*text, nullptr, false);
-      if (options.decoder_options.is_discarded() || !options.decoder_options.is_object())
-        throw ConfigError("--options: expected a JSON object");
-    }
-    if (const auto layout = parsed.value("--layout")) {
-      if (options.decoder_options.is_null()) options.decoder_options = nlohmann::json::object();
-      options.decoder_options["layout"] = std::string(*layout);
-    }
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal decode: %s\n%s", e.what(), kDecodeUsage);
-    return 2;
-  }
-  try {
     capture::CapturePlayer player(input, options);
     if (list) return list_sources(player);
     const protocol::ProtocolDescriptor* descriptor = protocol::find_protocol(player.protocol());
@@ -107,17 +107,7 @@ int run_decode(int argc, char** argv) {
     if (const nlohmann::json sources = player.sources(); !sources.empty()) report["sources"] = sources;
     std::fprintf(stderr, "%s\n", report.dump().c_str());
     return 0;
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal decode: %s\n", e.what());
-    return 2;
-  } catch (const capture::UnrecognisedCaptureError& e) {
-    // The user must name the protocol.
-    std::fprintf(stderr, "imucal decode: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "imucal decode: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace imucal::cli

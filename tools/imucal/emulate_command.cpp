@@ -17,7 +17,8 @@
 #include <optional>
 #include <string>
 
-#include "cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
+#include "imucal/core/run_main.hpp"
 #include "command.hpp"
 #include "stop_signals.hpp"
 #include "imucal/core/error.hpp"
@@ -141,33 +142,32 @@ class Link {
 }  // namespace
 
 int run_emulate(int argc, char** argv) {
-  std::string input, link;
-  double speed = 1.0;
-  bool loop = false;
-  std::optional<std::uint64_t> baud;
-  try {
-    const ParsedArgs parsed(argc, argv, kEmulateOptions);
-    if (parsed.has("--help")) {
+  return run_main({"imucal emulate", kEmulateUsage, nullptr}, [&] {
+    std::string input, link;
+    double speed = 1.0;
+    bool loop = false;
+    std::optional<std::uint64_t> baud;
+    const bool help = parse_command_line([&] {
+      const ParsedArgs parsed(argc, argv, kEmulateOptions);
+      if (parsed.has("--help")) return true;
+      if (parsed.positionals().size() != 1) throw ConfigError("emulate: expected one CAPTURE");
+      input = std::string(parsed.positionals()[0]);
+      link = std::string(parsed.value("--pty").value_or(""));
+      if (link.empty()) throw ConfigError("--pty: required (the path of the link to create)");
+      if (const auto s = parsed.get_double("--speed")) {
+        if (!(*s > 0.0)) throw ConfigError("--speed: must be positive");
+        speed = *s;
+      }
+      loop = parsed.has("--loop");
+      baud = parsed.get_uint("--baud");
+      if (baud && (*baud == 0 || *baud > 100'000'000)) throw ConfigError("--baud: out of range");
+      return false;
+    });
+    if (help) {
       std::fputs(kEmulateUsage, stdout);
       return 0;
     }
-    if (parsed.positionals().size() != 1) throw ConfigError("emulate: expected one CAPTURE");
-    input = std::string(parsed.positionals()[0]);
-    link = std::string(parsed.value("--pty").value_or(""));
-    if (link.empty()) throw ConfigError("--pty: required (the path of the link to create)");
-    if (const auto s = parsed.get_double("--speed")) {
-      if (!(*s > 0.0)) throw ConfigError("--speed: must be positive");
-      speed = *s;
-    }
-    loop = parsed.has("--loop");
-    baud = parsed.get_uint("--baud");
-    if (baud && (*baud == 0 || *baud > 100'000'000)) throw ConfigError("--baud: out of range");
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal emulate: %s\n%s", e.what(), kEmulateUsage);
-    return 2;
-  }
 
-  try {
     capture::CaptureReader probe(input);
     const capture::CaptureKind kind = probe.kind();
     if (kind == capture::CaptureKind::kRecords && probe.header()->datagrams()) {
@@ -233,16 +233,7 @@ int run_emulate(int argc, char** argv) {
                  link.c_str(), static_cast<unsigned long long>(written),
                  static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(loops));
     return 0;
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal emulate: %s\n", e.what());
-    return 2;
-  } catch (const capture::UnrecognisedCaptureError& e) {
-    std::fprintf(stderr, "imucal emulate: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "imucal emulate: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace imucal::cli

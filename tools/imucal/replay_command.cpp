@@ -11,7 +11,8 @@
 #include <string>
 #include <thread>
 
-#include "cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
+#include "imucal/core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/filter/filter_config.hpp"
@@ -276,15 +277,8 @@ void print_table(const filter::Calibration& c, const sim::SimTruth* truth) {
 }  // namespace
 
 int run_replay(int argc, char** argv) {
-  ReplayArgs args;
-  try {
-    args = parse_args(argc, argv);
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal replay: %s\n%s", e.what(), kReplayUsage);
-    return 2;
-  }
-
-  try {
+  return run_main({"imucal replay", kReplayUsage, nullptr}, [&] {
+    const ReplayArgs args = parse_command_line([&] { return parse_args(argc, argv); });
     std::optional<sim::SimTruth> truth;
     if (!args.truth_path.empty()) truth = sim::read_truth_json(args.truth_path);
     capture::CapturePlayerOptions player_options;
@@ -389,20 +383,7 @@ int run_replay(int argc, char** argv) {
       print_table(calibration, truth ? &*truth : nullptr);
     }
     return 0;
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal replay: %s\n", e.what());
-    return 2;
-  } catch (const capture::UnrecognisedCaptureError& e) {
-    // The user must name the protocol.
-    std::fprintf(stderr, "imucal replay: %s\n", e.what());
-    return 2;
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "imucal replay: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "imucal replay: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace imucal::cli

@@ -6,7 +6,8 @@
 #include <string>
 #include <string_view>
 
-#include "cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
+#include "imucal/core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/core/imu_sample.hpp"
@@ -210,7 +211,8 @@ int run_sim(int argc, char** argv) {
       return 0;
     }
   }
-  try {
+  // A bad option is named without the (long) usage, which --help prints.
+  return run_main({"imucal sim", {}, nullptr}, [&] {
     const ParsedArgs args(argc, argv, kSimOptions);
     const sim::SimConfig config = config_from(args);
     std::optional<WireCaptureOptions> wire;
@@ -225,13 +227,7 @@ int run_sim(int argc, char** argv) {
     }
     return simulate(config, std::string(args.value("--output").value_or("-")),
                     args.value("--truth"), wire);
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucal sim: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "imucal sim: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace imucal::cli

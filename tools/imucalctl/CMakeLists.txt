@@ -1,4 +1,4 @@
-# imucalctl: the socket client (docs/contracts.md §1). Shares the option parser of the imucal tool.
+# imucalctl: the socket client (docs/contracts.md §1). Shares the option parser of the imucal tool (core/cli_args.hpp).
 add_executable(imucalctl
   ${CMAKE_CURRENT_LIST_DIR}/main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/guidance_view.cpp
@@ -6,8 +6,7 @@ add_executable(imucalctl
   ${CMAKE_CURRENT_LIST_DIR}/text_table.cpp
   ${CMAKE_CURRENT_LIST_DIR}/views.cpp
   ${CMAKE_CURRENT_LIST_DIR}/watch_command.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/web_command.cpp
-  ${PROJECT_SOURCE_DIR}/tools/imucal/cli_args.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/web_command.cpp)
 target_include_directories(imucalctl PRIVATE ${PROJECT_SOURCE_DIR}/tools/imucal)
 target_link_libraries(imucalctl PRIVATE imucal::core)
 # imucalctl web serves the built view (web/): installed, else this build tree's

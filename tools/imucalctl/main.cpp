@@ -5,7 +5,8 @@
 #include <string_view>
 #include <vector>
 
-#include "cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
+#include "imucal/core/run_main.hpp"
 #include "imucal/core/error.hpp"
 #include "rpc_client.hpp"
 #include "views.hpp"
@@ -134,25 +135,19 @@ int run(const imucal::cli::ParsedArgs& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    const imucal::cli::ParsedArgs args(argc, argv, kOptions);
-    if (args.has("--help")) {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (args.has("--version")) {
-      std::printf("imucalctl %s\n", IMUCAL_VERSION);
-      return 0;
-    }
-    return run(args);
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "imucalctl: %s\nRun 'imucalctl --help' for the commands.\n", e.what());
-    return 2;
-  } catch (const ClientError& e) {
-    std::fprintf(stderr, "imucalctl: %s\n", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "imucalctl: %s\n", e.what());
-    return 1;
-  }
+  // Every ConfigError here is the command line's: it is followed by the hint to --help.
+  return imucal::run_main({"imucalctl", "Run 'imucalctl --help' for the commands.\n", nullptr}, [&] {
+    return imucal::parse_command_line([&] {
+      const imucal::cli::ParsedArgs args(argc, argv, kOptions);
+      if (args.has("--help")) {
+        std::fputs(kUsage, stdout);
+        return 0;
+      }
+      if (args.has("--version")) {
+        std::printf("imucalctl %s\n", IMUCAL_VERSION);
+        return 0;
+      }
+      return run(args);
+    });
+  });
 }

@@ -11,9 +11,9 @@
 namespace imucal::capture {
 
 // A file whose content matches no capture kind: the user has to name the protocol.
-class UnrecognisedCaptureError : public InputError {
+class UnrecognisedCaptureError : public AmbiguousInputError {
  public:
-  using InputError::InputError;
+  using AmbiguousInputError::AmbiguousInputError;
 };
 
 enum class CaptureKind : std::uint8_t {

@@ -33,6 +33,10 @@ class DeviceManager {
   DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config);
   ~DeviceManager();
 
+  // Prepares state_dir and builds every configured device: its state file loaded, its reader
+  // made but not started. Throws ConfigError naming the device ("devices.NAME: ...").
+  void build();
+  // The built devices join the worker and their readers start.
   void start();
   // The device list of `config` replaces the current one; unchanged devices keep running
   // undisturbed, removed ones are saved and stopped, added ones start (with their state).

@@ -1,4 +1,4 @@
-#include "cli_args.hpp"
+#include "imucal/core/cli_args.hpp"
 
 #include <charconv>
 #include <cmath>

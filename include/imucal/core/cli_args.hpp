@@ -1,4 +1,4 @@
-// A small command-line parser shared by the imucal subcommands. Accepts "--name value",
+// A small command-line parser shared by imucal, imucalctl and imucald. Accepts "--name value",
 // "--name=value", flags without a value, one-letter aliases ("-o FILE") and positionals; "-" on
 // its own is a positional (stdout/stdin) and "--" ends the options. Every failure throws
 // imucal::ConfigError whose message names the option, which the subcommand turns into exit 2.
