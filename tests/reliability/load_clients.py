@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""200 watching clients, half of which never read, against the real imucald (issue 5, load).
+"""200 watching clients, half of which never read, against the real imucald.
 
 GIVEN imucald at rate_hz 200 with one looping replay device at speed 1 (a 200 Hz capture),
 a 3 s stall timeout, and room for 256 clients

@@ -1,4 +1,4 @@
-// Garbage (issue 5, reliability): for every protocol of the protocol table, about 10 MB of
+// Garbage: for every protocol of the protocol table, about 10 MB of
 // random bytes (stream protocols) or random records (datagram protocols) with thousands of
 // frames from our own encoders interleaved at random positions, fed in random chunks of 1..4096
 // bytes (streams) or one record per call (datagrams). Every valid frame must come out, in order,
