@@ -1,11 +1,31 @@
+# imucal::calibration — the calibration object (docs/contracts.md §3) and the names of the
+# filter's options: what a client needs to read the daemon's results, and nothing else.
+add_library(imucal_calibration STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/filter/calibration.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/filter/filter_options.cpp)
+add_library(imucal::calibration ALIAS imucal_calibration)
+target_include_directories(imucal_calibration PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(imucal_calibration PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+imucal_apply_build_settings(imucal_calibration)
+
+# imucal::client — the client library that ships (include/imucal/client.hpp): imucalctl's and
+# the users' programs' way to the socket.
+add_library(imucal_client STATIC ${CMAKE_CURRENT_LIST_DIR}/client/client.cpp)
+add_library(imucal::client ALIAS imucal_client)
+target_link_libraries(imucal_client PUBLIC imucal::calibration)
+imucal_apply_build_settings(imucal_client)
+add_subdirectory(client)
+
 # imucal::core — the library every program and test links.
 add_library(imucal_core STATIC)
 add_library(imucal::core ALIAS imucal_core)
 target_include_directories(imucal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(imucal_core PUBLIC Eigen3::Eigen Boost::headers spdlog::spdlog
-  nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(imucal_core PUBLIC imucal::calibration Eigen3::Eigen Boost::headers
+  spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(imucal_core SYSTEM PRIVATE ${FAST_FLOAT_INCLUDE_DIR})
 target_compile_definitions(imucal_core PUBLIC IMUCAL_VERSION="${PROJECT_VERSION}")
 imucal_apply_build_settings(imucal_core)

@@ -16,18 +16,20 @@ LAYERS = [
     ["math", "io"],                       # rotations and statistics; files, CSV and atomic writes
     ["reference", "protocol", "sim"],     # gravity and field references; wire decoders; the simulator
     ["filter", "capture"],                # the calibrators; recorded captures and their player
-    ["pipeline"],                         # resampling and the device pipeline
+    ["pipeline", "client"],               # resampling and the device pipeline; the client library
     ["transport"],                        # device readers: serial, hidraw, SocketCAN, replay
     ["api", "service"],                   # the JSON-RPC server; the service manager
     ["daemon"],                           # devices, worker, state files, configuration
     ["imucald"],                          # the daemon's program
 ]
 LAYER_OF = {concern: level for level, names in enumerate(LAYERS) for concern in names}
-INCLUDE = re.compile(r'^\s*#\s*include\s+"imucal/([a-z_]+)/', re.MULTILINE)
+INCLUDE = re.compile(r'^\s*#\s*include\s+"imucal/([a-z_]+)(?:/|\.hpp")', re.MULTILINE)
 
 
 def concern_of(path: pathlib.Path, root: pathlib.Path):
     parts = path.relative_to(root).parts
+    if parts == ("include", "imucal", "client.hpp"):  # the client library's one header
+        return "client"
     if parts[:2] == ("include", "imucal") and len(parts) > 3:
         return parts[2]
     if parts[0] == "src" and len(parts) > 2:

@@ -1,9 +1,7 @@
 target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/accel_pose_fit.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/filter_options.cpp
   ${CMAKE_CURRENT_LIST_DIR}/filter_config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/filter_counters.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/calibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/guidance.cpp
   ${CMAKE_CURRENT_LIST_DIR}/paper_dual_kalman.cpp
   ${CMAKE_CURRENT_LIST_DIR}/reference_error_fits.cpp

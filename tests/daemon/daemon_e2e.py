@@ -21,6 +21,9 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+import imucal_client  # noqa: E402  (the client library the package installs)
+
 BUILD = sys.argv[1]
 IMUCALD = os.path.join(BUILD, "src", "imucald", "imucald")
 IMUCAL = os.path.join(BUILD, "tools", "imucal", "imucal")
@@ -35,45 +38,9 @@ def check(condition, what):
         print("FAIL:", what, flush=True)
 
 
-class Client:
-    def __init__(self, path):
-        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self.sock.settimeout(BOUND_S)
-        self.sock.connect(path)
-        self.buffer = b""
-        self.next_id = 1
-
-    def send_raw(self, data):
-        self.sock.sendall(data)
-
-    def read_message(self):
-        while b"\n" not in self.buffer:
-            chunk = self.sock.recv(65536)
-            if not chunk:
-                raise ConnectionError("closed by the daemon")
-            self.buffer += chunk
-        line, self.buffer = self.buffer.split(b"\n", 1)
-        return json.loads(line)
-
-    def read_reply(self):
-        while True:
-            message = self.read_message()
-            if "id" in message:
-                return message
-
-    def call(self, method, params=None):
-        request = {"jsonrpc": "2.0", "id": self.next_id, "method": method}
-        self.next_id += 1
-        if params is not None:
-            request["params"] = params
-        self.send_raw((json.dumps(request) + "\n").encode())
-        reply = self.read_reply()
-        if "error" in reply:
-            raise RuntimeError("%s: %s" % (method, reply["error"]))
-        return reply["result"]
-
-    def close(self):
-        self.sock.close()
+def Client(path):
+    """The shipped Python client (python/imucal_client.py), waiting at most BOUND_S."""
+    return imucal_client.Client(path, BOUND_S)
 
 
 def wait_for(predicate, what):
@@ -214,15 +181,12 @@ def main():
 
     # watch streams notifications from the looping device
     watcher = Client(sock_path)
-    result = watcher.call("watch", {"device": "live", "rate_hz": 20, "streams": ["calibration", "sample"]})
-    check(result == {"watching": True}, "watch result: %s" % result)
     seen = set()
-    deadline = time.monotonic() + BOUND_S
-    while len(seen) < 2 and time.monotonic() < deadline:
-        message = watcher.read_message()
-        if "method" in message:
-            seen.add(message["method"])
-            check(message["params"].get("device") == "live", "notification for the watched device")
+    for message in watcher.watch("live", rate_hz=20, streams=["calibration", "sample"]):
+        seen.add(message["method"])
+        check(message["params"].get("device") == "live", "notification for the watched device")
+        if len(seen) == 2:
+            break
     check(seen == {"calibration", "sample"}, "both streams notified: %s" % seen)
     watcher.call("unwatch")
     watcher.close()

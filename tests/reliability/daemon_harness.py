@@ -5,7 +5,6 @@ Standard library only (plain python3). Every wait is bounded by a generous liven
 """
 import json
 import os
-import select
 import shutil
 import signal
 import socket
@@ -13,6 +12,9 @@ import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+import imucal_client  # noqa: E402  (the client library the package installs)
 
 # Liveness bound only: nothing asserts how fast anything happens.
 LIVENESS_S = 20.0
@@ -132,103 +134,11 @@ def open_fds(pid):
     return len(os.listdir("/proc/%d/fd" % pid))
 
 
-class Client:
-    """A JSON-RPC client over the daemon's Unix socket: one JSON object per LF-terminated line."""
+class Client(imucal_client.Client):
+    """The shipped Python client (python/imucal_client.py), waiting at most LIVENESS_S."""
 
     def __init__(self, path, timeout_s=LIVENESS_S):
-        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self.sock.settimeout(timeout_s)
-        self.sock.connect(path)
-        self.buffer = b""
-        self.next_id = 1
-        self.notifications = 0
-        self.last_notification = None  # time.monotonic() of the newest one
-
-    def fileno(self):
-        return self.sock.fileno()
-
-    def send_raw(self, data):
-        self.sock.sendall(data)
-
-    def _split_line(self):
-        if b"\n" not in self.buffer:
-            return None
-        line, self.buffer = self.buffer.split(b"\n", 1)
-        return line
-
-    def read_line(self):
-        """The next line (bytes, without LF); raises ConnectionError at end of stream."""
-        while True:
-            line = self._split_line()
-            if line is not None:
-                return line
-            chunk = self.sock.recv(65536)
-            if not chunk:
-                raise ConnectionError("closed by the daemon")
-            self.buffer += chunk
-
-    def read_message(self):
-        message = json.loads(self.read_line())
-        if isinstance(message, dict) and "method" in message and "id" not in message:
-            self.notifications += 1
-            self.last_notification = time.monotonic()
-        return message
-
-    def read_reply(self):
-        """The next message that is not a notification (a reply object or a batch array)."""
-        while True:
-            message = self.read_message()
-            if isinstance(message, list) or "id" in message:
-                return message
-
-    def request(self, method, params=None, request_id=None):
-        if request_id is None:
-            request_id = self.next_id
-            self.next_id += 1
-        request = {"jsonrpc": "2.0", "id": request_id, "method": method}
-        if params is not None:
-            request["params"] = params
-        self.send_raw((json.dumps(request) + "\n").encode())
-        return self.read_reply()
-
-    def call(self, method, params=None):
-        reply = self.request(method, params)
-        if "error" in reply:
-            raise RuntimeError("%s: %s" % (method, reply["error"]))
-        return reply["result"]
-
-    def drain(self):
-        """Reads whatever has arrived without blocking; returns False once the peer closed."""
-        while True:
-            ready, _, _ = select.select([self.sock], [], [], 0)
-            if not ready:
-                break
-            try:
-                chunk = self.sock.recv(1 << 20)
-            except (BlockingIOError, InterruptedError):
-                break
-            except OSError:
-                return False
-            if not chunk:
-                return False
-            self.buffer += chunk
-        while True:
-            line = self._split_line()
-            if line is None:
-                return True
-            try:
-                message = json.loads(line)
-            except ValueError:
-                continue
-            if isinstance(message, dict) and "method" in message and "id" not in message:
-                self.notifications += 1
-                self.last_notification = time.monotonic()
-
-    def close(self):
-        try:
-            self.sock.close()
-        except OSError:
-            pass
+        super().__init__(path, timeout_s)
 
 
 def wait_for(predicate, timeout_s=LIVENESS_S, interval_s=0.05):

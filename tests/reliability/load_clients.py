@@ -19,7 +19,6 @@ usage: load_clients.py BUILD_DIR
 import json
 import os
 import select
-import socket
 import sys
 import time
 
@@ -41,23 +40,21 @@ DEV = "sim"
 
 
 class Watcher:
-    """A raw watching client; a reader counts LF-terminated notification lines as they come."""
+    """A watching client of the shipped Python client library. A reader counts the lines that
+    come without parsing them (so that 100 readers stay cheap for this one script); the
+    others never read after the watch reply."""
 
     def __init__(self, path, reading):
-        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self.sock.settimeout(h.LIVENESS_S)
-        self.sock.connect(path)
+        self.client = h.Client(path)
+        self.sock = self.client.sock
         self.reading = reading
         self.lines = 0
         self.last_line = None
         self.closed = False
-        self.partial = b""
 
     def send_watch(self):
-        request = {"jsonrpc": "2.0", "id": 1, "method": "watch",
-                   "params": {"device": DEV, "rate_hz": WATCH_RATE_HZ,
-                              "streams": ["calibration", "sample"]}}
-        self.sock.sendall((json.dumps(request) + "\n").encode())
+        self.client.call("watch", {"device": DEV, "rate_hz": WATCH_RATE_HZ,
+                                   "streams": ["calibration", "sample"]})
         if self.reading:
             self.sock.setblocking(False)
 
@@ -91,7 +88,7 @@ class Watcher:
             return True
 
     def close(self):
-        self.sock.close()
+        self.client.close()
 
 
 def main():

@@ -26,7 +26,8 @@ add_test(NAME service.installed_units
     ${PROJECT_BINARY_DIR} ${IMUCAL_SYSTEMD_UNITDIR} ${IMUCAL_SYSUSERSDIR} ${IMUCAL_UDEVRULESDIR})
 add_test(NAME service.deb_package
   COMMAND sh ${CMAKE_CURRENT_LIST_DIR}/check_deb_package.sh ${CMAKE_CPACK_COMMAND}
-    ${PROJECT_BINARY_DIR} ${IMUCAL_SYSTEMD_UNITDIR} ${IMUCAL_SYSUSERSDIR} ${IMUCAL_UDEVRULESDIR})
+    ${PROJECT_BINARY_DIR} ${IMUCAL_SYSTEMD_UNITDIR} ${IMUCAL_SYSUSERSDIR} ${IMUCAL_UDEVRULESDIR}
+    ${PROJECT_SOURCE_DIR})
 set_tests_properties(service.installed_units service.deb_package PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS package)
 
@@ -40,6 +41,7 @@ endif()
 # The daemon itself under a stand-in service manager (socket activation, notify, watchdog).
 if(TARGET imucald)
   imucal_add_test(test_daemon_service ${CMAKE_CURRENT_LIST_DIR}/test_daemon_service.cpp)
+  target_link_libraries(test_daemon_service PRIVATE imucal::client)
   target_compile_definitions(test_daemon_service PRIVATE
     IMUCAL_DAEMON="$<TARGET_FILE:imucald>"
     IMUCAL_SOCKET_ACTIVATE="${IMUCAL_SOCKET_ACTIVATE}")

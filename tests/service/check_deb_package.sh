@@ -5,11 +5,14 @@
 #  - its contents, extracted into a scratch root: every file where the units expect it;
 #  - `dpkg --root --unpack` into a scratch dpkg database (as root, or under fakeroot);
 #  - the maintainer scripts, run against stubs of the tools they call, do the steps Debian
-#    policy asks for (account, enable, mask on remove, purge), all inside the scratch root.
-# Usage: check_deb_package.sh CPACK BUILD_DIR UNITDIR SYSUSERSDIR UDEVRULESDIR
+#    policy asks for (account, enable, mask on remove, purge), all inside the scratch root;
+#  - the client library: the README's examples (examples/), the C++ one built against the
+#    package alone (its headers, static libraries and pkg-config file), the Python one with the
+#    package's module, each ask a daemon of this build for a calibration.
+# Usage: check_deb_package.sh CPACK BUILD_DIR UNITDIR SYSUSERSDIR UDEVRULESDIR SOURCE_DIR
 # Exit 77 (skipped) when dpkg-deb is not installed.
 set -eu
-cpack=$1 build=$2 unitdir=$3 sysusersdir=$4 udevrulesdir=$5
+cpack=$1 build=$2 unitdir=$3 sysusersdir=$4 udevrulesdir=$5 source=$6
 
 command -v dpkg-deb >/dev/null 2>&1 || { echo "dpkg-deb not installed"; exit 77; }
 
@@ -67,6 +70,43 @@ if command -v readelf >/dev/null 2>&1; then
   ! readelf -S "$root/usr/bin/imucald" | grep -q '\.debug_info' || fail "imucald is not stripped"
 fi
 echo "contents: $(dpkg-deb --contents "$deb" | wc -l) entries, all in place"
+
+# The client library, used as another program would: nothing from the source tree but the
+# example itself.
+pc=$(find "$root" -name imucal-client.pc)
+[ -n "$pc" ] || fail "imucal-client.pc is not in the package"
+[ -n "$(find "$root" -path '*/cmake/imucal/imucalConfig.cmake')" ] || fail "no CMake package config"
+python_module=$(find "$root" -name imucal_client.py)
+[ -n "$python_module" ] || fail "the Python module is not in the package"
+flags=$(PKG_CONFIG_PATH=$(dirname "$pc") pkg-config --cflags --libs imucal-client) ||
+  fail "pkg-config imucal-client"
+case "$flags" in *"$root"*) ;; *) fail "pkg-config points outside the package: $flags" ;; esac
+# shellcheck disable=SC2086  # the flags are words
+c++ -std=c++20 "$source/examples/client_calibration.cpp" $flags -o "$work/client_example" ||
+  fail "the example client does not build against the package"
+daemon_dir="$work/daemon"
+mkdir "$daemon_dir"
+"$build/tools/imucal/imucal" sim static --duration-s 5 -o "$daemon_dir/rest.csv" 2>/dev/null
+printf '{"socket": {"path": "%s"}, "state_dir": "%s", "devices": [{"name": "imu0", "transport": "replay", "path": "%s", "loop": true}]}\n' \
+  "$daemon_dir/imucald.sock" "$daemon_dir/state" "$daemon_dir/rest.csv" >"$daemon_dir/imucald.json"
+"$build/src/imucald/imucald" --config "$daemon_dir/imucald.json" 2>"$daemon_dir/log" &
+daemon_pid=$!
+answered=""
+for _ in $(seq 200); do  # a bound on a failing start, not a timing
+  if "$work/client_example" "$daemon_dir/imucald.sock" imu0 >"$daemon_dir/out" 2>&1; then
+    answered=yes
+    break
+  fi
+  sleep 0.05
+done
+python_answer=$(PYTHONPATH=$(dirname "$python_module") \
+  python3 "$source/examples/client_watch.py" "$daemon_dir/imucald.sock" imu0 1 2>&1) || true
+kill "$daemon_pid"
+wait "$daemon_pid" || true
+[ -n "$answered" ] || fail "the example client got no calibration: $(cat "$daemon_dir/out" "$daemon_dir/log")"
+grep -q '^x: scale ' "$daemon_dir/out" || fail "the example client printed: $(cat "$daemon_dir/out")"
+case "$python_answer" in "now: ["*"scale ["*) ;; *) fail "the Python example printed: $python_answer" ;; esac
+echo "client library: the C++ example built against the package and the Python one read imu0"
 # Every shared library the programs load comes from a package the package depends on.
 if command -v readelf >/dev/null 2>&1 && command -v dpkg-shlibdeps >/dev/null 2>&1; then
   for program in "$root"/usr/bin/*; do

@@ -19,10 +19,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "imucal/client.hpp"
 #include "notify_listener.hpp"
 #include "support/temp_dir.hpp"
 
@@ -43,18 +45,17 @@ std::string resting_capture() {
   return csv;
 }
 
-int connect_with_retry(const std::string& path) {
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  std::strncpy(addr.sun_path, path.c_str(), sizeof(addr.sun_path) - 1);
+// A client of the daemon's socket, once something listens there (nullptr if nothing ever does).
+std::unique_ptr<imucal::client::Client> connect_with_retry(const std::string& path) {
   // The activator needs a moment to listen; this bounds a failing test, it times nothing.
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) == 0) return fd;
-    ::close(fd);
-    ::usleep(10'000);
+    try {
+      return std::make_unique<imucal::client::Client>(path);
+    } catch (const imucal::client::ClientError&) {
+      ::usleep(10'000);
+    }
   }
-  return -1;
+  return nullptr;
 }
 
 // The first notification starting with `prefix`, skipping others (STATUS=, WATCHDOG=1, …).
@@ -76,13 +77,6 @@ std::string joined(const std::vector<std::string>& messages) {
   return text;
 }
 
-std::string read_line(int fd) {
-  std::string line;
-  char c = 0;
-  while (line.size() < 65536 && ::read(fd, &c, 1) == 1 && c != '\n') line += c;
-  return line;
-}
-
 // The id of the thread of process `pid` whose name is `name` (0 when there is none).
 pid_t find_thread(pid_t pid, const std::string& name) {
   for (const auto& task :
@@ -96,14 +90,13 @@ pid_t find_thread(pid_t pid, const std::string& name) {
 }
 
 bool answers_version(const std::string& socket_path) {
-  const int fd = connect_with_retry(socket_path);
-  if (fd < 0) return false;
-  const std::string request = "{\"jsonrpc\":\"2.0\",\"id\":7,\"method\":\"version\"}\n";
-  const bool sent = ::write(fd, request.data(), request.size()) ==
-                    static_cast<ssize_t>(request.size());
-  const bool answered = sent && read_line(fd).find("\"name\":\"imucald\"") != std::string::npos;
-  ::close(fd);
-  return answered;
+  const auto client = connect_with_retry(socket_path);
+  if (!client) return false;
+  try {
+    return client->call("version").value("name", "") == "imucald";
+  } catch (const imucal::client::ClientError&) {
+    return false;
+  }
 }
 
 }  // namespace
@@ -135,19 +128,15 @@ TEST(daemon_service, socket_activated_daemon_notifies_feeds_the_watchdog_and_sto
   ASSERT_EQ(::posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
 
   // WHEN a client connects (the activator then execs the daemon in its own process)
-  const int client = connect_with_retry(socket_path);
-  ASSERT_GE(client, 0) << "the activator never listened";
+  auto client = connect_with_retry(socket_path);
+  ASSERT_NE(client, nullptr) << "the activator never listened";
   std::vector<std::string> seen;
   const auto ready = await_notification(manager, "READY=1", seen);
 
   // THEN it is ready with a status line, serves the passed socket, and pings the watchdog
   ASSERT_TRUE(ready.has_value()) << "no READY=1; got " << joined(seen);
   EXPECT_NE(ready->find("\nSTATUS="), std::string::npos) << *ready;
-  const std::string request = "{\"jsonrpc\":\"2.0\",\"id\":1,\"method\":\"version\"}\n";
-  ASSERT_EQ(::write(client, request.data(), request.size()),
-            static_cast<ssize_t>(request.size()));
-  const std::string reply = read_line(client);
-  EXPECT_NE(reply.find("\"name\":\"imucald\""), std::string::npos) << reply;
+  EXPECT_EQ(client->call("version").value("name", ""), "imucald");
   EXPECT_FALSE(std::filesystem::exists(dir.file("configured.sock")))
       << "the daemon bound its configured path although a socket was passed";
   // The first healthy tick pings at once, the next one half the interval (1 s) later.
@@ -161,7 +150,7 @@ TEST(daemon_service, socket_activated_daemon_notifies_feeds_the_watchdog_and_sto
   const auto stopping = await_notification(manager, "STOPPING=1", seen);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  ::close(client);
+  client.reset();
   // THEN it said so and exited cleanly
   EXPECT_TRUE(stopping.has_value()) << "no STOPPING=1; got " << joined(seen);
   ASSERT_TRUE(WIFEXITED(status)) << "status " << status;

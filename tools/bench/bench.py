@@ -36,6 +36,9 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+import imucal_client  # noqa: E402  (the client library the package installs)
+
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 PAGE = os.sysconf("SC_PAGE_SIZE")
 
@@ -102,55 +105,9 @@ def percentile(values, p):
     return ordered[k]
 
 
-class RpcClient:
-    def __init__(self, path, timeout=30.0):
-        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self.sock.settimeout(timeout)
-        self.sock.connect(path)
-        self.buffer = b""
-        self.next_id = 1
-        self.notifications = 0
-
-    def read_message(self):
-        while b"\n" not in self.buffer:
-            chunk = self.sock.recv(262144)
-            if not chunk:
-                raise ConnectionError("closed")
-            self.buffer += chunk
-        line, self.buffer = self.buffer.split(b"\n", 1)
-        return json.loads(line)
-
-    def call(self, method, params=None):
-        request = {"jsonrpc": "2.0", "id": self.next_id, "method": method}
-        self.next_id += 1
-        if params is not None:
-            request["params"] = params
-        self.sock.sendall((json.dumps(request) + "\n").encode())
-        while True:
-            message = self.read_message()
-            if "id" in message:
-                if "error" in message:
-                    raise RuntimeError(message["error"])
-                return message["result"]
-            self.notifications += 1
-
-    def drain(self):
-        """Reads whatever notifications are waiting, without blocking."""
-        self.sock.setblocking(False)
-        try:
-            while True:
-                chunk = self.sock.recv(262144)
-                if not chunk:
-                    break
-                self.notifications += chunk.count(b"\n")
-        except (BlockingIOError, InterruptedError):
-            pass
-        finally:
-            self.sock.setblocking(True)
-            self.sock.settimeout(30.0)
-
-    def close(self):
-        self.sock.close()
+def RpcClient(path, timeout=30.0):
+    """The shipped Python client (python/imucal_client.py); its drain() counts notifications."""
+    return imucal_client.Client(path, timeout)
 
 
 class Daemon:

@@ -8,7 +8,7 @@
 #include "imucal/core/cli_args.hpp"
 #include "imucal/core/run_main.hpp"
 #include "imucal/core/error.hpp"
-#include "rpc_client.hpp"
+#include "imucal/client.hpp"
 #include "views.hpp"
 #include "watch_command.hpp"
 #include "web_command.hpp"
@@ -16,8 +16,8 @@
 namespace {
 
 using imucal::ConfigError;
-using imucal::ctl::ClientError;
-using imucal::ctl::RpcClient;
+using imucal::client::ClientError;
+using imucal::client::Client;
 using Json = nlohmann::json;
 
 constexpr const char* kDefaultSocket = "/run/imucald/imucald.sock";
@@ -110,7 +110,7 @@ int run(const imucal::cli::ParsedArgs& args) {
       throw ConfigError("--rate: must be positive (Hz)");
     options.samples = args.has("--samples");
     options.json = json;
-    RpcClient client(socket_path(args));
+    Client client(socket_path(args));
     return imucal::ctl::run_watch(client, options);
   } else if (command == "web") {
     expect_arguments(positionals, 0, 1);
@@ -120,13 +120,13 @@ int run(const imucal::cli::ParsedArgs& args) {
     if (const auto root = args.value("--root")) options.root = std::string(*root);
     options.rate_hz = args.get_double("--rate");
     if (options.rate_hz && !(*options.rate_hz > 0.0)) throw ConfigError("--rate: must be positive (Hz)");
-    RpcClient client(socket_path(args));
+    Client client(socket_path(args));
     return imucal::ctl::run_web(client, options);
   } else {
     throw ConfigError("unknown command '" + command + "'");
   }
 
-  RpcClient client(socket_path(args));
+  Client client(socket_path(args));
   const Json result = client.call(method, params);
   print(json ? result.dump() + "\n" : render(result));
   return 0;

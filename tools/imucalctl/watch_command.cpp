@@ -141,7 +141,7 @@ class TerminalPainter {
 
 }  // namespace
 
-int run_watch(RpcClient& client, const WatchOptions& options) {
+int run_watch(client::Client& client, const WatchOptions& options) {
   Json params = Json::object();
   if (options.device) params["device"] = *options.device;
   if (options.rate_hz) params["rate_hz"] = *options.rate_hz;
@@ -190,7 +190,7 @@ int run_watch(RpcClient& client, const WatchOptions& options) {
       }
     } else if (status_id != 0 && message->contains("id") && (*message)["id"] == status_id) {
       status_id = 0;
-      const std::vector<Json> devices = watched_devices(result_of(*message), options.device);
+      const std::vector<Json> devices = watched_devices(client::result_of(*message), options.device);
       if (terminal) {
         view.on_status(devices);
         dirty = true;

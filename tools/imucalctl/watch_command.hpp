@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "rpc_client.hpp"
+#include "imucal/client.hpp"
 
 namespace imucal::ctl {
 
@@ -18,7 +18,7 @@ struct WatchOptions {
   bool json = false;  // each notification as one JSON line
 };
 
-// Exit code; throws ClientError when the daemon refuses or the connection is lost.
-int run_watch(RpcClient& client, const WatchOptions& options);
+// Exit code; throws client::ClientError when the daemon refuses or the connection is lost.
+int run_watch(client::Client& client, const WatchOptions& options);
 
 }  // namespace imucal::ctl

@@ -63,7 +63,7 @@ std::string find_root(const WebOptions& options) {
   }
   for (const char* candidate : {IMUCAL_WEB_ROOT, IMUCAL_WEB_BUILD_ROOT})
     if (file_exists(std::string(candidate) + "/index.html")) return candidate;
-  throw ClientError(std::string("the web view's files are not installed (looked in ") + IMUCAL_WEB_ROOT + " and " +
+  throw client::ClientError(std::string("the web view's files are not installed (looked in ") + IMUCAL_WEB_ROOT + " and " +
                     IMUCAL_WEB_BUILD_ROOT + "); build them with npm ci in web/ and a fresh CMake configure");
 }
 
@@ -89,7 +89,7 @@ class Listener {
  public:
   explicit Listener(const sockaddr_in& address) {
     fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) throw ClientError("socket: " + socket_error_text(errno));
+    if (fd_ < 0) throw client::ClientError("socket: " + socket_error_text(errno));
     const int yes = 1;
     ::setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0 || ::listen(fd_, 16) != 0) {
@@ -97,7 +97,7 @@ class Listener {
       ::close(fd_);
       char host[INET_ADDRSTRLEN] = "?";
       ::inet_ntop(AF_INET, &address.sin_addr, host, sizeof host);
-      throw ClientError(std::string("cannot listen on ") + host + ":" + std::to_string(ntohs(address.sin_port)) +
+      throw client::ClientError(std::string("cannot listen on ") + host + ":" + std::to_string(ntohs(address.sin_port)) +
                         ": " + socket_error_text(error));
     }
   }
@@ -256,7 +256,7 @@ class WebServer {
 
 }  // namespace
 
-int run_web(RpcClient& client, const WebOptions& options) {
+int run_web(client::Client& client, const WebOptions& options) {
   // a usage error (exit 2) before anything that depends on the installation
   const sockaddr_in address = parse_listen(options.listen);
   const std::string root = find_root(options);
@@ -280,7 +280,7 @@ int run_web(RpcClient& client, const WebOptions& options) {
     server.add_poll_entries(fds);
     const int ready = ::poll(fds.data(), fds.size(), 1000);
     if (ready < 0 && errno == EINTR) continue;
-    if (ready < 0) throw ClientError("poll: " + socket_error_text(errno));
+    if (ready < 0) throw client::ClientError("poll: " + socket_error_text(errno));
     if ((fds[0].revents & POLLIN) != 0) {
       stop.take_pending();
       return 0;

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "rpc_client.hpp"
+#include "imucal/client.hpp"
 
 namespace imucal::ctl {
 
@@ -20,7 +20,7 @@ struct WebOptions {
 };
 
 // Prints "imucalctl web: http://HOST:PORT/" once listening. Exit code; throws ConfigError for a
-// bad --listen and ClientError when the daemon refuses or the connection is lost.
-int run_web(RpcClient& client, const WebOptions& options);
+// bad --listen and client::ClientError when the daemon refuses or the connection is lost.
+int run_web(client::Client& client, const WebOptions& options);
 
 }  // namespace imucal::ctl

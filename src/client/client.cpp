@@ -1,4 +1,4 @@
-#include "rpc_client.hpp"
+#include "imucal/client.hpp"
 
 #include <errno.h>
 #include <grp.h>
@@ -13,7 +13,7 @@
 #include <filesystem>
 #include <system_error>
 
-namespace imucal::ctl {
+namespace imucal::client {
 namespace {
 
 // A daemon that accepts but does not answer is reported rather than waited for forever.
@@ -57,7 +57,7 @@ nlohmann::json result_of(const nlohmann::json& reply) {
   return reply["result"];
 }
 
-RpcClient::RpcClient(const std::string& socket_path) : path_(socket_path) {
+Client::Client(const std::string& socket_path) : path_(socket_path) {
   sockaddr_un address{};
   address.sun_family = AF_UNIX;
   if (socket_path.size() >= sizeof(address.sun_path))
@@ -73,11 +73,11 @@ RpcClient::RpcClient(const std::string& socket_path) : path_(socket_path) {
   }
 }
 
-RpcClient::~RpcClient() {
+Client::~Client() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-long RpcClient::send_request(const std::string& method, const nlohmann::json& params) {
+long Client::send_request(const std::string& method, const nlohmann::json& params) {
   const long id = next_id_++;
   nlohmann::json request{{"jsonrpc", "2.0"}, {"id", id}, {"method", method}};
   if (!params.is_null()) request["params"] = params;
@@ -92,7 +92,7 @@ long RpcClient::send_request(const std::string& method, const nlohmann::json& pa
   return id;
 }
 
-nlohmann::json RpcClient::call(const std::string& method, const nlohmann::json& params) {
+nlohmann::json Client::call(const std::string& method, const nlohmann::json& params) {
   const long id = send_request(method, params);
   const auto deadline = std::chrono::steady_clock::now() + kReplyTimeout;
   for (;;) {
@@ -108,7 +108,7 @@ nlohmann::json RpcClient::call(const std::string& method, const nlohmann::json& 
   }
 }
 
-std::optional<nlohmann::json> RpcClient::take_buffered_line() {
+std::optional<nlohmann::json> Client::take_buffered_line() {
   const auto lf = input_.find('\n');
   if (lf == std::string::npos) return std::nullopt;
   const std::string line = input_.substr(0, lf);
@@ -118,7 +118,7 @@ std::optional<nlohmann::json> RpcClient::take_buffered_line() {
   return message;
 }
 
-std::optional<nlohmann::json> RpcClient::next_message(int timeout_ms) {
+std::optional<nlohmann::json> Client::next_message(int timeout_ms) {
   if (!set_aside_.empty()) {
     nlohmann::json message = std::move(set_aside_.front());
     set_aside_.erase(set_aside_.begin());
@@ -140,4 +140,50 @@ std::optional<nlohmann::json> RpcClient::next_message(int timeout_ms) {
   }
 }
 
-}  // namespace imucal::ctl
+filter::Calibration Client::calibration(const std::string& device) {
+  const nlohmann::json object = call("calibration", {{"device", device}});
+  try {
+    return filter::calibration_from_json(object);
+  } catch (const std::exception& e) {
+    throw ClientError(std::string("malformed calibration from the daemon: ") + e.what());
+  }
+}
+
+nlohmann::json Client::watch(const std::string& device, double rate_hz,
+                             const std::vector<std::string>& streams) {
+  nlohmann::json params = nlohmann::json::object();
+  if (!device.empty()) params["device"] = device;
+  if (rate_hz > 0.0) params["rate_hz"] = rate_hz;
+  if (!streams.empty()) params["streams"] = streams;
+  return call("watch", params);
+}
+
+std::optional<Client::Notification> Client::next_notification(int timeout_ms) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  std::vector<nlohmann::json> replies;
+  std::optional<Notification> found;
+  for (;;) {
+    int left_ms = timeout_ms;
+    if (timeout_ms >= 0) {
+      left_ms = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                     deadline - std::chrono::steady_clock::now())
+                                     .count());
+      if (left_ms < 0) left_ms = 0;
+    }
+    std::optional<nlohmann::json> message = next_message(left_ms);
+    if (!message) break;
+    if (message->is_object() && message->contains("method") && (*message)["method"].is_string() &&
+        !message->contains("id")) {
+      found = Notification{(*message)["method"].get<std::string>(),
+                           message->value("params", nlohmann::json())};
+      break;
+    }
+    replies.push_back(std::move(*message));
+    if (left_ms == 0) break;
+  }
+  // replies read on the way are handed out by next_message() first, in order
+  set_aside_.insert(set_aside_.begin(), replies.begin(), replies.end());
+  return found;
+}
+
+}  // namespace imucal::client
