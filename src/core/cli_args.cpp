@@ -1,6 +1,7 @@
 #include "imucal/core/cli_args.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <string>
 #include <system_error>
@@ -144,6 +145,33 @@ std::array<double, 3> parse_vec3(std::string_view text, std::string_view option)
     fail(option, "expected three comma-separated numbers x,y,z, got " + quoted(text));
   }
   return {v[0], v[1], v[2]};
+}
+
+bool answered_help_or_version(const ParsedArgs& parsed, std::string_view usage,
+                              std::string_view version_line) {
+  if (parsed.has("--help")) {
+    std::fwrite(usage.data(), 1, usage.size(), stdout);
+    return true;
+  }
+  if (parsed.has("--version")) {
+    std::printf("%.*s\n", static_cast<int>(version_line.size()), version_line.data());
+    return true;
+  }
+  return false;
+}
+
+nlohmann::json decoder_options_from(const ParsedArgs& parsed) {
+  nlohmann::json options;
+  if (const auto text = parsed.value("--options")) {
+    options = nlohmann::json::parse(*text, nullptr, false);
+    if (options.is_discarded() || !options.is_object())
+      throw ConfigError("--options: expected a JSON object");
+  }
+  if (const auto layout = parsed.value("--layout")) {
+    if (options.is_null()) options = nlohmann::json::object();
+    options["layout"] = std::string(*layout);
+  }
+  return options;
 }
 
 }  // namespace imucal::cli

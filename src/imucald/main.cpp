@@ -50,14 +50,8 @@ int main(int argc, char** argv) {
   const int parsed = imucal::run_main({"imucald", kUsage, nullptr}, [&] {
     return imucal::parse_command_line([&] {
       const imucal::cli::ParsedArgs args(argc, argv, kOptions);
-      if (args.has("--help")) {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (args.has("--version")) {
-        std::printf("imucald %s\n", std::string(imucal::daemon::program_version()).c_str());
-        return 0;
-      }
+      const std::string version = "imucald " + std::string(imucal::daemon::program_version());
+      if (imucal::cli::answered_help_or_version(args, kUsage, version)) return 0;
       if (!args.positionals().empty())
         throw imucal::ConfigError("unknown argument '" + std::string(args.positionals()[0]) + "'");
       config_path = std::string(args.value("--config").value_or(kDefaultConfig));

@@ -19,8 +19,19 @@ MappedFile::MappedFile(const std::string& path, FileAccess access, std::size_t h
   std::size_t file_size = 0;
   bool regular = false;
   const FileDescriptor fd = open_for_reading(path, file_size, regular);
+  load(fd.get(), regular, file_size, access, head_limit_bytes);
+}
+
+MappedFile::MappedFile(const std::string& path, int open_fd, bool regular,
+                       std::size_t file_size_bytes, FileAccess access)
+    : path_(path) {
+  load(open_fd, regular, file_size_bytes, access, kWholeFile);
+}
+
+void MappedFile::load(int fd, bool regular, std::size_t file_size, FileAccess access,
+                      std::size_t head_limit_bytes) {
   if (!regular || file_size == 0) {
-    read_stream(fd.get(), head_limit_bytes);
+    read_stream(fd, head_limit_bytes);
     return;
   }
   const std::size_t wanted = std::min(file_size, head_limit_bytes);
@@ -28,7 +39,7 @@ MappedFile::MappedFile(const std::string& path, FileAccess access, std::size_t h
     // Read once from start to end: prefault an ordinary capture in one go, but let a huge one
     // stream in through readahead so that its first records come without delay.
     const int flags = MAP_PRIVATE | (file_size <= kPopulateLimitBytes ? MAP_POPULATE : 0);
-    void* region = ::mmap(nullptr, file_size, PROT_READ, flags, fd.get(), 0);
+    void* region = ::mmap(nullptr, file_size, PROT_READ, flags, fd, 0);
     if (region != MAP_FAILED) {
       ::madvise(region, file_size, MADV_SEQUENTIAL);
       mapped_ = region;
@@ -38,7 +49,7 @@ MappedFile::MappedFile(const std::string& path, FileAccess access, std::size_t h
     }
   }
   copy_ = std::make_unique<HugePageBuffer>(wanted, path_);
-  size_ = read_fully(fd.get(), copy_->data(), wanted, path_);
+  size_ = read_fully(fd, copy_->data(), wanted, path_);
   data_ = reinterpret_cast<const std::uint8_t*>(copy_->data());
 }
 

@@ -13,8 +13,7 @@ ReadAheadFile::ReadAheadFile(const std::string& path, FileAccess access) : path_
   auto fd = std::make_unique<FileDescriptor>(open_for_reading(path, file_size, regular));
   if (!regular || file_size == 0 ||
       (access == FileAccess::map && file_size > kBackgroundLimitBytes)) {
-    fd.reset();
-    whole_ = std::make_unique<MappedFile>(path, access);
+    whole_ = std::make_unique<MappedFile>(path, fd->get(), regular, file_size, access);
     data_ = whole_->text().data();
     expected_size_ = whole_->size();
     loaded_ = expected_size_;

@@ -102,12 +102,8 @@ int run_capture(int argc, char** argv) {
         throw ConfigError("--protocol: expected a protocol name (mavlink, witmotion, csv, hid, ...), "
                           "got '" + header.protocol + "'");
       }
-      if (const auto text = parsed.value("--options")) {
-        header.options = nlohmann::json::parse(*text, nullptr, false);
-        if (header.options.is_discarded() || !header.options.is_object())
-          throw ConfigError("--options: expected a JSON object");
-      }
-      if (const auto layout = parsed.value("--layout")) header.options["layout"] = std::string(*layout);
+      if (nlohmann::json given = decoder_options_from(parsed); !given.is_null())
+        header.options = std::move(given);
       // The options must make a decoder now, not when the capture is replayed.
       protocol::make_decoder(header.protocol, header.options);
       header.transport = std::string(parsed.value("--transport").value_or(

@@ -71,15 +71,7 @@ int run_decode(int argc, char** argv) {
       list = parsed.has("--list");
       if (list && parsed.value("--output")) throw ConfigError("--list: writes no samples (no -o)");
       options.protocol = std::string(parsed.value("--protocol").value_or("auto"));
-      if (const auto text = parsed.value("--options")) {
-        options.decoder_options = nlohmann::json::parse(*text, nullptr, false);
-        if (options.decoder_options.is_discarded() || !options.decoder_options.is_object())
-          throw ConfigError("--options: expected a JSON object");
-      }
-      if (const auto layout = parsed.value("--layout")) {
-        if (options.decoder_options.is_null()) options.decoder_options = nlohmann::json::object();
-        options.decoder_options["layout"] = std::string(*layout);
-      }
+      options.decoder_options = decoder_options_from(parsed);
       return false;
     });
     if (help) {

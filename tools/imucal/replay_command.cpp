@@ -102,15 +102,7 @@ ReplayArgs parse_args(int argc, char** argv) {
                                                    : "replay: more than one INPUT given");
   a.input = std::string(parsed.positionals()[0]);
   a.protocol = std::string(parsed.value("--protocol").value_or("auto"));
-  if (const auto text = parsed.value("--options")) {
-    a.decoder_options = nlohmann::json::parse(*text, nullptr, false);
-    if (a.decoder_options.is_discarded() || !a.decoder_options.is_object())
-      throw ConfigError("--options: expected a JSON object");
-  }
-  if (const auto layout = parsed.value("--layout")) {
-    if (a.decoder_options.is_null()) a.decoder_options = nlohmann::json::object();
-    a.decoder_options["layout"] = std::string(*layout);
-  }
+  a.decoder_options = decoder_options_from(parsed);
   if (const auto text = parsed.value("--filter")) {
     const nlohmann::json object = nlohmann::json::parse(*text, nullptr, false);
     if (object.is_discarded() || !object.is_object())

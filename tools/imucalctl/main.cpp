@@ -139,14 +139,7 @@ int main(int argc, char** argv) {
   return imucal::run_main({"imucalctl", "Run 'imucalctl --help' for the commands.\n", nullptr}, [&] {
     return imucal::parse_command_line([&] {
       const imucal::cli::ParsedArgs args(argc, argv, kOptions);
-      if (args.has("--help")) {
-        std::fputs(kUsage, stdout);
-        return 0;
-      }
-      if (args.has("--version")) {
-        std::printf("imucalctl %s\n", IMUCAL_VERSION);
-        return 0;
-      }
+      if (imucal::cli::answered_help_or_version(args, kUsage, "imucalctl " IMUCAL_VERSION)) return 0;
       return run(args);
     });
   });

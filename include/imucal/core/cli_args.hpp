@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -54,5 +55,14 @@ std::uint64_t parse_uint(std::string_view text, std::string_view option);
 std::vector<double> parse_doubles(std::string_view text, std::string_view option);
 // Exactly three comma-separated numbers.
 std::array<double, 3> parse_vec3(std::string_view text, std::string_view option);
+
+// A program's --help (prints `usage` to stdout) and --version (prints `version_line` and a
+// newline); true when either was given, and the program then exits 0.
+bool answered_help_or_version(const ParsedArgs& parsed, std::string_view usage,
+                              std::string_view version_line);
+
+// The decoder options a capture command takes: `--options JSON` (an object) with `--layout NAME`
+// as its "layout" key. Null when neither is given; ConfigError for text that is no object.
+nlohmann::json decoder_options_from(const ParsedArgs& parsed);
 
 }  // namespace imucal::cli

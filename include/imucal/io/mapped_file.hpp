@@ -31,6 +31,10 @@ class MappedFile {
 
   explicit MappedFile(const std::string& path, FileAccess access = FileAccess::map,
                       std::size_t head_limit_bytes = kWholeFile);
+  // The same from a descriptor already open on `path` (which stays open, the caller's): a
+  // pipe is then read by the one reader that opened it, never closed and opened again.
+  MappedFile(const std::string& path, int open_fd, bool regular, std::size_t file_size_bytes,
+             FileAccess access);
   ~MappedFile();
 
   MappedFile(const MappedFile&) = delete;
@@ -45,6 +49,8 @@ class MappedFile {
   const std::string& path() const noexcept { return path_; }
 
  private:
+  void load(int fd, bool regular, std::size_t file_size, FileAccess access,
+            std::size_t head_limit_bytes);
   void read_stream(int fd, std::size_t limit_bytes);
 
   std::string path_;
