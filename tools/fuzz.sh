@@ -23,8 +23,13 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-all=(witmotion witmotion_record mavlink tlog ulog dataflash csv_lines candump hid can layouts capture rpc_request config)
-[ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
+# Every target, as tests/fuzz/CMakeLists.txt finds them: one per tests/fuzz/fuzz_NAME.cpp.
+if [ ${#targets[@]} -eq 0 ]; then
+  for source in tests/fuzz/fuzz_*.cpp; do
+    name=${source#tests/fuzz/fuzz_}
+    targets+=("${name%.cpp}")
+  done
+fi
 
 . tools/sanitizer_build.sh
 sanitizer_build asan -DIMUCAL_FUZZ_SECONDS="$seconds"

@@ -51,12 +51,14 @@ add_custom_command(OUTPUT ${_seeds}/stamp
   COMMENT "Writing fuzz seed corpora")
 add_custom_target(fuzz_seeds ALL DEPENDS ${_seeds}/stamp)
 
-# Every fuzz target (tools/sanitize.sh --fuzz-targets builds them while sanitized tests run).
+# Every fuzz target: one per fuzz_NAME.cpp here, so that a new target is one new file (tools/fuzz.sh
+# finds the same files; tools/sanitize.sh --fuzz-targets builds them while sanitized tests run).
 add_custom_target(fuzz_targets)
-foreach(_name witmotion witmotion_record mavlink tlog ulog dataflash csv_lines candump hid can layouts
-              capture rpc_request
-              config)
-  add_executable(fuzz_${_name} ${CMAKE_CURRENT_LIST_DIR}/fuzz_${_name}.cpp)
+file(GLOB _fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/fuzz_*.cpp)
+foreach(_source ${_fuzz_sources})
+  get_filename_component(_name ${_source} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" _name ${_name})
+  add_executable(fuzz_${_name} ${_source})
   add_dependencies(fuzz_targets fuzz_${_name})
   if(_name STREQUAL "rpc_request" OR _name STREQUAL "config")
     target_link_libraries(fuzz_${_name} PRIVATE imucal_fuzz_daemon)
