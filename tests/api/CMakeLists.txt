@@ -18,3 +18,6 @@ add_executable(rpc_latency ${CMAKE_CURRENT_LIST_DIR}/rpc_latency.cpp)
 target_link_libraries(rpc_latency PRIVATE imucal::daemon)
 target_include_directories(rpc_latency PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 imucal_apply_build_settings(rpc_latency)
+
+imucal_add_test(test_client_library ${CMAKE_CURRENT_LIST_DIR}/test_client_library.cpp)
+target_link_libraries(test_client_library PRIVATE imucal::daemon imucal::client)
