@@ -14,7 +14,11 @@
 namespace imucal::daemon {
 
 DeviceManager::DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config)
-    : io_(io), worker_(worker), config_(config) {}
+    : io_(io),
+      worker_(worker),
+      config_(config),
+      writer_(std::make_unique<StateWriter>(
+          io, [this](const StateWriter::Result& r) { on_background_save(r); })) {}
 
 DeviceManager::~DeviceManager() {
   for (auto& d : devices_) {
@@ -73,29 +77,62 @@ double unix_now_s() {
 }
 }  // namespace
 
-bool DeviceManager::save_device(Device& device, std::string& error, SaveWhen when) {
-  if (when == SaveWhen::coalesced && device.save.writes > 0 && device.save.error.empty()) {
-    const bool current = device.save.saved_sequence == device.latest.sequence;
-    const bool recent = std::chrono::steady_clock::now() - device.save.written < kMinSaveInterval;
-    std::error_code ec;
-    const bool present = std::filesystem::is_regular_file(state_file_path(config_.state_dir, device.config.name), ec);
-    if (present && (current || recent)) return true;  // the file holds it, or a state < 1 s old
-  }
-  try {
-    save_state_file(state_file_path(config_.state_dir, device.config.name), device.config,
-                    device.latest.calibration);
+bool DeviceManager::file_is_current(const Device& device) const {
+  if (device.save.writes == 0 || !device.save.error.empty()) return false;
+  const bool current = device.save.saved_sequence == device.latest.sequence;
+  const bool recent = std::chrono::steady_clock::now() - device.save.written < kMinSaveInterval;
+  std::error_code ec;
+  const bool present =
+      std::filesystem::is_regular_file(state_file_path(config_.state_dir, device.config.name), ec);
+  return present && (current || recent);
+}
+
+void DeviceManager::record_save(Device& device, std::uint64_t sequence, const std::string& error) {
+  if (error.empty()) {
     device.save.saved_unix_s = unix_now_s();
     device.save.error.clear();
     ++device.save.writes;
-    device.save.saved_sequence = device.latest.sequence;
+    device.save.saved_sequence = sequence;
     device.save.written = std::chrono::steady_clock::now();
+    return;
+  }
+  device.save.failed_unix_s = unix_now_s();
+  device.save.error = error;
+  spdlog::error("device {}: {}", device.config.name, error);
+}
+
+bool DeviceManager::save_device(Device& device, std::string& error, SaveWhen when) {
+  // A background write still under way must land first, or it could overwrite a newer state.
+  writer_->wait_idle();
+  if (when == SaveWhen::coalesced && file_is_current(device)) return true;
+  try {
+    save_state_file(state_file_path(config_.state_dir, device.config.name), device.config,
+                    device.latest.calibration);
+    record_save(device, device.latest.sequence, {});
     return true;
   } catch (const std::exception& e) {
     error = e.what();
-    device.save.failed_unix_s = unix_now_s();
-    device.save.error = error;
-    spdlog::error("device {}: {}", device.config.name, error);
+    record_save(device, device.latest.sequence, error);
     return false;
+  }
+}
+
+void DeviceManager::save_in_background() {
+  std::error_code ec;
+  std::filesystem::create_directories(config_.state_dir, ec);
+  for (auto& d : devices_) {
+    if (file_is_current(*d) || d->save.queued_sequence == d->latest.sequence + 1) continue;
+    d->save.queued_sequence = d->latest.sequence + 1;  // + 1: 0 means "nothing queued"
+    writer_->submit({state_file_path(config_.state_dir, d->config.name), d->config,
+                     d->latest.calibration, d->latest.sequence});
+  }
+}
+
+void DeviceManager::on_background_save(const StateWriter::Result& result) {
+  for (auto& d : devices_) {
+    if (d->config.name != result.device) continue;
+    if (d->save.queued_sequence == result.sequence + 1) d->save.queued_sequence = 0;
+    record_save(*d, result.sequence, result.error);
   }
 }
 

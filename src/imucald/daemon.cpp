@@ -204,11 +204,7 @@ class Daemon::Impl {
     save_timer_.expires_after(period_of(1.0 / config_.state_save_interval_s));
     save_timer_.async_wait([this](const asio_error_code& ec) {
       if (ec) return;
-      try {
-        devices_.save(std::nullopt);
-      } catch (const std::exception& e) {
-        save_log_.error(std::string("periodic state save failed: ") + e.what());
-      }
+      devices_.save_in_background();  // outcomes reach `status` and the log when written
       schedule_save();
     });
   }
@@ -246,7 +242,6 @@ class Daemon::Impl {
   std::chrono::steady_clock::time_point next_poll_{};
   asio::steady_timer save_timer_;
   asio::steady_timer status_timer_;
-  imucal::RateLimitedLog save_log_;
   std::string socket_description_;
   int exit_code_ = 0;
 };

@@ -11,7 +11,9 @@ imucal_add_daemon_test(test_wake_grid ${CMAKE_CURRENT_LIST_DIR}/test_wake_grid.c
 imucal_add_daemon_test(test_readers ${CMAKE_CURRENT_LIST_DIR}/test_readers.cpp)
 target_link_libraries(test_readers PRIVATE util)
 
-# imucald end to end through an independent client (Python's socket and json modules only)
+imucal_add_daemon_test(test_state_writer ${CMAKE_CURRENT_LIST_DIR}/test_state_writer.cpp)
+
+# imucald end to end through the shipped Python client (python/imucal_client.py)
 find_program(IMUCAL_PYTHON3 NAMES python3 REQUIRED)
 add_test(NAME daemon_e2e COMMAND ${IMUCAL_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/daemon_e2e.py ${PROJECT_BINARY_DIR})
 set_tests_properties(daemon_e2e PROPERTIES TIMEOUT 300 LABELS daemon)

@@ -9,6 +9,9 @@ THEN the second and third devices' state files are written all the same, both ti
 last save time and the last failure with its reason, and the failure clears once the path is
 writable again; a flood of 1,920 saves is answered in full while the files are written at
 most once per device and second; SIGTERM exits 1 (a state was lost) after saving the others.
+With periodic saves on (written by the daemon's state-writer thread), the files appear without
+any `save`, a failing device's periodic save shows in `status` while the other keeps saving
+and the socket keeps answering, and the failure clears once the path is writable again.
 
 usage: save_failures.py BUILD_DIR
 """
@@ -94,7 +97,45 @@ def main():
                       "device %s is saved at shutdown although device a failed" % n)
     if h.sanitizer_report(daemon.log_text()):
         checker.check(False, "no sanitizer report")
+    periodic_saves(paths, tmp, capture, checker)
     return h.remove_scratch(tmp, checker.finish(daemon.log_tail()))
+
+
+def periodic_saves(paths, tmp, capture, checker):
+    run_dir = os.path.join(tmp, "periodic")
+    os.makedirs(run_dir)
+    config = h.base_config(run_dir, h.replay_devices(capture, ["p", "q"]))
+    config["state_save_interval_s"] = 0.2
+    state_dir = config["state_dir"]
+    daemon = h.start_daemon(paths, run_dir, config, name="imucald-periodic")
+    client = daemon.connect()
+    client.call("status")
+
+    def files():
+        return {d["name"]: d["state_file"] for d in client.call("status")["devices"]}
+
+    checker.check(h.wait_for(lambda: all((f.get("writes") or 0) > 0 for f in files().values())),
+                  "periodic saves write both files without a save call: %s" % files())
+    for n in ("p", "q"):
+        checker.check(os.path.isfile(os.path.join(state_dir, n + ".json")), "%s.json written" % n)
+
+    os.remove(os.path.join(state_dir, "p.json"))
+    os.makedirs(os.path.join(state_dir, "p.json"))
+    q_writes = files()["q"]["writes"]
+    checker.check(h.wait_for(lambda: files()["p"].get("error") is not None),
+                  "a failing periodic save shows in status: %s" % files()["p"])
+    checker.check(h.wait_for(lambda: files()["q"]["writes"] > q_writes),
+                  "the other device keeps saving (writes %d, then %s)" % (q_writes, files()["q"]))
+    checker.check(client.call("version")["name"] == "imucald", "the socket answers meanwhile")
+
+    os.rmdir(os.path.join(state_dir, "p.json"))
+    checker.check(h.wait_for(lambda: files()["p"].get("error") is None),
+                  "the failure clears once the path is writable: %s" % files()["p"])
+    client.close()
+    code = daemon.stop()
+    checker.check(code == 0, "SIGTERM exits 0 with every state saved (got %s)" % code)
+    if h.sanitizer_report(daemon.log_text()):
+        checker.check(False, "no sanitizer report (periodic saves)")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@
 #include "imucal/daemon/daemon_config.hpp"
 #include "imucal/daemon/device_channel.hpp"
 #include "imucal/daemon/worker.hpp"
+#include "imucal/daemon/state_writer.hpp"
 #include "imucal/transport/reader.hpp"
 
 namespace imucal::daemon {
@@ -66,6 +67,10 @@ class DeviceManager {
   enum class SaveWhen { coalesced, now };
   static constexpr std::chrono::seconds kMinSaveInterval{1};
   std::vector<std::string> save(std::optional<std::string_view> name, SaveWhen when = SaveWhen::coalesced);
+  // The periodic save: every device whose file does not hold its latest snapshot (coalesced as
+  // above) is written by the StateWriter's thread, so the io thread does not wait for the disk.
+  // The outcome reaches `status` when the write is done; a failure is logged.
+  void save_in_background();
 
   nlohmann::json status_json() const;   // the "devices" array of `status`
   struct Summary {  // what the service manager's one-line STATUS= counts
@@ -82,6 +87,7 @@ class DeviceManager {
     std::string error;  // empty once a save succeeds again
     std::uint64_t writes = 0;           // files written since start
     std::uint64_t saved_sequence = 0;   // the snapshot the file holds
+    std::uint64_t queued_sequence = 0;  // the snapshot handed to the StateWriter last
     std::chrono::steady_clock::time_point written{};
   };
 
@@ -96,6 +102,11 @@ class DeviceManager {
   };
 
   std::unique_ptr<Device> make_device(const DeviceConfig& config);
+  // Whether the device's file already holds its latest snapshot, or one written less than
+  // kMinSaveInterval ago (then a coalesced save writes nothing).
+  bool file_is_current(const Device& device) const;
+  void record_save(Device& device, std::uint64_t sequence, const std::string& error);
+  void on_background_save(const StateWriter::Result& result);
   void stop_device(Device& device, bool save_state);
   // Writes the device's state file and records the outcome; false (and logged) on failure.
   bool save_device(Device& device, std::string& error, SaveWhen when = SaveWhen::now);
@@ -106,6 +117,7 @@ class DeviceManager {
   Worker& worker_;
   DaemonConfig config_;
   std::vector<std::unique_ptr<Device>> devices_;
+  std::unique_ptr<StateWriter> writer_;
 };
 
 }  // namespace imucal::daemon
