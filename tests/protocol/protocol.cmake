@@ -13,3 +13,7 @@ imucal_add_test(test_proto_table ${CMAKE_CURRENT_LIST_DIR}/test_protocol_table.c
 imucal_add_test(test_proto_ulog ${CMAKE_CURRENT_LIST_DIR}/test_ulog.cpp)
 imucal_add_test(test_proto_dataflash ${CMAKE_CURRENT_LIST_DIR}/test_dataflash.cpp)
 imucal_add_test(test_proto_witmotion_record ${CMAKE_CURRENT_LIST_DIR}/test_witmotion_record.cpp)
+# The skeleton decoder to copy for a new protocol (protocols/skeleton/), kept building and tested.
+imucal_add_test(test_proto_skeleton ${CMAKE_CURRENT_LIST_DIR}/test_skeleton_decoder.cpp
+  ${PROJECT_SOURCE_DIR}/protocols/skeleton/skeleton_decoder.cpp)
+target_include_directories(test_proto_skeleton PRIVATE ${PROJECT_SOURCE_DIR}/protocols/skeleton)
