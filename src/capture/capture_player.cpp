@@ -10,6 +10,7 @@
 #include "imucal/io/foreign_file.hpp"
 #include "imucal/io/mapped_file.hpp"
 #include "imucal/io/pacing_clock.hpp"
+#include "imucal/io/pipe_spool.hpp"
 #include "imucal/io/sample_csv_reader.hpp"
 #include "imucal/protocol/csv_line_decoder.hpp"
 #include "imucal/protocol/decoder.hpp"
@@ -295,6 +296,8 @@ struct CapturePlayer::Impl {
 CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
+  // The probe and the source both open the capture; a pipe is read once, for both of them.
+  const io::PipeSpool spool(path);
   m.speed = options.speed;
   m.loop = options.loop;
   if (!std::isfinite(options.speed)) throw ConfigError("speed: must be a finite number");

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "imucal/core/error.hpp"
+#include "imucal/io/pipe_spool.hpp"
 
 namespace imucal::io {
 namespace {
@@ -29,7 +30,8 @@ void throw_errno(const std::string& path, const char* what, int error_number) {
 
 FileDescriptor open_for_reading(const std::string& path, std::size_t& file_size_bytes,
                                 bool& regular) {
-  FileDescriptor fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  const int spooled = open_spooled(path);  // a pipe read once already (pipe_spool.hpp)
+  FileDescriptor fd(spooled >= 0 ? spooled : ::open(path.c_str(), O_RDONLY | O_CLOEXEC));
   if (fd.get() < 0) throw_errno(path, "cannot open", errno);
   struct stat info {};
   if (::fstat(fd.get(), &info) != 0) throw_errno(path, "cannot open", errno);

@@ -3,9 +3,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "imucal/core/error.hpp"
@@ -95,6 +98,51 @@ TEST(capture_player, as_fast_as_possible_delivers_everything_at_once) {
   while (player.play(nanoseconds(0), got.sink, 30)) {
   }
   EXPECT_EQ(got.samples.size(), 100u);
+}
+
+TEST(capture_player, a_pipe_is_read_once_for_the_format_probe_and_the_rows) {
+  // GIVEN a sample CSV of 20,000 rows (more than the probe's 64 KiB) coming through a pipe, as
+  // from `imucal replay <(command)`
+  TempDir dir;
+  const std::string fifo = dir.file("capture.csv");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string text = csv_rows(20'000);
+  ASSERT_GT(text.size(), 64u * 1024u);
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << text; });
+
+  // WHEN it is played as fast as possible
+  std::size_t samples = 0;
+  {
+    CapturePlayer player(fifo, at_speed(0.0));
+    Collected got;
+    while (player.play(nanoseconds(0), got.sink)) {
+    }
+    samples = got.samples.size();
+    EXPECT_EQ(player.format(), "sample CSV");
+  }
+  writer.join();
+
+  // THEN every row arrives: the probe's look at the start took none of them
+  EXPECT_EQ(samples, 20'000u);
+}
+
+TEST(capture_player, a_piped_capture_s_errors_name_the_pipe) {
+  TempDir dir;
+  const std::string fifo = dir.file("bad.csv");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([&] { std::ofstream(fifo, std::ios::binary) << csv_rows(3) << "x,1,2,3\n"; });
+  CapturePlayerOptions options = at_speed(0.0);
+  options.strict = true;
+  try {
+    CapturePlayer player(fifo, options);
+    Collected got;
+    while (player.play(nanoseconds(0), got.sink)) {
+    }
+    ADD_FAILURE() << "no error for the malformed row";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr(fifo + ":5:"));
+  }
+  writer.join();
 }
 
 TEST(capture_player, looping_continues_the_clock_and_the_sample_times) {
