@@ -21,9 +21,11 @@ add_subdirectory(client)
 # imucal::core — the library every program and test links.
 add_library(imucal_core STATIC)
 add_library(imucal::core ALIAS imucal_core)
+# The installed headers (include/) and the project's own, which live beside their sources
+# (src/CONCERN/NAME.hpp, included as "CONCERN/NAME.hpp").
 target_include_directories(imucal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
 target_link_libraries(imucal_core PUBLIC imucal::calibration Eigen3::Eigen Boost::headers
   spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(imucal_core SYSTEM PRIVATE ${FAST_FLOAT_INCLUDE_DIR})

@@ -1,6 +1,8 @@
 #!/usr/bin/env python3
 """Checks that the library's concerns form a stack: a file under include/imucal/<concern>/ or
 src/<concern>/ includes only its own concern's headers and those of concerns in lower layers.
+Headers are included as "imucal/<concern>/NAME.hpp" (the installed ones, include/) or
+"<concern>/NAME.hpp" (the project's own, beside their sources in src/).
 Two concerns of one layer never include each other, so no include cycle can form. The README's
 picture ("The layers") shows the same table.
 
@@ -23,7 +25,7 @@ LAYERS = [
     ["imucald"],                          # the daemon's program
 ]
 LAYER_OF = {concern: level for level, names in enumerate(LAYERS) for concern in names}
-INCLUDE = re.compile(r'^\s*#\s*include\s+"imucal/([a-z_]+)(?:/|\.hpp")', re.MULTILINE)
+INCLUDE = re.compile(r'^\s*#\s*include\s+"(?:imucal/([a-z_]+)(?:/|\.hpp")|([a-z_]+)/)', re.MULTILINE)
 
 
 def concern_of(path: pathlib.Path, root: pathlib.Path):
@@ -51,7 +53,8 @@ def main() -> int:
         if concern not in LAYER_OF:
             problems.append(f"{path.relative_to(root)}: concern '{concern}' is not in the layer table")
             continue
-        for used in sorted(set(INCLUDE.findall(path.read_text(encoding="utf-8")))):
+        found = INCLUDE.findall(path.read_text(encoding="utf-8"))
+        for used in sorted({installed or own for installed, own in found}):
             if used == concern:
                 continue
             if used not in LAYER_OF:

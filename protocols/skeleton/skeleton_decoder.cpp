@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "imucal/protocol/byte_order.hpp"
+#include "protocol/byte_order.hpp"
 
 namespace imucal::protocol {
 

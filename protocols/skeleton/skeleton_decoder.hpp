@@ -14,7 +14,7 @@
 
 #include <cstdint>
 
-#include "imucal/protocol/stream_decoder.hpp"
+#include "protocol/stream_decoder.hpp"
 
 namespace imucal::protocol {
 

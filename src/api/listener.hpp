@@ -13,7 +13,7 @@
 #include <string>
 #include <type_traits>
 
-#include "imucal/core/asio.hpp"
+#include "core/asio.hpp"
 
 namespace imucal::api {
 

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/core/asio.hpp"
+#include "core/asio.hpp"
 
 namespace imucal::api {
 

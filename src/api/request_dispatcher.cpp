@@ -2,7 +2,7 @@
 
 #include <exception>
 
-#include "imucal/core/json_text.hpp"
+#include "core/json_text.hpp"
 
 namespace imucal::api {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <string_view>
 
-#include "imucal/api/rpc_handler.hpp"
-#include "imucal/api/server_options.hpp"
+#include "api/rpc_handler.hpp"
+#include "api/server_options.hpp"
 #include "server_counters.hpp"
 #include "watch_subscription.hpp"
 

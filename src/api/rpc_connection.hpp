@@ -12,8 +12,8 @@
 #include <memory>
 #include <string_view>
 
-#include "imucal/api/server_options.hpp"
-#include "imucal/core/asio.hpp"
+#include "api/server_options.hpp"
+#include "core/asio.hpp"
 #include "line_reassembler.hpp"
 #include "output_queue.hpp"
 #include "request_dispatcher.hpp"

@@ -1,4 +1,4 @@
-#include "imucal/api/rpc_server.hpp"
+#include "api/rpc_server.hpp"
 
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "connection_manager.hpp"
-#include "imucal/core/rate_limited_log.hpp"
+#include "core/rate_limited_log.hpp"
 #include "listener.hpp"
 #include "request_dispatcher.hpp"
 #include "rpc_connection.hpp"

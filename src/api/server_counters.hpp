@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "imucal/api/server_stats.hpp"
+#include "api/server_stats.hpp"
 
 namespace imucal::api {
 

@@ -4,7 +4,7 @@
 
 #include <string_view>
 
-#include "imucal/core/asio.hpp"
+#include "core/asio.hpp"
 
 namespace imucal::api {
 

@@ -17,8 +17,8 @@
 #include <string_view>
 #include <vector>
 
-#include "imucal/api/rpc_handler.hpp"
-#include "imucal/api/server_options.hpp"
+#include "api/rpc_handler.hpp"
+#include "api/server_options.hpp"
 #include "output_queue.hpp"
 
 namespace imucal::api {

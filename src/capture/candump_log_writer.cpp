@@ -1,11 +1,11 @@
-#include "imucal/capture/candump_log_writer.hpp"
+#include "capture/candump_log_writer.hpp"
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
 
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/candump_record.hpp"
+#include "protocol/candump_record.hpp"
 
 namespace imucal::capture {
 

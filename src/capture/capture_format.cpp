@@ -1,10 +1,10 @@
-#include "imucal/capture/capture_format.hpp"
+#include "capture/capture_format.hpp"
 
 #include <string_view>
 
-#include "imucal/capture/capture_header.hpp"
-#include "imucal/io/csv_column_map.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
+#include "capture/capture_header.hpp"
+#include "io/csv_column_map.hpp"
+#include "protocol/protocol_descriptor.hpp"
 
 namespace imucal::capture {
 

@@ -1,4 +1,4 @@
-#include "imucal/capture/capture_header.hpp"
+#include "capture/capture_header.hpp"
 
 #include "imucal/core/error.hpp"
 

@@ -1,4 +1,4 @@
-#include "imucal/capture/capture_player.hpp"
+#include "capture/capture_player.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,16 +6,16 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
-#include "imucal/capture/capture_reader.hpp"
-#include "imucal/io/foreign_file.hpp"
-#include "imucal/io/mapped_file.hpp"
-#include "imucal/io/pacing_clock.hpp"
-#include "imucal/io/pipe_spool.hpp"
-#include "imucal/io/sample_csv_reader.hpp"
-#include "imucal/protocol/csv_line_decoder.hpp"
-#include "imucal/protocol/decoder.hpp"
-#include "imucal/protocol/mavlink_decoder.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
+#include "capture/capture_reader.hpp"
+#include "io/foreign_file.hpp"
+#include "io/mapped_file.hpp"
+#include "io/pacing_clock.hpp"
+#include "io/pipe_spool.hpp"
+#include "io/sample_csv_reader.hpp"
+#include "protocol/csv_line_decoder.hpp"
+#include "protocol/decoder.hpp"
+#include "protocol/mavlink_decoder.hpp"
+#include "protocol/protocol_descriptor.hpp"
 
 namespace imucal::capture {
 namespace {

@@ -1,14 +1,14 @@
-#include "imucal/capture/capture_reader.hpp"
+#include "capture/capture_reader.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <limits>
 
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/candump_record.hpp"
-#include "imucal/capture/capture_writer.hpp"
-#include "imucal/io/foreign_file.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/candump_record.hpp"
+#include "capture/capture_writer.hpp"
+#include "io/foreign_file.hpp"
 
 namespace imucal::capture {
 namespace {

@@ -1,4 +1,4 @@
-#include "imucal/capture/capture_writer.hpp"
+#include "capture/capture_writer.hpp"
 
 #include <fcntl.h>
 #include <sys/uio.h>
@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/byte_order.hpp"
+#include "protocol/byte_order.hpp"
 
 namespace imucal::capture {
 namespace {

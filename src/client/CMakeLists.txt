@@ -3,16 +3,8 @@
 # CMake package, and the Python module.
 install(TARGETS imucal_client imucal_calibration EXPORT imucalTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES ${PROJECT_SOURCE_DIR}/include/imucal/client.hpp
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/imucal)
-install(FILES
-  ${PROJECT_SOURCE_DIR}/include/imucal/filter/calibration.hpp
-  ${PROJECT_SOURCE_DIR}/include/imucal/filter/coverage.hpp
-  ${PROJECT_SOURCE_DIR}/include/imucal/filter/filter_options.hpp
-  ${PROJECT_SOURCE_DIR}/include/imucal/filter/static_pose_set.hpp
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/imucal/filter)
-install(FILES ${PROJECT_SOURCE_DIR}/include/imucal/core/error.hpp
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/imucal/core)
+# include/ holds exactly what another program may use: client.hpp and the headers it includes.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/imucal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT imucalTargets NAMESPACE imucal:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imucal)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/imucalConfig.cmake.in

@@ -1,4 +1,4 @@
-#include "imucal/core/cli_args.hpp"
+#include "core/cli_args.hpp"
 
 #include <charconv>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "imucal/core/option_reader.hpp"
+#include "core/option_reader.hpp"
 
 #include <charconv>
 #include <cmath>

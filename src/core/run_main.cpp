@@ -1,4 +1,4 @@
-#include "imucal/core/run_main.hpp"
+#include "core/run_main.hpp"
 
 #include <cstdio>
 #include <exception>

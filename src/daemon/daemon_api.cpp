@@ -1,9 +1,9 @@
-#include "imucal/daemon/daemon_api.hpp"
+#include "daemon/daemon_api.hpp"
 
-#include "imucal/daemon/program_version.hpp"
+#include "daemon/program_version.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/filter/calibration.hpp"
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 
 namespace imucal::daemon {
 

@@ -1,4 +1,4 @@
-#include "imucal/daemon/daemon_config.hpp"
+#include "daemon/daemon_config.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -6,11 +6,11 @@
 #include <set>
 #include <sstream>
 
-#include "imucal/filter/filter_config.hpp"
+#include "filter/filter_config.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/core/json_text.hpp"
-#include "imucal/core/option_reader.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
+#include "core/json_text.hpp"
+#include "core/option_reader.hpp"
+#include "protocol/protocol_descriptor.hpp"
 
 namespace imucal::daemon {
 namespace {

@@ -1,4 +1,4 @@
-#include "imucal/daemon/device_channel.hpp"
+#include "daemon/device_channel.hpp"
 
 namespace imucal::daemon {
 namespace {

@@ -1,4 +1,4 @@
-#include "imucal/daemon/device_manager.hpp"
+#include "daemon/device_manager.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <system_error>
 
-#include "imucal/daemon/state_file.hpp"
+#include "daemon/state_file.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/decoder_counters.hpp"
+#include "protocol/decoder_counters.hpp"
 
 namespace imucal::daemon {
 

@@ -1,4 +1,4 @@
-#include "imucal/daemon/program_version.hpp"
+#include "daemon/program_version.hpp"
 
 namespace imucal::daemon {
 

@@ -1,4 +1,4 @@
-#include "imucal/daemon/state_dir_lock.hpp"
+#include "daemon/state_dir_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -1,4 +1,4 @@
-#include "imucal/daemon/state_file.hpp"
+#include "daemon/state_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <system_error>
 
-#include "imucal/daemon/program_version.hpp"
+#include "daemon/program_version.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/io/atomic_file.hpp"
+#include "io/atomic_file.hpp"
 
 namespace imucal::daemon {
 namespace {

@@ -1,10 +1,10 @@
-#include "imucal/daemon/state_writer.hpp"
+#include "daemon/state_writer.hpp"
 
 #include <algorithm>
 #include <exception>
 #include <utility>
 
-#include "imucal/daemon/state_file.hpp"
+#include "daemon/state_file.hpp"
 
 namespace imucal::daemon {
 

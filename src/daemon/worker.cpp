@@ -1,11 +1,11 @@
-#include "imucal/daemon/worker.hpp"
+#include "daemon/worker.hpp"
 
 #include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 
-#include "imucal/transport/wake_grid.hpp"
+#include "transport/wake_grid.hpp"
 
 namespace imucal::daemon {
 

@@ -1,4 +1,4 @@
-#include "imucal/filter/accel_pose_fit.hpp"
+#include "filter/accel_pose_fit.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>

@@ -1,9 +1,9 @@
-#include "imucal/filter/filter_config.hpp"
+#include "filter/filter_config.hpp"
 
 #include <span>
 #include <string_view>
 
-#include "imucal/core/option_reader.hpp"
+#include "core/option_reader.hpp"
 
 namespace imucal::filter {
 namespace {

@@ -1,6 +1,6 @@
 #include <nlohmann/json.hpp>
 
-#include "imucal/filter/calibrator.hpp"
+#include "filter/calibrator.hpp"
 
 namespace imucal::filter {
 

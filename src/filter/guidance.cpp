@@ -1,4 +1,4 @@
-#include "imucal/filter/guidance.hpp"
+#include "filter/guidance.hpp"
 
 #include <algorithm>
 #include <cmath>

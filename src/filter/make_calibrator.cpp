@@ -1,9 +1,9 @@
 #include <stdexcept>
 
 #include "imucal/core/error.hpp"
-#include "imucal/filter/calibrator.hpp"
-#include "imucal/filter/paper_dual_kalman.hpp"
-#include "imucal/filter/robust_calibrator.hpp"
+#include "filter/calibrator.hpp"
+#include "filter/paper_dual_kalman.hpp"
+#include "filter/robust_calibrator.hpp"
 
 namespace imucal::filter {
 

@@ -1,8 +1,8 @@
-#include "imucal/filter/paper_dual_kalman.hpp"
+#include "filter/paper_dual_kalman.hpp"
 
 #include <spdlog/spdlog.h>
 
-#include "imucal/filter/settle_rule.hpp"
+#include "filter/settle_rule.hpp"
 
 namespace imucal::filter {
 namespace {

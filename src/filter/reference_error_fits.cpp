@@ -1,9 +1,9 @@
-#include "imucal/filter/reference_error_fits.hpp"
+#include "filter/reference_error_fits.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "imucal/filter/robust_constants.hpp"
+#include "filter/robust_constants.hpp"
 
 namespace imucal::filter {
 

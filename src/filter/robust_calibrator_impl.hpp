@@ -2,7 +2,7 @@
 // compiles a few of them, so that a build spreads the work over its cores.
 #pragma once
 
-#include "imucal/filter/robust_calibrator.hpp"
+#include "filter/robust_calibrator.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -10,12 +10,12 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "imucal/filter/gyro_report.hpp"
-#include "imucal/filter/robust_constants.hpp"
-#include "imucal/filter/settle_rule.hpp"
-#include "imucal/filter/stretch_update.hpp"
-#include "imucal/filter/zero_rate_update.hpp"
-#include "imucal/math/so3.hpp"
+#include "filter/gyro_report.hpp"
+#include "filter/robust_constants.hpp"
+#include "filter/settle_rule.hpp"
+#include "filter/stretch_update.hpp"
+#include "filter/zero_rate_update.hpp"
+#include "math/so3.hpp"
 
 namespace imucal::filter {
 

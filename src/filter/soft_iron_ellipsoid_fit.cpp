@@ -1,4 +1,4 @@
-#include "imucal/filter/soft_iron_ellipsoid_fit.hpp"
+#include "filter/soft_iron_ellipsoid_fit.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>

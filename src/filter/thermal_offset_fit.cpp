@@ -1,9 +1,9 @@
-#include "imucal/filter/thermal_offset_fit.hpp"
+#include "filter/thermal_offset_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "imucal/filter/robust_constants.hpp"
+#include "filter/robust_constants.hpp"
 
 namespace imucal::filter {
 

@@ -7,18 +7,18 @@
 #include <csignal>
 #include <optional>
 
-#include "imucal/api/rpc_server.hpp"
-#include "imucal/core/asio.hpp"
-#include "imucal/daemon/daemon_api.hpp"
-#include "imucal/daemon/device_manager.hpp"
-#include "imucal/daemon/state_dir_lock.hpp"
-#include "imucal/daemon/worker.hpp"
+#include "api/rpc_server.hpp"
+#include "core/asio.hpp"
+#include "daemon/daemon_api.hpp"
+#include "daemon/device_manager.hpp"
+#include "daemon/state_dir_lock.hpp"
+#include "daemon/worker.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/filter/calibration.hpp"
-#include "imucal/service/listen_fds.hpp"
-#include "imucal/service/service_notifier.hpp"
-#include "imucal/service/watchdog_feeder.hpp"
-#include "imucal/transport/wake_grid.hpp"
+#include "service/listen_fds.hpp"
+#include "service/service_notifier.hpp"
+#include "service/watchdog_feeder.hpp"
+#include "transport/wake_grid.hpp"
 
 namespace imucal::imucald {
 

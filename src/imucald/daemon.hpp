@@ -15,7 +15,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "imucal/daemon/daemon_config.hpp"
+#include "daemon/daemon_config.hpp"
 
 namespace imucal::imucald {
 

@@ -9,11 +9,11 @@
 #include <system_error>
 
 #include "daemon.hpp"
-#include "imucal/daemon/daemon_config.hpp"
-#include "imucal/daemon/program_version.hpp"
-#include "imucal/core/cli_args.hpp"
+#include "daemon/daemon_config.hpp"
+#include "daemon/program_version.hpp"
+#include "core/cli_args.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/run_main.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "imucal/io/csv_column_map.hpp"
+#include "io/csv_column_map.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <utility>
 
 #include "imucal/core/error.hpp"
-#include "imucal/io/decimal_seconds.hpp"
-#include "imucal/core/units.hpp"
+#include "io/decimal_seconds.hpp"
+#include "core/units.hpp"
 
 namespace imucal::io {
 namespace {

@@ -1,9 +1,9 @@
-#include "imucal/io/decimal_seconds.hpp"
+#include "io/decimal_seconds.hpp"
 
 #include <cmath>
 #include <limits>
 
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 
 namespace imucal::io {
 namespace {

@@ -10,7 +10,7 @@
 #include <cstring>
 
 #include "imucal/core/error.hpp"
-#include "imucal/io/pipe_spool.hpp"
+#include "io/pipe_spool.hpp"
 
 namespace imucal::io {
 namespace {

@@ -1,4 +1,4 @@
-#include "imucal/io/mapped_file.hpp"
+#include "io/mapped_file.hpp"
 
 #include <sys/mman.h>
 

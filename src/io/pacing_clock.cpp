@@ -1,4 +1,4 @@
-#include "imucal/io/pacing_clock.hpp"
+#include "io/pacing_clock.hpp"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "imucal/io/pipe_spool.hpp"
+#include "io/pipe_spool.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>

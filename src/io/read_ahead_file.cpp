@@ -1,4 +1,4 @@
-#include "imucal/io/read_ahead_file.hpp"
+#include "io/read_ahead_file.hpp"
 
 #include <algorithm>
 #include <utility>

@@ -1,9 +1,9 @@
-#include "imucal/io/sample_csv_reader.hpp"
+#include "io/sample_csv_reader.hpp"
 
 #include <cstring>
 
 #include "imucal/core/error.hpp"
-#include "imucal/io/csv_column_map.hpp"
+#include "io/csv_column_map.hpp"
 
 namespace imucal::io {
 

@@ -1,4 +1,4 @@
-#include "imucal/io/sample_csv_writer.hpp"
+#include "io/sample_csv_writer.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <cstring>
 
 #include "imucal/core/error.hpp"
-#include "imucal/io/decimal_seconds.hpp"
+#include "io/decimal_seconds.hpp"
 
 namespace imucal::io {
 namespace {

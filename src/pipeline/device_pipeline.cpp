@@ -1,4 +1,4 @@
-#include "imucal/pipeline/device_pipeline.hpp"
+#include "pipeline/device_pipeline.hpp"
 
 namespace imucal {
 

@@ -1,4 +1,4 @@
-#include "imucal/pipeline/input_monitor.hpp"
+#include "pipeline/input_monitor.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "imucal/pipeline/resampler.hpp"
+#include "pipeline/resampler.hpp"
 
 #include <cmath>
 

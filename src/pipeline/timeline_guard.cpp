@@ -1,4 +1,4 @@
-#include "imucal/pipeline/timeline_guard.hpp"
+#include "pipeline/timeline_guard.hpp"
 
 #include <algorithm>
 #include <cmath>

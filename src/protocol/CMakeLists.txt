@@ -1,4 +1,4 @@
-# Wire-protocol decoders, encoders and layout loading (include/imucal/protocol/).
+# Wire-protocol decoders, encoders and layout loading (src/protocol/).
 target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/can_bits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/can_decoder.cpp
@@ -38,7 +38,7 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/witmotion_record_decoder.cpp
 )
 
-# Where layout files are looked up by name (see include/imucal/protocol/layout_lookup.hpp):
+# Where layout files are looked up by name (see src/protocol/layout_lookup.hpp):
 # installed data first, then this source tree, so that a build runs in place.
 set_source_files_properties(${CMAKE_CURRENT_LIST_DIR}/layout_lookup.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR}/src

@@ -1,4 +1,4 @@
-#include "imucal/protocol/can_bits.hpp"
+#include "protocol/can_bits.hpp"
 
 namespace imucal::protocol {
 

@@ -1,4 +1,4 @@
-#include "imucal/protocol/can_decoder.hpp"
+#include "protocol/can_decoder.hpp"
 
 #include <cstring>
 

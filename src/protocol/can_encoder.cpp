@@ -1,4 +1,4 @@
-#include "imucal/protocol/can_encoder.hpp"
+#include "protocol/can_encoder.hpp"
 
 #include <cmath>
 

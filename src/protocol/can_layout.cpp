@@ -1,13 +1,13 @@
-#include "imucal/protocol/can_layout.hpp"
+#include "protocol/can_layout.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include "imucal/core/error.hpp"
-#include "imucal/core/imu_sample.hpp"
-#include "imucal/protocol/can_frame.hpp"
-#include "imucal/protocol/layout_lookup.hpp"
-#include "imucal/core/option_reader.hpp"
-#include "imucal/protocol/physical_unit.hpp"
+#include "core/imu_sample.hpp"
+#include "protocol/can_frame.hpp"
+#include "protocol/layout_lookup.hpp"
+#include "core/option_reader.hpp"
+#include "protocol/physical_unit.hpp"
 
 namespace imucal::protocol {
 

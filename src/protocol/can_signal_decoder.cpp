@@ -1,4 +1,4 @@
-#include "imucal/protocol/can_signal_decoder.hpp"
+#include "protocol/can_signal_decoder.hpp"
 
 namespace imucal::protocol {
 

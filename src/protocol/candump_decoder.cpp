@@ -1,6 +1,6 @@
-#include "imucal/protocol/candump_decoder.hpp"
+#include "protocol/candump_decoder.hpp"
 
-#include "imucal/protocol/candump_record.hpp"
+#include "protocol/candump_record.hpp"
 
 namespace imucal::protocol {
 

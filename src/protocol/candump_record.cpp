@@ -1,4 +1,4 @@
-#include "imucal/protocol/candump_record.hpp"
+#include "protocol/candump_record.hpp"
 
 #include <cstdio>
 #include <cstring>

@@ -1,11 +1,11 @@
-#include "imucal/protocol/csv_line_decoder.hpp"
+#include "protocol/csv_line_decoder.hpp"
 
 #include <cstring>
 
 #include <nlohmann/json.hpp>
 
 #include "imucal/core/error.hpp"
-#include "imucal/core/option_reader.hpp"
+#include "core/option_reader.hpp"
 
 namespace imucal::protocol {
 

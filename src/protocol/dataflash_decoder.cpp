@@ -1,4 +1,4 @@
-#include "imucal/protocol/dataflash_decoder.hpp"
+#include "protocol/dataflash_decoder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/protocol/byte_order.hpp"
+#include "protocol/byte_order.hpp"
 
 namespace imucal::protocol {
 namespace {

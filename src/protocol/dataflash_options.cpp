@@ -1,6 +1,6 @@
-#include "imucal/protocol/dataflash_options.hpp"
+#include "protocol/dataflash_options.hpp"
 
-#include "imucal/core/option_reader.hpp"
+#include "core/option_reader.hpp"
 
 namespace imucal::protocol {
 

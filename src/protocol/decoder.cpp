@@ -1,4 +1,4 @@
-#include "imucal/protocol/decoder.hpp"
+#include "protocol/decoder.hpp"
 
 #include <nlohmann/json.hpp>
 

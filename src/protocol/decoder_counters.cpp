@@ -1,4 +1,4 @@
-#include "imucal/protocol/decoder_counters.hpp"
+#include "protocol/decoder_counters.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,9 +1,9 @@
-#include "imucal/protocol/hid_decoder.hpp"
+#include "protocol/hid_decoder.hpp"
 
 #include <cmath>
 
-#include "imucal/protocol/sony_calibration.hpp"
-#include "imucal/core/units.hpp"
+#include "protocol/sony_calibration.hpp"
+#include "core/units.hpp"
 
 namespace imucal::protocol {
 

@@ -1,4 +1,4 @@
-#include "imucal/protocol/hid_encoder.hpp"
+#include "protocol/hid_encoder.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "imucal/protocol/hid_layout.hpp"
+#include "protocol/hid_layout.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/layout_lookup.hpp"
-#include "imucal/core/option_reader.hpp"
-#include "imucal/protocol/physical_unit.hpp"
+#include "protocol/layout_lookup.hpp"
+#include "core/option_reader.hpp"
+#include "protocol/physical_unit.hpp"
 
 namespace imucal::protocol {
 

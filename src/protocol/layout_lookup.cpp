@@ -1,5 +1,5 @@
-#include "imucal/protocol/layout_lookup.hpp"
-#include "imucal/core/option_reader.hpp"
+#include "protocol/layout_lookup.hpp"
+#include "core/option_reader.hpp"
 
 #include <cstdlib>
 #include <fstream>
@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/core/error.hpp"
-#include "imucal/core/json_text.hpp"
+#include "core/json_text.hpp"
 
 #ifndef IMUCAL_PROTOCOLS_INSTALL_DIR
 #define IMUCAL_PROTOCOLS_INSTALL_DIR "/usr/share/imucal/protocols"

@@ -1,4 +1,4 @@
-#include "imucal/protocol/line_decoder.hpp"
+#include "protocol/line_decoder.hpp"
 
 #include <cstring>
 

@@ -1,4 +1,4 @@
-#include "imucal/protocol/mavlink_decoder.hpp"
+#include "protocol/mavlink_decoder.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,8 +1,8 @@
-#include "imucal/protocol/mavlink_encoder.hpp"
+#include "protocol/mavlink_encoder.hpp"
 
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/mavlink_crc.hpp"
-#include "imucal/protocol/quantize.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/mavlink_crc.hpp"
+#include "protocol/quantize.hpp"
 
 namespace imucal::protocol {
 

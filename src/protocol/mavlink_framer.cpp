@@ -1,9 +1,9 @@
-#include "imucal/protocol/mavlink_framer.hpp"
+#include "protocol/mavlink_framer.hpp"
 
 #include <algorithm>
 
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/mavlink_crc.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/mavlink_crc.hpp"
 
 namespace imucal::protocol {
 

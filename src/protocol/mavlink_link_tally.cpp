@@ -1,4 +1,4 @@
-#include "imucal/protocol/mavlink_link_tally.hpp"
+#include "protocol/mavlink_link_tally.hpp"
 
 #include <algorithm>
 #include <string>

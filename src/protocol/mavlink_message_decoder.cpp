@@ -1,9 +1,9 @@
-#include "imucal/protocol/mavlink_message_decoder.hpp"
+#include "protocol/mavlink_message_decoder.hpp"
 
 #include <cmath>
 #include <cstring>
 
-#include "imucal/protocol/byte_order.hpp"
+#include "protocol/byte_order.hpp"
 
 namespace imucal::protocol {
 

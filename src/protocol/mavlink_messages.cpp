@@ -1,7 +1,7 @@
 #include <algorithm>
 #include <iterator>
 
-#include "imucal/protocol/mavlink_messages.hpp"
+#include "protocol/mavlink_messages.hpp"
 
 namespace imucal::protocol::mavlink {
 

@@ -1,8 +1,8 @@
-#include "imucal/protocol/mavlink_options.hpp"
+#include "protocol/mavlink_options.hpp"
 
 #include <string>
 
-#include "imucal/core/option_reader.hpp"
+#include "core/option_reader.hpp"
 
 namespace imucal::protocol {
 

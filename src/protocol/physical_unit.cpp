@@ -1,6 +1,6 @@
-#include "imucal/protocol/physical_unit.hpp"
+#include "protocol/physical_unit.hpp"
 
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 
 namespace imucal::protocol {
 

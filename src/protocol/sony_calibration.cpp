@@ -1,8 +1,8 @@
-#include "imucal/protocol/sony_calibration.hpp"
+#include "protocol/sony_calibration.hpp"
 
 #include <cstdlib>
 
-#include "imucal/protocol/byte_order.hpp"
+#include "protocol/byte_order.hpp"
 
 namespace imucal::protocol {
 

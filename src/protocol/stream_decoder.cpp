@@ -1,4 +1,4 @@
-#include "imucal/protocol/stream_decoder.hpp"
+#include "protocol/stream_decoder.hpp"
 
 #include <algorithm>
 #include <cstring>

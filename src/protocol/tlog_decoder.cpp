@@ -1,8 +1,8 @@
-#include "imucal/protocol/tlog_decoder.hpp"
+#include "protocol/tlog_decoder.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/protocol/byte_order.hpp"
+#include "protocol/byte_order.hpp"
 
 namespace imucal::protocol {
 

@@ -1,4 +1,4 @@
-#include "imucal/protocol/ulog_decoder.hpp"
+#include "protocol/ulog_decoder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/protocol/byte_order.hpp"
+#include "protocol/byte_order.hpp"
 
 namespace imucal::protocol {
 namespace {

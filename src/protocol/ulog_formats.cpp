@@ -1,9 +1,9 @@
-#include "imucal/protocol/ulog_formats.hpp"
+#include "protocol/ulog_formats.hpp"
 
 #include <charconv>
 #include <cstring>
 
-#include "imucal/protocol/ulog_format.hpp"
+#include "protocol/ulog_format.hpp"
 
 namespace imucal::protocol::ulog {
 namespace {

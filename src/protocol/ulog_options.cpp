@@ -1,6 +1,6 @@
-#include "imucal/protocol/ulog_options.hpp"
+#include "protocol/ulog_options.hpp"
 
-#include "imucal/core/option_reader.hpp"
+#include "core/option_reader.hpp"
 
 namespace imucal::protocol {
 

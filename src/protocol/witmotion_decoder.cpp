@@ -1,10 +1,10 @@
-#include "imucal/protocol/witmotion_decoder.hpp"
+#include "protocol/witmotion_decoder.hpp"
 
 #include <cstring>
 
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/civil_time.hpp"
-#include "imucal/core/units.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/civil_time.hpp"
+#include "core/units.hpp"
 
 namespace imucal::protocol {
 

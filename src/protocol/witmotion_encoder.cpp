@@ -1,9 +1,9 @@
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
 
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/civil_time.hpp"
-#include "imucal/protocol/quantize.hpp"
-#include "imucal/core/units.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/civil_time.hpp"
+#include "protocol/quantize.hpp"
+#include "core/units.hpp"
 
 namespace imucal::protocol {
 

@@ -1,6 +1,6 @@
-#include "imucal/protocol/witmotion_options.hpp"
+#include "protocol/witmotion_options.hpp"
 
-#include "imucal/core/option_reader.hpp"
+#include "core/option_reader.hpp"
 
 namespace imucal::protocol {
 

@@ -1,8 +1,8 @@
-#include "imucal/protocol/witmotion_record_decoder.hpp"
+#include "protocol/witmotion_record_decoder.hpp"
 
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/witmotion_frame.hpp"
-#include "imucal/core/units.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/witmotion_frame.hpp"
+#include "core/units.hpp"
 
 namespace imucal::protocol {
 namespace {

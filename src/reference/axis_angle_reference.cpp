@@ -1,8 +1,8 @@
-#include "imucal/reference/axis_angle_reference.hpp"
+#include "reference/axis_angle_reference.hpp"
 
 #include <cmath>
 
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 
 namespace imucal::reference {
 

@@ -1,9 +1,9 @@
-#include "imucal/reference/quasi_static_detector.hpp"
+#include "reference/quasi_static_detector.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 
 namespace imucal::reference {
 

@@ -1,4 +1,4 @@
-#include "imucal/service/listen_fds.hpp"
+#include "service/listen_fds.hpp"
 
 #include <fcntl.h>
 #include <sys/socket.h>

@@ -1,4 +1,4 @@
-#include "imucal/service/service_notifier.hpp"
+#include "service/service_notifier.hpp"
 
 #include <systemd/sd-daemon.h>
 

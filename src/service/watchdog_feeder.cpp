@@ -1,4 +1,4 @@
-#include "imucal/service/watchdog_feeder.hpp"
+#include "service/watchdog_feeder.hpp"
 
 namespace imucal::service {
 

@@ -1,4 +1,4 @@
-#include "imucal/sim/imu_simulator.hpp"
+#include "sim/imu_simulator.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -6,9 +6,9 @@
 #include <utility>
 #include <vector>
 
-#include "imucal/math/so3.hpp"
-#include "imucal/sim/sensor_model.hpp"
-#include "imucal/core/units.hpp"
+#include "math/so3.hpp"
+#include "sim/sensor_model.hpp"
+#include "core/units.hpp"
 #include "motion_timeline.hpp"
 #include "scenario_motion.hpp"
 #include "sim_rng.hpp"

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <utility>
 
-#include "imucal/math/so3.hpp"
-#include "imucal/core/units.hpp"
+#include "math/so3.hpp"
+#include "core/units.hpp"
 
 namespace imucal::sim::detail {
 

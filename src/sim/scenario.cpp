@@ -1,4 +1,4 @@
-#include "imucal/sim/scenario.hpp"
+#include "sim/scenario.hpp"
 
 #include <string>
 

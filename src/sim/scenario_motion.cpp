@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <vector>
 
-#include "imucal/sim/sim_config.hpp"
-#include "imucal/core/units.hpp"
+#include "sim/sim_config.hpp"
+#include "core/units.hpp"
 
 namespace imucal::sim::detail {
 

@@ -1,4 +1,4 @@
-#include "imucal/sim/sim_config.hpp"
+#include "sim/sim_config.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <random>
 
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 
 namespace imucal::sim::detail {
 

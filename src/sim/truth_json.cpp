@@ -1,4 +1,4 @@
-#include "imucal/sim/truth_json.hpp"
+#include "sim/truth_json.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
-#include "imucal/io/atomic_file.hpp"
+#include "io/atomic_file.hpp"
 
 namespace imucal::sim {
 

@@ -1,4 +1,4 @@
-#include "imucal/transport/device_config.hpp"
+#include "transport/device_config.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "imucal/transport/hidraw_device.hpp"
+#include "transport/hidraw_device.hpp"
 
 #include <linux/hidraw.h>
 #include <sys/ioctl.h>

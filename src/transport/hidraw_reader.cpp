@@ -1,13 +1,13 @@
-#include "imucal/transport/hidraw_reader.hpp"
+#include "transport/hidraw_reader.hpp"
 
 #include <fcntl.h>
 
 #include <cerrno>
 #include <spdlog/spdlog.h>
 
-#include "imucal/protocol/hid_decoder.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
-#include "imucal/transport/hidraw_device.hpp"
+#include "protocol/hid_decoder.hpp"
+#include "protocol/protocol_descriptor.hpp"
+#include "transport/hidraw_device.hpp"
 
 namespace imucal::transport {
 

@@ -1,8 +1,8 @@
-#include "imucal/transport/hidraw_reader.hpp"
-#include "imucal/transport/reader.hpp"
-#include "imucal/transport/replay_reader.hpp"
-#include "imucal/transport/serial_reader.hpp"
-#include "imucal/transport/socketcan_reader.hpp"
+#include "transport/hidraw_reader.hpp"
+#include "transport/reader.hpp"
+#include "transport/replay_reader.hpp"
+#include "transport/serial_reader.hpp"
+#include "transport/socketcan_reader.hpp"
 
 namespace imucal::transport {
 

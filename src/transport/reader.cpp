@@ -1,4 +1,4 @@
-#include "imucal/transport/reader.hpp"
+#include "transport/reader.hpp"
 
 #include <time.h>
 

@@ -1,4 +1,4 @@
-#include "imucal/transport/record_reader.hpp"
+#include "transport/record_reader.hpp"
 
 #include <unistd.h>
 

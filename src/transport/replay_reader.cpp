@@ -1,8 +1,8 @@
-#include "imucal/transport/replay_reader.hpp"
+#include "transport/replay_reader.hpp"
 
 #include "imucal/core/error.hpp"
-#include "imucal/capture/capture_player.hpp"
-#include "imucal/transport/wake_grid.hpp"
+#include "capture/capture_player.hpp"
+#include "transport/wake_grid.hpp"
 
 namespace imucal::transport {
 

@@ -1,4 +1,4 @@
-#include "imucal/transport/serial_port.hpp"
+#include "transport/serial_port.hpp"
 
 #include <libserialport.h>
 #include <sys/ioctl.h>

@@ -1,13 +1,13 @@
-#include "imucal/transport/serial_reader.hpp"
+#include "transport/serial_reader.hpp"
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 
-#include "imucal/protocol/protocol_descriptor.hpp"
-#include "imucal/transport/serial_port.hpp"
-#include "imucal/transport/wake_grid.hpp"
+#include "protocol/protocol_descriptor.hpp"
+#include "transport/serial_port.hpp"
+#include "transport/wake_grid.hpp"
 
 namespace imucal::transport {
 

@@ -1,4 +1,4 @@
-#include "imucal/transport/socketcan_reader.hpp"
+#include "transport/socketcan_reader.hpp"
 
 #include <linux/can.h>
 #include <linux/can/raw.h>
@@ -9,9 +9,9 @@
 #include <cerrno>
 #include <cstring>
 
-#include "imucal/protocol/can_layout.hpp"
-#include "imucal/protocol/can_frame.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
+#include "protocol/can_layout.hpp"
+#include "protocol/can_frame.hpp"
+#include "protocol/protocol_descriptor.hpp"
 
 namespace imucal::transport {
 namespace {

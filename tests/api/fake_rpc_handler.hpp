@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "imucal/api/rpc_handler.hpp"
+#include "api/rpc_handler.hpp"
 
 namespace imucal::test_support {
 

@@ -8,8 +8,8 @@
 #include <type_traits>
 
 #include "fake_rpc_handler.hpp"
-#include "imucal/api/rpc_server.hpp"
-#include "imucal/core/asio.hpp"
+#include "api/rpc_server.hpp"
+#include "core/asio.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::test_support {

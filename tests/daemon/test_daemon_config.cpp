@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/daemon/daemon_config.hpp"
+#include "daemon/daemon_config.hpp"
 #include "imucal/core/error.hpp"
 #include "support/temp_dir.hpp"
 

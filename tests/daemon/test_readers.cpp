@@ -14,13 +14,13 @@
 #include <thread>
 #include <vector>
 
-#include "imucal/core/asio.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/hid_encoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
-#include "imucal/transport/reader.hpp"
-#include "imucal/transport/wake_grid.hpp"
-#include "imucal/core/units.hpp"
+#include "core/asio.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/hid_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
+#include "transport/reader.hpp"
+#include "transport/wake_grid.hpp"
+#include "core/units.hpp"
 #include "support/device_configs.hpp"
 #include "support/run_io_until.hpp"
 #include "support/temp_dir.hpp"

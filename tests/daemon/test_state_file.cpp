@@ -9,7 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "imucal/daemon/state_file.hpp"
+#include "daemon/state_file.hpp"
 #include "support/device_configs.hpp"
 #include "support/temp_dir.hpp"
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/daemon/state_writer.hpp"
+#include "daemon/state_writer.hpp"
 #include "support/run_io_until.hpp"
 
 namespace imucal::daemon {

@@ -5,7 +5,7 @@
 #include <chrono>
 #include <random>
 
-#include "imucal/transport/wake_grid.hpp"
+#include "transport/wake_grid.hpp"
 
 namespace {
 using imucal::transport::kWakeGridPeriod;

@@ -10,9 +10,9 @@
 #include <thread>
 #include <vector>
 
-#include "imucal/daemon/device_channel.hpp"
-#include "imucal/daemon/worker.hpp"
-#include "imucal/transport/wake_grid.hpp"
+#include "daemon/device_channel.hpp"
+#include "daemon/worker.hpp"
+#include "transport/wake_grid.hpp"
 
 namespace {
 

@@ -18,7 +18,8 @@ set(_fuzz_sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined
 get_target_property(_core_sources imucal_core SOURCES)
 list(FILTER _core_sources INCLUDE REGEX "/src/core/|/src/protocol/|/src/io/|/src/capture/")
 add_library(imucal_fuzz_protocol STATIC ${_core_sources})
-target_include_directories(imucal_fuzz_protocol PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(imucal_fuzz_protocol PUBLIC ${PROJECT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(imucal_fuzz_protocol PUBLIC nlohmann_json::nlohmann_json)
 target_compile_definitions(imucal_fuzz_protocol PRIVATE
   IMUCAL_PROTOCOLS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/protocols"

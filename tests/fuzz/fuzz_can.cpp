@@ -3,8 +3,8 @@
 // identifiers are steered towards the layout's so the counter logic is reached.
 #include <cstring>
 
-#include "imucal/protocol/can_decoder.hpp"
-#include "imucal/protocol/function_sink.hpp"
+#include "protocol/can_decoder.hpp"
+#include "protocol/function_sink.hpp"
 
 using namespace imucal::protocol;
 

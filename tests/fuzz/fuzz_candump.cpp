@@ -2,7 +2,7 @@
 #include <memory>
 
 #include "fuzz_stream.hpp"
-#include "imucal/protocol/candump_decoder.hpp"
+#include "protocol/candump_decoder.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const imucal::protocol::CanLayout layout = imucal::protocol::CanLayout::load("bosch-mm7");

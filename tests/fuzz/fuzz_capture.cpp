@@ -10,9 +10,9 @@
 #include <string>
 
 #include "imucal/core/error.hpp"
-#include "imucal/capture/capture_player.hpp"
-#include "imucal/capture/capture_reader.hpp"
-#include "imucal/protocol/function_sink.hpp"
+#include "capture/capture_player.hpp"
+#include "capture/capture_reader.hpp"
+#include "protocol/function_sink.hpp"
 
 using namespace imucal;
 using namespace imucal::io;

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/daemon/daemon_config.hpp"
+#include "daemon/daemon_config.hpp"
 #include "imucal/core/error.hpp"
 
 namespace {

@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "fuzz_stream.hpp"
-#include "imucal/protocol/csv_line_decoder.hpp"
+#include "protocol/csv_line_decoder.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   imucal::protocol::CsvLineOptions o;

@@ -2,7 +2,7 @@
 #include <memory>
 
 #include "fuzz_stream.hpp"
-#include "imucal/protocol/dataflash_decoder.hpp"
+#include "protocol/dataflash_decoder.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   imucal::fuzz::check_stream([] { return std::make_unique<imucal::protocol::DataflashDecoder>(); }, data, size);

@@ -3,8 +3,8 @@
 // may be taken as the calibration feature report), each with an arrival time from the input.
 #include <cstring>
 
-#include "imucal/protocol/function_sink.hpp"
-#include "imucal/protocol/hid_decoder.hpp"
+#include "protocol/function_sink.hpp"
+#include "protocol/hid_decoder.hpp"
 
 using namespace imucal::protocol;
 

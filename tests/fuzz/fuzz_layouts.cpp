@@ -5,11 +5,11 @@
 #include <nlohmann/json.hpp>
 
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/can_decoder.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/function_sink.hpp"
-#include "imucal/protocol/hid_decoder.hpp"
-#include "imucal/protocol/hid_encoder.hpp"
+#include "protocol/can_decoder.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/function_sink.hpp"
+#include "protocol/hid_decoder.hpp"
+#include "protocol/hid_encoder.hpp"
 
 using namespace imucal::protocol;
 

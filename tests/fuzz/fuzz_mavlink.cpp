@@ -2,7 +2,7 @@
 #include <memory>
 
 #include "fuzz_stream.hpp"
-#include "imucal/protocol/mavlink_decoder.hpp"
+#include "protocol/mavlink_decoder.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   imucal::protocol::MavlinkOptions o;

@@ -17,8 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/api/rpc_handler.hpp"
-#include "imucal/api/server_options.hpp"
+#include "api/rpc_handler.hpp"
+#include "api/server_options.hpp"
 #include "line_reassembler.hpp"
 #include "request_dispatcher.hpp"
 #include "server_counters.hpp"

@@ -2,7 +2,7 @@
 #include <memory>
 
 #include "fuzz_stream.hpp"
-#include "imucal/protocol/ulog_decoder.hpp"
+#include "protocol/ulog_decoder.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   imucal::fuzz::check_stream([] { return std::make_unique<imucal::protocol::UlogDecoder>(); }, data, size);

@@ -9,15 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "imucal/capture/candump_log_writer.hpp"
-#include "imucal/capture/capture_writer.hpp"
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/candump_record.hpp"
-#include "imucal/protocol/hid_encoder.hpp"
-#include "imucal/protocol/layout_lookup.hpp"
-#include "imucal/protocol/mavlink_encoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "capture/candump_log_writer.hpp"
+#include "capture/capture_writer.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/candump_record.hpp"
+#include "protocol/hid_encoder.hpp"
+#include "protocol/layout_lookup.hpp"
+#include "protocol/mavlink_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
 
 using namespace imucal;
 using namespace imucal::protocol;

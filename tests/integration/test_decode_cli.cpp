@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {

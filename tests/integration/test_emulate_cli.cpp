@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "cli_support.hpp"
-#include "imucal/capture/capture_reader.hpp"
-#include "imucal/capture/capture_writer.hpp"
+#include "capture/capture_reader.hpp"
+#include "capture/capture_writer.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {

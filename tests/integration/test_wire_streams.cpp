@@ -10,12 +10,12 @@
 #include <vector>
 
 #include "cli_support.hpp"
-#include "imucal/capture/candump_log_writer.hpp"
-#include "imucal/capture/capture_writer.hpp"
-#include "imucal/io/sample_csv_writer.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/mavlink_encoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "capture/candump_log_writer.hpp"
+#include "capture/capture_writer.hpp"
+#include "io/sample_csv_writer.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/mavlink_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {

@@ -14,8 +14,8 @@
 #include <span>
 #include <vector>
 
-#include "imucal/protocol/decoder.hpp"
-#include "imucal/protocol/function_sink.hpp"
+#include "protocol/decoder.hpp"
+#include "protocol/function_sink.hpp"
 
 namespace imucal::protocol::test {
 

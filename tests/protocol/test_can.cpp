@@ -8,11 +8,11 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/can_bits.hpp"
-#include "imucal/protocol/can_decoder.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
-#include "imucal/core/units.hpp"
+#include "protocol/can_bits.hpp"
+#include "protocol/can_decoder.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/protocol_descriptor.hpp"
+#include "core/units.hpp"
 
 #if __has_include(<linux/can.h>)
 #include <linux/can.h>

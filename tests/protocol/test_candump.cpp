@@ -10,9 +10,9 @@
 #include <sstream>
 
 #include "decoder_test_util.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/candump_decoder.hpp"
-#include "imucal/protocol/candump_record.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/candump_decoder.hpp"
+#include "protocol/candump_record.hpp"
 
 namespace imucal::protocol {
 namespace {

@@ -10,9 +10,9 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/io/sample_csv_writer.hpp"
-#include "imucal/protocol/csv_line_decoder.hpp"
-#include "imucal/core/units.hpp"
+#include "io/sample_csv_writer.hpp"
+#include "protocol/csv_line_decoder.hpp"
+#include "core/units.hpp"
 
 namespace imucal::protocol {
 namespace {

@@ -14,7 +14,7 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/dataflash_decoder.hpp"
+#include "protocol/dataflash_decoder.hpp"
 #include "reference_reader.hpp"
 
 namespace {

@@ -6,11 +6,11 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/hid_decoder.hpp"
-#include "imucal/protocol/hid_encoder.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
-#include "imucal/core/units.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/hid_decoder.hpp"
+#include "protocol/hid_encoder.hpp"
+#include "protocol/protocol_descriptor.hpp"
+#include "core/units.hpp"
 
 namespace imucal::protocol {
 namespace {

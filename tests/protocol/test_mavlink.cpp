@@ -14,11 +14,11 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/mavlink_crc.hpp"
-#include "imucal/protocol/mavlink_decoder.hpp"
-#include "imucal/protocol/mavlink_encoder.hpp"
-#include "imucal/protocol/tlog_decoder.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/mavlink_crc.hpp"
+#include "protocol/mavlink_decoder.hpp"
+#include "protocol/mavlink_encoder.hpp"
+#include "protocol/tlog_decoder.hpp"
 
 namespace imucal::protocol {
 namespace {

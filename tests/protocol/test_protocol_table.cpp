@@ -11,13 +11,13 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/candump_record.hpp"
-#include "imucal/protocol/layout_lookup.hpp"
-#include "imucal/protocol/mavlink_encoder.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/candump_record.hpp"
+#include "protocol/layout_lookup.hpp"
+#include "protocol/mavlink_encoder.hpp"
+#include "protocol/protocol_descriptor.hpp"
+#include "protocol/witmotion_encoder.hpp"
 
 namespace imucal::protocol {
 namespace {

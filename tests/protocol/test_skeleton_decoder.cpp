@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "imucal/protocol/function_sink.hpp"
+#include "protocol/function_sink.hpp"
 #include "skeleton_decoder.hpp"
 
 namespace imucal::protocol {

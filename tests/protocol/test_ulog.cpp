@@ -13,8 +13,8 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/ulog_decoder.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/ulog_decoder.hpp"
 #include "reference_reader.hpp"
 
 namespace {

@@ -3,9 +3,9 @@
 
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/protocol/witmotion_decoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
-#include "imucal/core/units.hpp"
+#include "protocol/witmotion_decoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
+#include "core/units.hpp"
 
 #include <nlohmann/json.hpp>
 

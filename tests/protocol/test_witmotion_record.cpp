@@ -7,7 +7,7 @@
 #include <random>
 
 #include "decoder_test_util.hpp"
-#include "imucal/protocol/witmotion_record_decoder.hpp"
+#include "protocol/witmotion_record_decoder.hpp"
 
 namespace {
 

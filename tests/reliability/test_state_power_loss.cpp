@@ -14,7 +14,7 @@
 #include <sstream>
 #include <thread>
 
-#include "imucal/daemon/state_file.hpp"
+#include "daemon/state_file.hpp"
 #include "support/device_configs.hpp"
 #include "support/temp_dir.hpp"
 

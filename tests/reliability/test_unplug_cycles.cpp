@@ -11,9 +11,9 @@
 #include <filesystem>
 #include <functional>
 
-#include "imucal/core/asio.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
-#include "imucal/transport/reader.hpp"
+#include "core/asio.hpp"
+#include "protocol/witmotion_encoder.hpp"
+#include "transport/reader.hpp"
 #include "support/device_configs.hpp"
 #include "support/run_io_until.hpp"
 #include "support/temp_dir.hpp"

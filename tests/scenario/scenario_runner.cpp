@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "imucal/pipeline/device_pipeline.hpp"
-#include "imucal/sim/imu_simulator.hpp"
+#include "pipeline/device_pipeline.hpp"
+#include "sim/imu_simulator.hpp"
 
 namespace imucal::test_support {
 

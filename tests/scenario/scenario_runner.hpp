@@ -7,10 +7,10 @@
 #include <cstdint>
 
 #include "imucal/filter/calibration.hpp"
-#include "imucal/filter/calibrator.hpp"
+#include "filter/calibrator.hpp"
 #include "imucal/filter/filter_options.hpp"
-#include "imucal/sim/sim_config.hpp"
-#include "imucal/sim/sim_truth.hpp"
+#include "sim/sim_config.hpp"
+#include "sim/sim_truth.hpp"
 
 namespace imucal::test_support {
 

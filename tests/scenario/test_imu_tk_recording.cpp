@@ -21,8 +21,8 @@
 #include <unistd.h>
 
 #include "imucal/filter/filter_options.hpp"
-#include "imucal/io/sample_csv_reader.hpp"
-#include "imucal/pipeline/device_pipeline.hpp"
+#include "io/sample_csv_reader.hpp"
+#include "pipeline/device_pipeline.hpp"
 
 using namespace imucal;
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/filter/calibrator.hpp"
+#include "filter/calibrator.hpp"
 #include "scenario_runner.hpp"
 
 using namespace imucal;

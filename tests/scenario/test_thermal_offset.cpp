@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "imucal/pipeline/device_pipeline.hpp"
-#include "imucal/sim/imu_simulator.hpp"
+#include "pipeline/device_pipeline.hpp"
+#include "sim/imu_simulator.hpp"
 #include "scenario_runner.hpp"
 
 using namespace imucal;

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <exception>
 
-#include "imucal/service/listen_fds.hpp"
+#include "service/listen_fds.hpp"
 
 int main() {
   try {

@@ -18,7 +18,7 @@
 #include <string>
 
 #include "imucal/core/error.hpp"
-#include "imucal/service/listen_fds.hpp"
+#include "service/listen_fds.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {

@@ -10,8 +10,8 @@
 #include <chrono>
 #include <string>
 
-#include "imucal/service/service_notifier.hpp"
-#include "imucal/service/watchdog_feeder.hpp"
+#include "service/service_notifier.hpp"
+#include "service/watchdog_feeder.hpp"
 #include "notify_listener.hpp"
 #include "support/temp_dir.hpp"
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "imucal/daemon/daemon_config.hpp"
+#include "daemon/daemon_config.hpp"
 
 namespace imucal::test_support {
 

@@ -5,7 +5,7 @@
 #include <chrono>
 #include <functional>
 
-#include "imucal/core/asio.hpp"
+#include "core/asio.hpp"
 
 namespace imucal::test_support {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "imucal/filter/accel_pose_fit.hpp"
+#include "filter/accel_pose_fit.hpp"
 
 using namespace imucal::filter;
 using Model = ReferenceErrorModel;

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "imucal/filter/attitude_track.hpp"
-#include "imucal/math/so3.hpp"
+#include "filter/attitude_track.hpp"
+#include "math/so3.hpp"
 
 using namespace imucal;
 using namespace imucal::filter;

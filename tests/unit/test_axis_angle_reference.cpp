@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "imucal/math/so3.hpp"
-#include "imucal/reference/axis_angle_reference.hpp"
+#include "math/so3.hpp"
+#include "reference/axis_angle_reference.hpp"
 
 using imucal::reference::AxisAngleReference;
 using Eigen::Vector3d;

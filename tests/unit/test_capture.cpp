@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
-#include "imucal/capture/candump_log_writer.hpp"
-#include "imucal/capture/capture_format.hpp"
-#include "imucal/capture/capture_reader.hpp"
-#include "imucal/capture/capture_writer.hpp"
-#include "imucal/protocol/mavlink_encoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "capture/candump_log_writer.hpp"
+#include "capture/capture_format.hpp"
+#include "capture/capture_reader.hpp"
+#include "capture/capture_writer.hpp"
+#include "protocol/mavlink_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::capture {

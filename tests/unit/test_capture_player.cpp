@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
-#include "imucal/capture/capture_player.hpp"
-#include "imucal/capture/capture_writer.hpp"
-#include "imucal/protocol/function_sink.hpp"
-#include "imucal/protocol/hid_encoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "capture/capture_player.hpp"
+#include "capture/capture_writer.hpp"
+#include "protocol/function_sink.hpp"
+#include "protocol/hid_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::capture {

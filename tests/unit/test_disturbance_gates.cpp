@@ -5,7 +5,7 @@
 
 #include <Eigen/Geometry>
 
-#include "imucal/filter/disturbance_gates.hpp"
+#include "filter/disturbance_gates.hpp"
 
 using namespace imucal::filter;
 using Ref = ReferenceErrorModel;

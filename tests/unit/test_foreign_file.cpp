@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/io/foreign_file.hpp"
+#include "io/foreign_file.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include "imucal/core/error.hpp"
 #include "imucal/filter/calibration.hpp"
 #include "imucal/filter/coverage.hpp"
-#include "imucal/filter/guidance.hpp"
+#include "filter/guidance.hpp"
 
 using namespace imucal::filter;
 

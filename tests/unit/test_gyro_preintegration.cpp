@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "imucal/filter/gyro_preintegration.hpp"
+#include "filter/gyro_preintegration.hpp"
 
 using namespace imucal::filter;
 using Eigen::Vector3d;

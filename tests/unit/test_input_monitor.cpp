@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "imucal/pipeline/input_monitor.hpp"
+#include "pipeline/input_monitor.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "imucal/core/json_text.hpp"
+#include "core/json_text.hpp"
 
 namespace {
 using imucal::JsonTextError;

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "imucal/filter/kalman.hpp"
+#include "filter/kalman.hpp"
 
 using namespace imucal::filter;
 

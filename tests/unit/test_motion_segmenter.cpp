@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/filter/motion_segmenter.hpp"
+#include "filter/motion_segmenter.hpp"
 
 using namespace imucal::filter;
 

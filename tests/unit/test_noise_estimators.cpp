@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "imucal/filter/offset_walk_estimator.hpp"
+#include "filter/offset_walk_estimator.hpp"
 
 using namespace imucal::filter;
 

@@ -12,8 +12,8 @@
 
 #include "support/temp_dir.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/io/read_ahead_file.hpp"
-#include "imucal/io/sample_csv.hpp"
+#include "io/read_ahead_file.hpp"
+#include "io/sample_csv.hpp"
 
 namespace imucal::io {
 namespace {

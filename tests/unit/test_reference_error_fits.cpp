@@ -5,8 +5,8 @@
 #include <random>
 #include <vector>
 
-#include "imucal/filter/reference_error_fits.hpp"
-#include "imucal/filter/robust_constants.hpp"
+#include "filter/reference_error_fits.hpp"
+#include "filter/robust_constants.hpp"
 
 using namespace imucal::filter;
 using Ref = ReferenceErrorModel;

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include "imucal/filter/hard_iron_sphere_fit.hpp"
-#include "imucal/filter/reference_error_model.hpp"
+#include "filter/hard_iron_sphere_fit.hpp"
+#include "filter/reference_error_model.hpp"
 #include "imucal/filter/static_pose_set.hpp"
 
 using namespace imucal::filter;

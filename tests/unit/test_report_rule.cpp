@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "imucal/filter/gyro_report.hpp"
-#include "imucal/filter/settle_rule.hpp"
+#include "filter/gyro_report.hpp"
+#include "filter/settle_rule.hpp"
 
 using namespace imucal::filter;
 

@@ -2,7 +2,7 @@
 
 #include <vector>
 
-#include "imucal/pipeline/resampler.hpp"
+#include "pipeline/resampler.hpp"
 
 using imucal::ImuSample;
 using imucal::Resampler;

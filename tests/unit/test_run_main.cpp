@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/run_main.hpp"
 
 namespace imucal {
 namespace {

@@ -22,8 +22,8 @@
 
 #include "support/temp_dir.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/io/sample_csv.hpp"
-#include "imucal/core/units.hpp"
+#include "io/sample_csv.hpp"
+#include "core/units.hpp"
 
 namespace imucal::io {
 namespace {

@@ -1,4 +1,4 @@
-// The IMU simulator (include/imucal/sim): the ground truth of every accuracy test, so its
+// The IMU simulator (src/sim): the ground truth of every accuracy test, so its
 // physics and conventions are checked here against independent computations.
 // Suite names carry "sim" so that `ctest -R sim` selects them. Statistical tolerances are
 // derived from the sample count: the mean of N samples of sigma has sigma/sqrt(N), a sample
@@ -18,16 +18,16 @@
 #include <string>
 #include <vector>
 
-#include "imucal/core/cli_args.hpp"
+#include "core/cli_args.hpp"
 #include "../../tools/imucal/command.hpp"
 #include "support/temp_dir.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/io/sample_csv_reader.hpp"
-#include "imucal/math/so3.hpp"
-#include "imucal/sim/imu_simulator.hpp"
-#include "imucal/sim/sensor_model.hpp"
-#include "imucal/sim/truth_json.hpp"
-#include "imucal/core/units.hpp"
+#include "io/sample_csv_reader.hpp"
+#include "math/so3.hpp"
+#include "sim/imu_simulator.hpp"
+#include "sim/sensor_model.hpp"
+#include "sim/truth_json.hpp"
+#include "core/units.hpp"
 
 namespace imucal::sim {
 namespace {

@@ -3,7 +3,7 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "imucal/math/so3.hpp"
+#include "math/so3.hpp"
 
 using imucal::so3::exp;
 using imucal::so3::log;

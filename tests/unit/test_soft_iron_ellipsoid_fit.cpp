@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "imucal/filter/soft_iron_ellipsoid_fit.hpp"
+#include "filter/soft_iron_ellipsoid_fit.hpp"
 
 using namespace imucal::filter;
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <vector>
 
-#include "imucal/filter/stretch_update.hpp"
-#include "imucal/math/so3.hpp"
+#include "filter/stretch_update.hpp"
+#include "math/so3.hpp"
 
 using namespace imucal;
 using namespace imucal::filter;

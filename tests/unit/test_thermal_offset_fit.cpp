@@ -4,8 +4,8 @@
 #include <cmath>
 #include <random>
 
-#include "imucal/filter/robust_constants.hpp"
-#include "imucal/filter/thermal_offset_fit.hpp"
+#include "filter/robust_constants.hpp"
+#include "filter/thermal_offset_fit.hpp"
 
 using imucal::filter::ThermalOffsetFit;
 

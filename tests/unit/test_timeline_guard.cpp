@@ -4,9 +4,9 @@
 
 #include <vector>
 
-#include "imucal/pipeline/device_pipeline.hpp"
-#include "imucal/pipeline/timeline_guard.hpp"
-#include "imucal/sim/imu_simulator.hpp"
+#include "pipeline/device_pipeline.hpp"
+#include "pipeline/timeline_guard.hpp"
+#include "sim/imu_simulator.hpp"
 
 using imucal::ImuSample;
 using imucal::TimelineGuard;

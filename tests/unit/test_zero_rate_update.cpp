@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "imucal/filter/zero_rate_update.hpp"
+#include "filter/zero_rate_update.hpp"
 
 using namespace imucal::filter;
 

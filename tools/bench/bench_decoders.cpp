@@ -12,22 +12,22 @@
 #include <string>
 #include <vector>
 
-#include "imucal/io/sample_csv_writer.hpp"
-#include "imucal/protocol/byte_order.hpp"
-#include "imucal/protocol/can_decoder.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/candump_decoder.hpp"
-#include "imucal/protocol/candump_record.hpp"
-#include "imucal/protocol/csv_line_decoder.hpp"
-#include "imucal/protocol/dataflash_decoder.hpp"
-#include "imucal/protocol/hid_decoder.hpp"
-#include "imucal/protocol/hid_encoder.hpp"
-#include "imucal/protocol/mavlink_decoder.hpp"
-#include "imucal/protocol/mavlink_encoder.hpp"
-#include "imucal/protocol/tlog_decoder.hpp"
-#include "imucal/protocol/ulog_decoder.hpp"
-#include "imucal/protocol/witmotion_decoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
+#include "io/sample_csv_writer.hpp"
+#include "protocol/byte_order.hpp"
+#include "protocol/can_decoder.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/candump_decoder.hpp"
+#include "protocol/candump_record.hpp"
+#include "protocol/csv_line_decoder.hpp"
+#include "protocol/dataflash_decoder.hpp"
+#include "protocol/hid_decoder.hpp"
+#include "protocol/hid_encoder.hpp"
+#include "protocol/mavlink_decoder.hpp"
+#include "protocol/mavlink_encoder.hpp"
+#include "protocol/tlog_decoder.hpp"
+#include "protocol/ulog_decoder.hpp"
+#include "protocol/witmotion_decoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
 
 namespace {
 

@@ -4,10 +4,10 @@
 
 #include <vector>
 
-#include "imucal/filter/calibrator.hpp"
-#include "imucal/filter/gyro_preintegration.hpp"
-#include "imucal/pipeline/resampler.hpp"
-#include "imucal/sim/imu_simulator.hpp"
+#include "filter/calibrator.hpp"
+#include "filter/gyro_preintegration.hpp"
+#include "pipeline/resampler.hpp"
+#include "sim/imu_simulator.hpp"
 
 namespace {
 

@@ -6,10 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "imucal/api/rpc_handler.hpp"
+#include "api/rpc_handler.hpp"
 #include "imucal/filter/calibration.hpp"
-#include "imucal/pipeline/sample_ring.hpp"
-#include "imucal/pipeline/triple_buffer.hpp"
+#include "pipeline/sample_ring.hpp"
+#include "pipeline/triple_buffer.hpp"
 #include "request_dispatcher.hpp"
 
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "imucal/io/sample_csv.hpp"
+#include "io/sample_csv.hpp"
 
 namespace {
 

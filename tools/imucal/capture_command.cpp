@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "imucal/core/cli_args.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/cli_args.hpp"
+#include "core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/capture/capture_writer.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
+#include "capture/capture_writer.hpp"
+#include "protocol/protocol_descriptor.hpp"
 #include "stop_signals.hpp"
 
 namespace imucal::cli {

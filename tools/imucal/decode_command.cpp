@@ -6,16 +6,16 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "imucal/core/cli_args.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/cli_args.hpp"
+#include "core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/capture/capture_format.hpp"
-#include "imucal/capture/capture_player.hpp"
-#include "imucal/io/sample_csv_writer.hpp"
-#include "imucal/protocol/decoder_counters.hpp"
-#include "imucal/protocol/function_sink.hpp"
-#include "imucal/protocol/protocol_descriptor.hpp"
+#include "capture/capture_format.hpp"
+#include "capture/capture_player.hpp"
+#include "io/sample_csv_writer.hpp"
+#include "protocol/decoder_counters.hpp"
+#include "protocol/function_sink.hpp"
+#include "protocol/protocol_descriptor.hpp"
 
 namespace imucal::cli {
 namespace {

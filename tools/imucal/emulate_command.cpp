@@ -17,14 +17,14 @@
 #include <optional>
 #include <string>
 
-#include "imucal/core/cli_args.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/cli_args.hpp"
+#include "core/run_main.hpp"
 #include "command.hpp"
 #include "stop_signals.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/capture/capture_format.hpp"
-#include "imucal/capture/capture_reader.hpp"
-#include "imucal/io/pacing_clock.hpp"
+#include "capture/capture_format.hpp"
+#include "capture/capture_reader.hpp"
+#include "io/pacing_clock.hpp"
 
 namespace imucal::cli {
 namespace {

@@ -11,20 +11,20 @@
 #include <string>
 #include <thread>
 
-#include "imucal/core/cli_args.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/cli_args.hpp"
+#include "core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/filter/filter_config.hpp"
+#include "filter/filter_config.hpp"
 #include "imucal/filter/filter_options.hpp"
-#include "imucal/capture/capture_format.hpp"
-#include "imucal/capture/capture_player.hpp"
-#include "imucal/protocol/decoder_counters.hpp"
-#include "imucal/protocol/sample_sink.hpp"
-#include "imucal/pipeline/device_pipeline.hpp"
-#include "imucal/pipeline/sample_ring.hpp"
-#include "imucal/sim/truth_json.hpp"
-#include "imucal/core/units.hpp"
+#include "capture/capture_format.hpp"
+#include "capture/capture_player.hpp"
+#include "protocol/decoder_counters.hpp"
+#include "protocol/sample_sink.hpp"
+#include "pipeline/device_pipeline.hpp"
+#include "pipeline/sample_ring.hpp"
+#include "sim/truth_json.hpp"
+#include "core/units.hpp"
 
 namespace imucal::cli {
 namespace {

@@ -6,16 +6,16 @@
 #include <string>
 #include <string_view>
 
-#include "imucal/core/cli_args.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/cli_args.hpp"
+#include "core/run_main.hpp"
 #include "command.hpp"
 #include "imucal/core/error.hpp"
-#include "imucal/core/imu_sample.hpp"
-#include "imucal/io/sample_csv_writer.hpp"
-#include "imucal/sim/imu_simulator.hpp"
-#include "imucal/sim/scenario.hpp"
-#include "imucal/sim/sim_config.hpp"
-#include "imucal/sim/truth_json.hpp"
+#include "core/imu_sample.hpp"
+#include "io/sample_csv_writer.hpp"
+#include "sim/imu_simulator.hpp"
+#include "sim/scenario.hpp"
+#include "sim/sim_config.hpp"
+#include "sim/truth_json.hpp"
 #include "wire_capture_writer.hpp"
 
 namespace imucal::cli {

@@ -7,16 +7,16 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
-#include "imucal/capture/candump_log_writer.hpp"
-#include "imucal/capture/capture_writer.hpp"
-#include "imucal/io/decimal_seconds.hpp"
-#include "imucal/protocol/can_encoder.hpp"
-#include "imucal/protocol/can_layout.hpp"
-#include "imucal/protocol/hid_encoder.hpp"
-#include "imucal/protocol/hid_layout.hpp"
-#include "imucal/protocol/mavlink_encoder.hpp"
-#include "imucal/protocol/witmotion_encoder.hpp"
-#include "imucal/core/units.hpp"
+#include "capture/candump_log_writer.hpp"
+#include "capture/capture_writer.hpp"
+#include "io/decimal_seconds.hpp"
+#include "protocol/can_encoder.hpp"
+#include "protocol/can_layout.hpp"
+#include "protocol/hid_encoder.hpp"
+#include "protocol/hid_layout.hpp"
+#include "protocol/mavlink_encoder.hpp"
+#include "protocol/witmotion_encoder.hpp"
+#include "core/units.hpp"
 
 namespace imucal::cli {
 namespace {

@@ -15,7 +15,7 @@
 #include <memory>
 #include <string>
 
-#include "imucal/core/imu_sample.hpp"
+#include "core/imu_sample.hpp"
 
 namespace imucal::cli {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 #include "json_fields.hpp"
 
 namespace imucal::ctl {

@@ -5,8 +5,8 @@
 #include <string_view>
 #include <vector>
 
-#include "imucal/core/cli_args.hpp"
-#include "imucal/core/run_main.hpp"
+#include "core/cli_args.hpp"
+#include "core/run_main.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/client.hpp"
 #include "views.hpp"

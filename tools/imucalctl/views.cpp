@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <optional>
 
-#include "imucal/core/units.hpp"
+#include "core/units.hpp"
 #include "guidance_view.hpp"
 #include "json_fields.hpp"
 #include "text_table.hpp"

@@ -1,0 +1,64 @@
+// The interface every wire-protocol decoder implements. Decoders turn what a transport
+// delivers into timestamped SI measurements (ImuSample) and count everything they reject.
+//
+// Threading: a decoder is used by one thread at a time (its reader). Failure behaviour: never
+// throws and never allocates while decoding; bad input is counted in counters(), never fatal.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "protocol/arrival_span.hpp"
+#include "protocol/decoder_counters.hpp"
+#include "protocol/sample_sink.hpp"
+
+namespace imucal::protocol {
+
+// How a transport must hand bytes to a decoder.
+enum class Framing : std::uint8_t {
+  kStream,    // a byte stream (serial, file): any split, down to one byte per call
+  kDatagram,  // one whole record per call (one hidraw report, one struct can_frame/canfd_frame)
+};
+
+class Decoder {
+ public:
+  virtual ~Decoder() = default;
+
+  // Decodes `bytes`, calling sink.on_sample() for each measurement completed.
+  // arrival: when the transport received these bytes (CLOCK_MONOTONIC or the capture's clock,
+  // ns), one instant or spread over the time since the previous read (arrival_span.hpp). It
+  // timestamps samples whose frames carry no time of their own.
+  virtual void feed(std::span<const std::uint8_t> bytes, ArrivalSpan arrival,
+                    SampleSink& sink) noexcept = 0;
+
+  // End of input (file replay): decide on whatever is still buffered.
+  virtual void finish(SampleSink& sink) noexcept = 0;
+
+  // Forget partial frames and per-stream state (after a reconnect). Counters are kept.
+  virtual void reset() noexcept = 0;
+
+  virtual Framing framing() const noexcept = 0;
+
+  const DecoderCounters& counters() const noexcept { return counters_; }
+
+  // What the input offered that a user may choose between (the topics and instances of a
+  // log, with their record counts), as a JSON array; empty for protocols with one stream.
+  // May allocate: for `imucal decode --list`, not for the hot path.
+  virtual nlohmann::json describe_sources() const;
+
+ protected:
+  Decoder() = default;
+  Decoder(const Decoder&) = default;
+  Decoder& operator=(const Decoder&) = default;
+
+  // Adds "records", and where there are any "first_time_s", "last_time_s" and "rate_hz", to
+  // a describe_sources() row, from the first and last record times in microseconds.
+  static void describe_records(nlohmann::json& row, std::uint64_t records, std::uint64_t first_us,
+                               std::uint64_t last_us);
+
+  DecoderCounters counters_;
+};
+
+}  // namespace imucal::protocol
