@@ -12,6 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
+
 #include "cli_support.hpp"
 
 namespace {
@@ -28,11 +30,20 @@ struct Replay {
   std::string err;
 };
 
+// The files are per process: ctest runs the tests of this program side by side, and two of
+// them may replay the same log.
+std::string output_path(const std::string& log, const char* suffix) {
+  return kOut + std::to_string(::getpid()) + "_" + log + suffix;
+}
+
 Replay replay(const std::string& log, const std::string& args = "") {
-  const std::string out = kOut + log + ".out", err = kOut + log + ".err";
+  const std::string out = output_path(log, ".out"), err = output_path(log, ".err");
   const int rc = imucal("replay '" + kLogs + log + "' --json " + args + " > '" + out + "' 2> '" +
                         err + "'");
-  return {rc, slurp(out), slurp(err)};
+  Replay r{rc, slurp(out), slurp(err)};
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
 }
 
 #define SKIP_WITHOUT(log)                                                       \
@@ -121,7 +132,7 @@ std::vector<double> still_mean_gyro(const std::string& csv_path, double span_s, 
 // or gravity alone) must agree on it.
 TEST(real_logs, a_px4_log_gives_the_offset_of_its_still_stretches_and_a_consistent_scale) {
   SKIP_WITHOUT("px4_sample.ulg");
-  const std::string csv = kOut + "px4_sample.csv";
+  const std::string csv = output_path("px4_sample", ".csv");
   ASSERT_EQ(imucal("decode '" + kLogs + "px4_sample.ulg' -o '" + csv + "' 2>/dev/null"), 0);
   int windows = 0;
   const std::vector<double> still = still_mean_gyro(csv, 10.0, &windows);
@@ -160,7 +171,7 @@ TEST(real_logs, an_ardupilot_dataflash_log_of_a_vehicle_at_rest_is_refused_as_wi
 // `decode --list` names the streams a log holds, for choosing one.
 TEST(real_logs, decode_lists_the_sensor_streams_of_a_log) {
   SKIP_WITHOUT("px4_sample_log_small.ulg");
-  const std::string out = kOut + "list.jsonl";
+  const std::string out = output_path("list", ".jsonl");
   ASSERT_EQ(imucal("decode '" + kLogs + "px4_sample_log_small.ulg' --list > '" + out + "' 2>/dev/null"), 0);
   std::ifstream in(out);
   int gyros = 0, used = 0;
@@ -199,7 +210,7 @@ TEST(real_logs, the_paper_method_refuses_a_z_down_log) {
 // A tlog's tally shows who is on the link.
 TEST(real_logs, decode_reports_the_components_of_a_telemetry_log) {
   SKIP_WITHOUT("ardusub_small.tlog");
-  const std::string err = kOut + "tlog_decode.err";
+  const std::string err = output_path("tlog_decode", ".err");
   ASSERT_EQ(imucal("decode '" + kLogs + "ardusub_small.tlog' -o /dev/null 2> '" + err + "'"), 0);
   const nlohmann::json report = imucal::test_support::last_json_line(err);
   ASSERT_TRUE(report.contains("sources")) << report.dump();
