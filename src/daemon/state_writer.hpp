@@ -49,7 +49,7 @@ class StateWriter {
   // Blocks until every submitted job is written (before a synchronous save, and at shutdown,
   // so that no older snapshot lands after a newer one).
   void wait_idle();
-  // Jobs submitted and not yet written, for tests and `status`.
+  // Jobs submitted and not yet written (the one being written included).
   std::size_t pending() const;
 
  private:

@@ -42,17 +42,15 @@ PipeSpool::PipeSpool(const std::string& path) : path_(path) {
   std::size_t ignored_size = 0;
   bool regular = false;
   const FileDescriptor pipe = open_for_reading(path, ignored_size, regular);
-  const int memfd = ::memfd_create("imucal-capture", MFD_CLOEXEC);
-  if (memfd < 0) throw_errno(path, "cannot read", errno);
-  const FileDescriptor spool(memfd);
+  FileDescriptor spool(::memfd_create("imucal-capture", MFD_CLOEXEC));
+  if (spool.get() < 0) throw_errno(path, "cannot read", errno);
   char buffer[1 << 16];
   for (;;) {
     const std::size_t n = read_fully(pipe.get(), buffer, sizeof buffer, path);
-    write_all(memfd, buffer, n, path);
+    write_all(spool.get(), buffer, n, path);
     if (n < sizeof buffer) break;
   }
-  fd_ = ::dup(memfd);
-  if (fd_ < 0) throw_errno(path, "cannot read", errno);
+  fd_ = spool.release();
   const std::lock_guard lock(spools_mutex());
   spools()[path_] = fd_;
 }

@@ -1,8 +1,8 @@
 // A file's bytes in memory, read by a background thread while its owner works on the part
 // already read: parsing a 16 MB sample CSV then starts after the first chunk instead of after
-// the whole file (docs/reading_captures.md). The bytes go to huge-page
-// memory (see HugePageBuffer in src/io/file_reading.hpp). As MappedFile, the process keeps its
-// own copy, so a file truncated or replaced under it changes nothing.
+// the whole file (docs/reading_captures.md). The bytes go to huge-page memory (HugePageBuffer in
+// src/io/file_reading.hpp). As with MappedFile's copies, the process keeps its own bytes, so a
+// file truncated or replaced under it changes nothing.
 //
 // FileAccess::map and a regular file above kBackgroundLimitBytes: the file is mapped instead
 // (MappedFile), so a huge recording streams in through readahead rather than filling memory.
