@@ -10,6 +10,7 @@
 #include "imucal/core/error.hpp"
 #include "core/json_text.hpp"
 #include "core/option_reader.hpp"
+#include "pipeline/input_monitor.hpp"
 #include "protocol/protocol_descriptor.hpp"
 
 namespace imucal::daemon {
@@ -113,6 +114,40 @@ SerialSettings read_serial(OptionReader& reader) {
   return s;
 }
 
+// Which devices the daemon asks for their stream (transport/device_configurer.hpp).
+bool has_configurer(const DeviceConfig& d) {
+  return d.transport == Transport::serial && d.protocol == "mavlink";
+}
+
+// `configure`: true (the default), false, or an object of settings (docs/contracts.md §5).
+ConfigureSettings read_configure(OptionReader& device_reader, const DeviceConfig& d) {
+  ConfigureSettings c;
+  const nlohmann::json* raw = device_reader.raw("configure");
+  if (raw == nullptr) return c;
+  if (raw->is_boolean()) {
+    c.enabled = raw->get<bool>();
+    return c;
+  }
+  if (!raw->is_object()) device_reader.fail("configure", "expected true, false or an object");
+  if (!has_configurer(d))
+    device_reader.fail("configure", "settings are for serial \"mavlink\" devices; this one has "
+                                    "nothing to configure");
+  OptionReader reader(*raw, device_reader.key_path("configure"));
+  c.enabled = reader.get_bool("enabled", true);
+  c.rate_hz = reader.get_number("rate_hz", c.rate_hz, InputMonitor::kMinGyroRate_hz, 1000.0);
+  if (const auto sysid = reader.get_optional_integer("sysid", 1, 255))
+    c.mavlink_sysid = static_cast<std::uint8_t>(*sysid);
+  c.mavlink_compid = static_cast<std::uint8_t>(reader.get_integer("compid", c.mavlink_compid, 1, 255));
+  reader.finish();
+  return c;
+}
+
+nlohmann::json configure_json(const ConfigureSettings& c) {
+  nlohmann::json out = {{"enabled", c.enabled}, {"rate_hz", c.rate_hz}, {"compid", c.mavlink_compid}};
+  out["sysid"] = c.mavlink_sysid ? nlohmann::json(*c.mavlink_sysid) : nlohmann::json("autopilot's");
+  return out;
+}
+
 DeviceConfig read_device(const nlohmann::json& object, const std::string& context,
                          const filter::FilterOptions& filter_defaults) {
   if (!object.is_object()) throw ConfigError(context + ": expected an object");
@@ -181,6 +216,7 @@ DeviceConfig read_device(const nlohmann::json& object, const std::string& contex
     if (d.fd >= 0) reader.fail("fd", "only hidraw and socketcan devices take an open descriptor");
   }
   d.ring_samples = static_cast<std::size_t>(reader.get_integer("ring_samples", 4096, 64, 1 << 20));
+  d.configure = read_configure(reader, d);
   d.filter = filter::parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
                                   filter_defaults, reader.key_path("filter"));
   reader.finish();
@@ -294,6 +330,7 @@ nlohmann::json to_json(const DeviceConfig& d) {
       out["parity"] = d.serial.parity;
       out["stop_bits"] = d.serial.stop_bits;
       out["flow_control"] = d.serial.flow_control;
+      if (has_configurer(d)) out["configure"] = configure_json(d.configure);
       break;
     case Transport::socketcan: out["can_fd"] = d.can_fd; break;
     case Transport::replay:

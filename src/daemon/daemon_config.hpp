@@ -21,6 +21,7 @@ namespace imucal::daemon {
 // The devices' own part of the configuration (transport/device_config.hpp).
 using transport::DeviceConfig;
 using transport::DeviceMatch;
+using transport::ConfigureSettings;
 using transport::SerialSettings;
 using transport::Transport;
 

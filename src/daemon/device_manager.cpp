@@ -309,9 +309,14 @@ nlohmann::json DeviceManager::status_json() const {
     const nlohmann::json details = d->reader->details();  // items() must not outlive it
     for (const auto& [key, value] : details.items()) entry[key] = value;
     if (d->reader->ended()) entry["input_ended"] = s.input_ended;
-    if (s.problem) {
-      entry["problem"] = std::string(s.problem->code);
-      entry["problem_text"] = s.problem->message;
+    std::optional<InputProblem> problem = s.problem;
+    if (const transport::DeviceConfigurer* configurer = d->reader->configurer()) {
+      entry["configure"] = configurer->status();
+      if (!problem) problem = configurer->problem();
+    }
+    if (problem) {
+      entry["problem"] = std::string(problem->code);
+      entry["problem_text"] = problem->message;
     }
     out.push_back(entry);
   }

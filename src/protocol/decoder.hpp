@@ -17,6 +17,24 @@
 namespace imucal::protocol {
 
 // How a transport must hand bytes to a decoder.
+// A frame that carries no samples but matters to whoever talks to the device: a MAVLink
+// HEARTBEAT or COMMAND_ACK, a WitMotion register reply. `payload` is valid during the call only.
+struct LinkMessage {
+  std::uint32_t id = 0;             // the protocol's message id
+  std::uint8_t source_system = 0;   // MAVLink system and component id; 0 where none
+  std::uint8_t source_component = 0;
+  std::uint8_t version = 0;         // MAVLink 1 or 2; 0 where the protocol has none
+  std::span<const std::uint8_t> payload;
+};
+
+// Receives the link messages a decoder verifies (Decoder::observe_link). Called on the
+// decoder's thread, from inside feed(); must not throw.
+class LinkObserver {
+ public:
+  virtual ~LinkObserver() = default;
+  virtual void on_link_message(const LinkMessage& message) noexcept = 0;
+};
+
 enum class Framing : std::uint8_t {
   kStream,    // a byte stream (serial, file): any split, down to one byte per call
   kDatagram,  // one whole record per call (one hidraw report, one struct can_frame/canfd_frame)
@@ -48,6 +66,9 @@ class Decoder {
   // May allocate: for `imucal decode --list`, not for the hot path.
   virtual nlohmann::json describe_sources() const;
 
+  // Where to send the link messages this protocol has (none for most); null stops it.
+  void observe_link(LinkObserver* observer) noexcept { link_observer_ = observer; }
+
  protected:
   Decoder() = default;
   Decoder(const Decoder&) = default;
@@ -58,7 +79,15 @@ class Decoder {
   static void describe_records(nlohmann::json& row, std::uint64_t records, std::uint64_t first_us,
                                std::uint64_t last_us);
 
+  // For decoders of protocols with link messages: hands one to the observer, if any.
+  void report_link_message(const LinkMessage& message) const noexcept {
+    if (link_observer_ != nullptr) link_observer_->on_link_message(message);
+  }
+
   DecoderCounters counters_;
+
+ private:
+  LinkObserver* link_observer_ = nullptr;
 };
 
 }  // namespace imucal::protocol

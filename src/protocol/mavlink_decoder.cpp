@@ -20,7 +20,13 @@ ParseResult MavlinkDecoder::parse(const Window& w, SampleSink& sink) noexcept {
   }
   if (r.status == ParseStatus::kFrame && frame.verified) {
     tally_.verified(frame.sysid, frame.compid);
-    messages_.handle(frame, w.arrival_ns(frame.size), sink, counters_);
+    if (MavlinkMessageDecoder::is_imu_message(frame.msgid)) {
+      messages_.handle(frame, w.arrival_ns(frame.size), sink, counters_);
+    } else {
+      ++counters_.unknown_messages;  // as before: a message that carries no sample
+      report_link_message({frame.msgid, frame.sysid, frame.compid, frame.version,
+                           std::span<const std::uint8_t>(frame.payload, frame.payload_length)});
+    }
   }
   return r;
 }

@@ -16,6 +16,11 @@ std::int64_t usec_to_ns(std::uint64_t usec) { return static_cast<std::int64_t>(u
 
 MavlinkMessageDecoder::MavlinkMessageDecoder(const MavlinkOptions& options) : options_(options) {}
 
+bool MavlinkMessageDecoder::is_imu_message(std::uint32_t msgid) noexcept {
+  return msgid == kMsgHighresImu || msgid == kMsgScaledImu || msgid == kMsgScaledImu2 ||
+         msgid == kMsgScaledImu3 || msgid == kMsgRawImu;
+}
+
 void MavlinkMessageDecoder::handle(const MavlinkFrame& frame, std::int64_t arrival_ns,
                                    SampleSink& sink, DecoderCounters& counters) const noexcept {
   int instance = -1;
@@ -44,6 +49,7 @@ void MavlinkMessageDecoder::handle(const MavlinkFrame& frame, std::int64_t arriv
     ++counters.unknown_messages;
     return;
   }
+  if (only_msgid_ != 0 && frame.msgid != only_msgid_) wanted = false;
   if (!wanted || (options_.sysid && frame.sysid != *options_.sysid) ||
       (options_.compid && frame.compid != *options_.compid)) {
     ++counters.filtered;

@@ -20,8 +20,18 @@ class MavlinkMessageDecoder {
   void handle(const MavlinkFrame& frame, std::int64_t arrival_ns, SampleSink& sink,
               DecoderCounters& counters) const noexcept;
 
+  // True for the ids of the IMU messages this class decodes.
+  static bool is_imu_message(std::uint32_t msgid) noexcept;
+
+  // Takes samples from this IMU message only (the one a device was asked to stream), and
+  // counts the others as filtered, so that an autopilot's default streams of other IMU
+  // messages do not repeat each measurement. 0 takes every message the options allow.
+  void take_only(std::uint32_t msgid) noexcept { only_msgid_ = msgid; }
+  std::uint32_t taken_only() const noexcept { return only_msgid_; }
+
  private:
   MavlinkOptions options_;
+  std::uint32_t only_msgid_ = 0;  // HEARTBEAT (0) is no IMU message, so 0 means "any"
 };
 
 }  // namespace imucal::protocol

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -37,6 +38,17 @@ struct SerialSettings {
   std::string flow_control = "none";  // none | hardware | software
 };
 
+// How the daemon asks a device for the stream calibration needs (docs/device_configuration.md):
+// MAVLink autopilots and WitMotion sensors on serial links. Off, the daemon never writes to it.
+struct ConfigureSettings {
+  bool enabled = true;
+  double rate_hz = 200.0;  // the IMU rate to ask for
+  // MAVLink: the daemon's own system id (default: the autopilot's, heard in its HEARTBEAT)
+  // and component id (default MAV_COMP_ID_ONBOARD_COMPUTER4).
+  std::optional<std::uint8_t> mavlink_sysid;
+  std::uint8_t mavlink_compid = 194;
+};
+
 struct DeviceConfig {
   std::string name;  // [A-Za-z0-9_.-], unique; names the state file and the API's "device"
   Transport transport = Transport::serial;
@@ -52,6 +64,7 @@ struct DeviceConfig {
   double speed = 1.0;     // replay: capture time × speed; 0 = as fast as possible
   bool loop = false;      // replay: start again at the end
   std::size_t ring_samples = 4096;  // capacity of the reader → worker ring
+  ConfigureSettings configure;      // serial mavlink and witmotion devices
   filter::FilterOptions filter;     // the daemon's filter with this device's overrides
 
   // options for make_decoder / CapturePlayer: protocol_options plus "layout" when set

@@ -24,10 +24,15 @@ std::string_view to_string(ReaderState state) {
 class Reader::RingSink final : public protocol::SampleSink {
  public:
   explicit RingSink(SampleRing& ring) : ring_(ring) {}
-  void on_sample(const ImuSample& sample) override { ring_.try_push(sample); }
+  void on_sample(const ImuSample& sample) override {
+    ring_.try_push(sample);
+    if (configurer_ != nullptr) configurer_->on_sample(sample);
+  }
+  void set_configurer(DeviceConfigurer* configurer) { configurer_ = configurer; }
 
  private:
   SampleRing& ring_;
+  DeviceConfigurer* configurer_ = nullptr;
 };
 
 Reader::Reader(asio::io_context& io, const transport::DeviceConfig& device, SampleRing& ring,
@@ -39,7 +44,15 @@ Reader::Reader(asio::io_context& io, const transport::DeviceConfig& device, Samp
       sink_(std::make_unique<RingSink>(ring)),
       retry_timer_(io) {}
 
-Reader::~Reader() = default;
+Reader::~Reader() {
+  if (decoder_) decoder_->observe_link(nullptr);
+}
+
+void Reader::attach_configurer(std::unique_ptr<DeviceConfigurer> configurer) {
+  configurer_ = std::move(configurer);
+  if (decoder_) decoder_->observe_link(configurer_.get());
+  sink_->set_configurer(configurer_.get());
+}
 
 nlohmann::json Reader::decoder_sources() const {
   return decoder_ ? decoder_->describe_sources() : nlohmann::json::array();
@@ -59,6 +72,7 @@ void Reader::start() {
 void Reader::stop() {
   stopping_ = true;
   retry_timer_.cancel();
+  if (configurer_) configurer_->disconnected();
   close();
   if (!ended_) state_ = ReaderState::waiting;
 }
@@ -82,6 +96,7 @@ void Reader::try_open() {
   spdlog::info("device {}: connected{}", device_.name, what.empty() ? "" : " (" + what + ")");
   if (decoder_) decoder_->reset();
   start_reading();
+  if (configurer_) configurer_->connected();
 }
 
 void Reader::schedule_retry() {
@@ -103,6 +118,7 @@ void Reader::deliver(std::span<const std::uint8_t> bytes, protocol::ArrivalSpan 
 void Reader::lost(const std::string& what) {
   if (stopping_) return;
   ++read_errors_;
+  if (configurer_) configurer_->disconnected();
   close();
   last_error_ = what;
   if (decoder_) decoder_->reset();

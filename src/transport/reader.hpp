@@ -21,6 +21,7 @@
 #include "core/rate_limited_log.hpp"
 #include "pipeline/sample_ring.hpp"
 #include "protocol/decoder.hpp"
+#include "transport/device_configurer.hpp"
 
 namespace imucal::transport {
 
@@ -53,6 +54,8 @@ class Reader {
   const transport::DeviceConfig& device() const { return device_; }
   // Transport-specific facts for `status` (e.g. the node a match resolved to); may be empty.
   virtual nlohmann::json details() const { return nlohmann::json::object(); }
+  // What asks this device for its stream (device_configurer.hpp); null when nothing does.
+  const DeviceConfigurer* configurer() const { return configurer_.get(); }
 
  protected:
   // Opens the device; an error (or throwing nothing and returning an error_code) means
@@ -73,6 +76,9 @@ class Reader {
   void finished(const std::string& what);
   bool stopping() const { return stopping_; }
   protocol::Decoder& decoder() { return *decoder_; }
+  // For readers that can write to their device: the configurer that may (or null). It sees
+  // the decoder's link messages and samples, and is told when the device comes and goes.
+  void attach_configurer(std::unique_ptr<DeviceConfigurer> configurer);
   asio::io_context& io() { return io_; }
   SampleRing& ring() { return ring_; }
 
@@ -88,6 +94,7 @@ class Reader {
   SampleRing& ring_;
   std::unique_ptr<protocol::Decoder> decoder_;
   std::unique_ptr<RingSink> sink_;
+  std::unique_ptr<DeviceConfigurer> configurer_;  // destroyed before the decoder it observes
   asio::steady_timer retry_timer_;
   std::chrono::milliseconds backoff_{250};
   ReaderState state_ = ReaderState::waiting;

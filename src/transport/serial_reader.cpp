@@ -16,7 +16,21 @@ SerialReader::SerialReader(asio::io_context& io, const transport::DeviceConfig& 
     : Reader(io, device, ring, protocol::make_decoder(device.protocol, device.decoder_options())),
       port_(configuration_io_),
       readiness_(io),
-      coalescing_timer_(io) {}
+      coalescing_timer_(io) {
+  attach_configurer(make_configurer(io, device, decoder(), [this](std::span<const std::uint8_t> bytes) {
+    return write_to_device(bytes);
+  }));
+}
+
+bool SerialReader::write_to_device(std::span<const std::uint8_t> bytes) {
+  if (!port_.is_open()) return false;
+  ssize_t n = 0;
+  do {
+    n = ::write(port_.native_handle(), bytes.data(), bytes.size());
+  } while (n < 0 && errno == EINTR);
+  // the port is non-blocking: a full output buffer loses the sequence, not the io thread's time
+  return n == static_cast<ssize_t>(bytes.size());
+}
 
 SerialReader::~SerialReader() { close(); }
 

@@ -14,6 +14,10 @@
 // at every burst of bytes even with no read pending. The port is opened and configured through
 // asio::serial_port on a context of its own that never runs; readiness is awaited through a
 // duplicate of its descriptor on the io thread's context, released once bytes arrive.
+//
+// The reader writes to the port only for its device's configurer (device_configurer.hpp):
+// a few short sequences a second at most, each written whole or counted as failed, never
+// waited for.
 #pragma once
 
 #include <array>
@@ -40,6 +44,8 @@ class SerialReader final : public Reader {
   void read_available();     // everything the kernel holds, without blocking
   void stop_waiting();       // the duplicate leaves the reactor and is closed
   void on_read_error(const asio_error_code& ec);
+  // The configurer's only way out: a non-blocking write of one whole sequence to the open port.
+  bool write_to_device(std::span<const std::uint8_t> bytes);
 
   static constexpr int kIdlePeriodsBeforeWaiting = 10;  // grid periods without a byte
   int idle_periods_ = 0;

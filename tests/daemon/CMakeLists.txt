@@ -17,3 +17,8 @@ imucal_add_daemon_test(test_state_writer ${CMAKE_CURRENT_LIST_DIR}/test_state_wr
 find_program(IMUCAL_PYTHON3 NAMES python3 REQUIRED)
 add_test(NAME daemon_e2e COMMAND ${IMUCAL_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/daemon_e2e.py ${PROJECT_BINARY_DIR})
 set_tests_properties(daemon_e2e PROPERTIES TIMEOUT 300 LABELS daemon)
+
+# imucald asks a MAVLink autopilot (tests/daemon/mavlink_autopilot.js, node-mavlink) for its IMU
+# stream; skipped (77) where node or node-mavlink is missing
+add_test(NAME stream_requests COMMAND ${IMUCAL_PYTHON3} ${CMAKE_CURRENT_LIST_DIR}/stream_requests.py ${PROJECT_BINARY_DIR})
+set_tests_properties(stream_requests PROPERTIES TIMEOUT 300 LABELS daemon SKIP_RETURN_CODE 77)

@@ -174,6 +174,12 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"filter": {"reference": "accel", "mag_model": "hard_iron"}})", "filter.mag_model"},
       {R"({"filter": {"reference": "accel", "mag_model": "soft_iron"}})", "filter.mag_model"},
       {R"({"filter": {"robust": {"initial_soft_iron_sigma": 0}}})", "filter.robust.initial_soft_iron_sigma"},
+      // asking a device for its stream
+      {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "configure": "yes"}]})", "devices[0].configure"},
+      {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "configure": {"rate_hz": 5}}]})", "devices[0].configure.rate_hz"},
+      {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "configure": {"sysid": 0}}]})", "devices[0].configure.sysid"},
+      {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "configure": {"rate": 100}}]})", "devices[0].configure.rate"},
+      {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "configure": {"rate_hz": 100}}]})", "devices[0].configure"},
   };
   for (const Case& c : cases) {
     json doc = minimal();
@@ -181,6 +187,25 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
     const std::string message = error_of(doc);
     EXPECT_NE(message.find(c.key), std::string::npos) << c.patch << " → \"" << message << "\"";
   }
+}
+
+TEST(DaemonConfig, ConfigureIsOnByDefaultAndItsSettingsAreRead) {
+  const json doc = json::parse(R"({"devices":[
+      {"name":"fc","transport":"serial","path":"/dev/ttyACM0","protocol":"mavlink"},
+      {"name":"quiet","transport":"serial","path":"/dev/ttyACM1","protocol":"mavlink","configure":false},
+      {"name":"tuned","transport":"serial","path":"/dev/ttyACM2","protocol":"mavlink",
+       "configure":{"rate_hz":250,"sysid":42,"compid":191}}]})");
+  const DaemonConfig c = parse_daemon_config(doc);
+  ASSERT_EQ(c.devices.size(), 3u);
+  EXPECT_TRUE(c.devices[0].configure.enabled);
+  EXPECT_EQ(c.devices[0].configure.rate_hz, 200.0);
+  EXPECT_FALSE(c.devices[0].configure.mavlink_sysid.has_value());
+  EXPECT_EQ(c.devices[0].configure.mavlink_compid, 194);
+  EXPECT_FALSE(c.devices[1].configure.enabled);
+  EXPECT_EQ(c.devices[2].configure.rate_hz, 250.0);
+  EXPECT_EQ(c.devices[2].configure.mavlink_sysid, std::optional<std::uint8_t>(42));
+  EXPECT_EQ(c.devices[2].configure.mavlink_compid, 191);
+  EXPECT_EQ(to_json(c.devices[2])["configure"]["rate_hz"], 250.0);
 }
 
 TEST(DaemonConfig, DuplicateDeviceNamesAreRejected) {

@@ -3,6 +3,7 @@
 # when `node` and the npm package node-mavlink are installed, and skips that test otherwise.
 imucal_add_test(test_proto_witmotion ${CMAKE_CURRENT_LIST_DIR}/test_witmotion.cpp)
 imucal_add_test(test_proto_mavlink ${CMAKE_CURRENT_LIST_DIR}/test_mavlink.cpp)
+imucal_add_test(test_proto_mavlink_link ${CMAKE_CURRENT_LIST_DIR}/test_mavlink_link.cpp)
 imucal_add_test(test_proto_can ${CMAKE_CURRENT_LIST_DIR}/test_can.cpp)
 imucal_add_test(test_proto_candump ${CMAKE_CURRENT_LIST_DIR}/test_candump.cpp)
 imucal_add_test(test_proto_hid ${CMAKE_CURRENT_LIST_DIR}/test_hid.cpp)
