@@ -12,6 +12,7 @@
 #include "core/option_reader.hpp"
 #include "pipeline/input_monitor.hpp"
 #include "protocol/protocol_descriptor.hpp"
+#include "protocol/witmotion_commands.hpp"
 
 namespace imucal::daemon {
 namespace {
@@ -116,35 +117,69 @@ SerialSettings read_serial(OptionReader& reader) {
 
 // Which devices the daemon asks for their stream (transport/device_configurer.hpp).
 bool has_configurer(const DeviceConfig& d) {
-  return d.transport == Transport::serial && d.protocol == "mavlink";
+  return d.transport == Transport::serial && (d.protocol == "mavlink" || d.protocol == "witmotion");
+}
+
+// A WitMotion link must carry what is asked: 44 bytes a sample of 10 bits each (8N1), with a
+// tenth to spare.
+void check_witmotion_bandwidth(OptionReader& reader, const DeviceConfig& d, const ConfigureSettings& c) {
+  const double asked_hz = protocol::witmotion::return_rate_for(c.rate_hz)->hz;
+  const unsigned baud = c.witmotion_baud.value_or(d.serial.baud);
+  const double needed_bps = asked_hz * protocol::witmotion::kCalibrationBytesPerSample * 10.0 / 0.9;
+  if (needed_bps <= baud) return;
+  const double carried_hz = baud * 0.9 / (protocol::witmotion::kCalibrationBytesPerSample * 10.0);
+  reader.fail("rate_hz", std::to_string(static_cast<int>(asked_hz)) +
+                             " Hz of time, acceleration, angular velocity and magnetic field needs " +
+                             std::to_string(static_cast<long>(needed_bps)) + " bit/s; at " +
+                             std::to_string(baud) + " bit/s at most " +
+                             std::to_string(static_cast<int>(carried_hz)) +
+                             " Hz fit. Set configure.baud (e.g. 115200) or a lower rate_hz");
 }
 
 // `configure`: true (the default), false, or an object of settings (docs/contracts.md §5).
 ConfigureSettings read_configure(OptionReader& device_reader, const DeviceConfig& d) {
   ConfigureSettings c;
   const nlohmann::json* raw = device_reader.raw("configure");
-  if (raw == nullptr) return c;
-  if (raw->is_boolean()) {
-    c.enabled = raw->get<bool>();
-    return c;
+  if (raw != nullptr && raw->is_boolean()) c.enabled = raw->get<bool>();
+  if (raw != nullptr && !raw->is_boolean()) {
+    if (!raw->is_object()) device_reader.fail("configure", "expected true, false or an object");
+    if (!has_configurer(d))
+      device_reader.fail("configure", "settings are for serial \"mavlink\" and \"witmotion\" "
+                                      "devices; this one has nothing to configure");
   }
-  if (!raw->is_object()) device_reader.fail("configure", "expected true, false or an object");
-  if (!has_configurer(d))
-    device_reader.fail("configure", "settings are for serial \"mavlink\" devices; this one has "
-                                    "nothing to configure");
-  OptionReader reader(*raw, device_reader.key_path("configure"));
-  c.enabled = reader.get_bool("enabled", true);
-  c.rate_hz = reader.get_number("rate_hz", c.rate_hz, InputMonitor::kMinGyroRate_hz, 1000.0);
-  if (const auto sysid = reader.get_optional_integer("sysid", 1, 255))
-    c.mavlink_sysid = static_cast<std::uint8_t>(*sysid);
-  c.mavlink_compid = static_cast<std::uint8_t>(reader.get_integer("compid", c.mavlink_compid, 1, 255));
+  const bool mavlink = d.protocol == "mavlink";
+  const nlohmann::json no_settings = nlohmann::json::object();
+  const nlohmann::json& settings = raw != nullptr && raw->is_object() ? *raw : no_settings;
+  OptionReader reader(settings, device_reader.key_path("configure"));
+  c.enabled = reader.get_bool("enabled", c.enabled);
+  c.rate_hz = reader.get_number("rate_hz", c.rate_hz, InputMonitor::kMinGyroRate_hz,
+                                mavlink ? 1000.0 : 200.0);
+  if (mavlink) {
+    if (const auto sysid = reader.get_optional_integer("sysid", 1, 255))
+      c.mavlink_sysid = static_cast<std::uint8_t>(*sysid);
+    c.mavlink_compid = static_cast<std::uint8_t>(reader.get_integer("compid", c.mavlink_compid, 1, 255));
+  } else if (d.protocol == "witmotion") {
+    if (const auto baud = reader.get_optional_integer("baud", 4800, 921600)) {
+      if (!protocol::witmotion::baud_code(static_cast<unsigned>(*baud)))
+        reader.fail("baud", "a WitMotion sensor takes 4800, 9600, 19200, 38400, 57600, 115200, "
+                            "230400, 460800 or 921600");
+      c.witmotion_baud = static_cast<unsigned>(*baud);
+    }
+    if (c.enabled && d.transport == Transport::serial) check_witmotion_bandwidth(reader, d, c);
+  }
   reader.finish();
   return c;
 }
 
-nlohmann::json configure_json(const ConfigureSettings& c) {
-  nlohmann::json out = {{"enabled", c.enabled}, {"rate_hz", c.rate_hz}, {"compid", c.mavlink_compid}};
-  out["sysid"] = c.mavlink_sysid ? nlohmann::json(*c.mavlink_sysid) : nlohmann::json("autopilot's");
+nlohmann::json configure_json(const DeviceConfig& d) {
+  const ConfigureSettings& c = d.configure;
+  nlohmann::json out = {{"enabled", c.enabled}, {"rate_hz", c.rate_hz}};
+  if (d.protocol == "mavlink") {
+    out["compid"] = c.mavlink_compid;
+    out["sysid"] = c.mavlink_sysid ? nlohmann::json(*c.mavlink_sysid) : nlohmann::json("autopilot's");
+  } else {
+    out["baud"] = c.witmotion_baud ? nlohmann::json(*c.witmotion_baud) : nlohmann::json(d.serial.baud);
+  }
   return out;
 }
 
@@ -330,7 +365,7 @@ nlohmann::json to_json(const DeviceConfig& d) {
       out["parity"] = d.serial.parity;
       out["stop_bits"] = d.serial.stop_bits;
       out["flow_control"] = d.serial.flow_control;
-      if (has_configurer(d)) out["configure"] = configure_json(d.configure);
+      if (has_configurer(d)) out["configure"] = configure_json(d);
       break;
     case Transport::socketcan: out["can_fd"] = d.can_fd; break;
     case Transport::replay:

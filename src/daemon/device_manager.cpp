@@ -312,7 +312,9 @@ nlohmann::json DeviceManager::status_json() const {
     std::optional<InputProblem> problem = s.problem;
     if (const transport::DeviceConfigurer* configurer = d->reader->configurer()) {
       entry["configure"] = configurer->status();
-      if (!problem) problem = configurer->problem();
+      // the configurer knows why a rate is low: it asked, and saw the answer
+      const std::optional<InputProblem> asked = configurer->problem();
+      if (asked && (!problem || problem->code == asked->code)) problem = asked;
     }
     if (problem) {
       entry["problem"] = std::string(problem->code);

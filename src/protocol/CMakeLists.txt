@@ -33,6 +33,7 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/ulog_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/ulog_formats.cpp
   ${CMAKE_CURRENT_LIST_DIR}/ulog_options.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/witmotion_commands.cpp
   ${CMAKE_CURRENT_LIST_DIR}/witmotion_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/witmotion_encoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/witmotion_options.cpp

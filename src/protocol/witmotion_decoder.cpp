@@ -4,6 +4,7 @@
 
 #include "protocol/byte_order.hpp"
 #include "protocol/civil_time.hpp"
+#include "protocol/witmotion_commands.hpp"
 #include "core/units.hpp"
 
 namespace imucal::protocol {
@@ -95,6 +96,10 @@ void WitmotionDecoder::decode(const std::uint8_t* f, std::int64_t arrival_ns,
       have_device_time_ = true;
       return;
     }
+    case wm::kTypeRegisterReply:  // the answer to a register read (witmotion_commands.hpp)
+      ++counters_.unknown_messages;
+      report_link_message({f[1], 0, 0, 0, std::span<const std::uint8_t>(f + wm::kValueOffset, 8)});
+      return;
     default:
       ++counters_.unknown_messages;
       return;

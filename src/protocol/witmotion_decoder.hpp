@@ -1,5 +1,6 @@
 // Decoder for the WitMotion normal protocol (see witmotion_frame.hpp). Emits one sample per
-// 0x51 (accel), 0x52 (gyro) and 0x54 (mag) frame, each with only that sensor present.
+// 0x51 (accel), 0x52 (gyro) and 0x54 (mag) frame, each with only that sensor present. A
+// register-read reply (0x5F) goes to the link observer, if any.
 //
 // The 8-bit sum lets about 1 in 4096 random `0x55, type` pairs pass; to keep such a false frame
 // from swallowing a real one that starts inside it, a frame overlapping another valid frame is

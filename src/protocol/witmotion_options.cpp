@@ -13,6 +13,7 @@ WitmotionOptions WitmotionOptions::from_json(const nlohmann::json& options) {
   o.time_source = r.get_choice("time_source", "arrival", {"arrival", "device"}) == "device"
                       ? TimeSource::kDevice
                       : TimeSource::kArrival;
+  o.persist = r.get_bool("persist", false);
   r.finish();
   return o;
 }

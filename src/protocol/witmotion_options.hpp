@@ -16,8 +16,12 @@ struct WitmotionOptions {
   // kArrival: samples carry the read's arrival time. kDevice: the last 0x50 time frame's
   // clock (ms resolution), arrival time until one has been seen.
   TimeSource time_source = TimeSource::kArrival;
+  // For the daemon's configuration of the device (docs/device_configuration.md): also send
+  // SAVE, so that the settings outlive a power cycle. The decoder does not use it.
+  bool persist = false;
 
-  // Keys: accel_range_g, gyro_range_dps, mag_uT_per_count, time_source ("arrival"|"device").
+  // Keys: accel_range_g, gyro_range_dps, mag_uT_per_count, time_source ("arrival"|"device"),
+  // persist.
   // Throws ConfigError naming the key.
   static WitmotionOptions from_json(const nlohmann::json& options);
 };

@@ -40,6 +40,7 @@ struct SerialSettings {
 
 // How the daemon asks a device for the stream calibration needs (docs/device_configuration.md):
 // MAVLink autopilots and WitMotion sensors on serial links. Off, the daemon never writes to it.
+// (WitMotion's `persist` is a device option: `options.persist`.)
 struct ConfigureSettings {
   bool enabled = true;
   double rate_hz = 200.0;  // the IMU rate to ask for
@@ -47,6 +48,8 @@ struct ConfigureSettings {
   // and component id (default MAV_COMP_ID_ONBOARD_COMPUTER4).
   std::optional<std::uint8_t> mavlink_sysid;
   std::uint8_t mavlink_compid = 194;
+  // WitMotion: the bit rate to switch the device (and the port) to; empty keeps `baud`.
+  std::optional<unsigned> witmotion_baud;
 };
 
 struct DeviceConfig {

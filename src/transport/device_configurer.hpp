@@ -31,6 +31,12 @@ class DeviceConfigurer : public protocol::LinkObserver {
  public:
   // Writes to the open device; false when nothing or only part of it could be written.
   using Write = std::function<bool(std::span<const std::uint8_t>)>;
+  // What the reader lends: the write, and for a serial port, a change of its bit rate (false
+  // when the port refused it).
+  struct Link {
+    Write write;
+    std::function<bool(unsigned baud)> set_baud;
+  };
 
   ~DeviceConfigurer() override = default;
 
@@ -57,6 +63,6 @@ class DeviceConfigurer : public protocol::LinkObserver {
 // reader feeds; the configurer observes its link messages.
 std::unique_ptr<DeviceConfigurer> make_configurer(asio::io_context& io, const DeviceConfig& device,
                                                   protocol::Decoder& decoder,
-                                                  DeviceConfigurer::Write write);
+                                                  DeviceConfigurer::Link link);
 
 }  // namespace imucal::transport

@@ -17,9 +17,14 @@ SerialReader::SerialReader(asio::io_context& io, const transport::DeviceConfig& 
       port_(configuration_io_),
       readiness_(io),
       coalescing_timer_(io) {
-  attach_configurer(make_configurer(io, device, decoder(), [this](std::span<const std::uint8_t> bytes) {
-    return write_to_device(bytes);
-  }));
+  DeviceConfigurer::Link link;
+  link.write = [this](std::span<const std::uint8_t> bytes) { return write_to_device(bytes); };
+  link.set_baud = [this](unsigned baud) {
+    asio_error_code ec;
+    if (port_.is_open()) port_.set_option(asio::serial_port::baud_rate(baud), ec);
+    return port_.is_open() && !ec;
+  };
+  attach_configurer(make_configurer(io, device, decoder(), std::move(link)));
 }
 
 bool SerialReader::write_to_device(std::span<const std::uint8_t> bytes) {

@@ -180,6 +180,11 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "configure": {"sysid": 0}}]})", "devices[0].configure.sysid"},
       {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "configure": {"rate": 100}}]})", "devices[0].configure.rate"},
       {R"({"devices": [{"name": "r", "transport": "replay", "path": "x.csv", "configure": {"rate_hz": 100}}]})", "devices[0].configure"},
+      // a WitMotion link too slow for what is asked, a bit rate it has no code for
+      {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "baud": 9600}]})", "devices[0].configure.rate_hz"},
+      {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "configure": {"baud": 100000}}]})", "devices[0].configure.baud"},
+      {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "configure": {"rate_hz": 250}}]})", "devices[0].configure.rate_hz"},
+      {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "configure": {"sysid": 3}}]})", "devices[0].configure.sysid"},
   };
   for (const Case& c : cases) {
     json doc = minimal();
@@ -206,6 +211,17 @@ TEST(DaemonConfig, ConfigureIsOnByDefaultAndItsSettingsAreRead) {
   EXPECT_EQ(c.devices[2].configure.mavlink_sysid, std::optional<std::uint8_t>(42));
   EXPECT_EQ(c.devices[2].configure.mavlink_compid, 191);
   EXPECT_EQ(to_json(c.devices[2])["configure"]["rate_hz"], 250.0);
+
+  // a WT901 at its factory 9600 bit/s, switched to 115200; without configuration any rate goes
+  const json witmotion = json::parse(R"({"devices":[
+      {"name":"wt","transport":"serial","path":"/dev/ttyUSB0","protocol":"witmotion","baud":9600,
+       "configure":{"baud":115200},"options":{"persist":true}},
+      {"name":"quiet","transport":"serial","path":"/dev/ttyUSB1","protocol":"witmotion","baud":9600,
+       "configure":false}]})");
+  const DaemonConfig w = parse_daemon_config(witmotion);
+  EXPECT_EQ(w.devices[0].configure.witmotion_baud, std::optional<unsigned>(115200));
+  EXPECT_EQ(to_json(w.devices[0])["configure"]["baud"], 115200);
+  EXPECT_FALSE(w.devices[1].configure.enabled);
 }
 
 TEST(DaemonConfig, DuplicateDeviceNamesAreRejected) {

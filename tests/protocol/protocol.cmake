@@ -2,6 +2,7 @@
 # test_mavlink also decodes a stream written by node-mavlink (tests/protocol/mavlink_vectors.js)
 # when `node` and the npm package node-mavlink are installed, and skips that test otherwise.
 imucal_add_test(test_proto_witmotion ${CMAKE_CURRENT_LIST_DIR}/test_witmotion.cpp)
+imucal_add_test(test_proto_witmotion_commands ${CMAKE_CURRENT_LIST_DIR}/test_witmotion_commands.cpp)
 imucal_add_test(test_proto_mavlink ${CMAKE_CURRENT_LIST_DIR}/test_mavlink.cpp)
 imucal_add_test(test_proto_mavlink_link ${CMAKE_CURRENT_LIST_DIR}/test_mavlink_link.cpp)
 imucal_add_test(test_proto_can ${CMAKE_CURRENT_LIST_DIR}/test_can.cpp)

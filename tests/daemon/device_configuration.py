@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""imucald asks a MAVLink autopilot for its IMU stream (docs/device_configuration.md).
+"""imucald asks each device for the stream calibration needs (docs/device_configuration.md).
 
-The autopilot is tests/daemon/mavlink_autopilot.js, written with node-mavlink (not imucald's own
-encoder), behind a pseudo-terminal. It streams an IMU message only once it is asked to.
+The peers run behind pseudo-terminals and are not imucald's own encoders: a MAVLink autopilot
+(tests/daemon/mavlink_autopilot.js, written with node-mavlink) that streams an IMU message only
+once it is asked to, and a WitMotion WT901 (tests/daemon/witmotion_sensor.py, written from the
+datasheet) that starts at 10 Hz and 9600 bit/s and takes settings only after the unlock.
 
 GIVEN the simulated paper experiment with gyro scale and offset errors
 WHEN imucald reads a serial MAVLink device whose autopilot
@@ -17,7 +19,16 @@ the answers and the measured rate; a device that does not answer leaves the daem
 "problem":"rate_too_low" and one log line per episode; the daemon writes nothing but HEARTBEAT,
 COMMAND_LONG and REQUEST_DATA_STREAM frames, and nothing at all with `configure: false`.
 
-usage: stream_requests.py BUILD_DIR        exit 77 when node or node-mavlink is missing
+AND WHEN it reads the WitMotion sensor
+  - at 9600 bit/s with `configure.baud` 115200,
+  - with `options.persist`, unplugged and plugged in again,
+  - as a clone that ignores the unlock,
+  - or with `configure: false`
+THEN the daemon unlocks, switches the bit rate (the sensor checks the port's speed), sets the
+content and 200 Hz, saves only with `persist`, reads the registers back, and meets the same bar;
+the clone is reported as "rate_too_low" naming the ignored unlock, logged once.
+
+usage: device_configuration.py BUILD_DIR        exit 77 when node or node-mavlink is missing
 """
 import json
 import os
@@ -33,6 +44,7 @@ import daemon_harness as h  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 AUTOPILOT = os.path.join(HERE, "mavlink_autopilot.js")
+SENSOR = os.path.join(HERE, "witmotion_sensor.py")
 # Liveness bound only: generous, so that sanitizer builds pass too.
 BOUND_S = 90.0
 # Device time runs this much faster than the wall clock: the 400 s experiment takes 20 s.
@@ -51,10 +63,10 @@ def check(condition, what):
         return checker.check(condition, what)
 
 
-class Autopilot:
-    """mavlink_autopilot.js on a fresh pty, LINK pointing at the slave."""
+class Peer:
+    """A device emulator on a fresh pty, LINK pointing at the slave; `command` gets --fd N."""
 
-    def __init__(self, link, samples, args, log_path):
+    def __init__(self, link, command, log_path):
         self.master, self.slave = os.openpty()
         tty.setraw(self.slave)
         if os.path.lexists(link):
@@ -64,10 +76,13 @@ class Autopilot:
         self.lock = threading.Lock()
         self.log = open(log_path, "ab")
         self.process = subprocess.Popen(
-            ["node", AUTOPILOT, "--fd", str(self.master), "--samples", samples, "--speed", str(SPEED), *args],
+            [*command, "--fd", str(self.master)],
             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=self.log, pass_fds=(self.master,))
         self.reader = threading.Thread(target=self._read, daemon=True)
         self.reader.start()
+        # a device listens from the moment it is plugged in: no byte may wait for it
+        if not self.wait("ready"):
+            raise SystemExit("the emulator %s did not start" % command[1])
 
     def _read(self):
         for line in self.process.stdout:
@@ -106,8 +121,16 @@ class Autopilot:
         return summary[0] if summary else {}
 
 
+def Autopilot(link, samples, args, log_path):
+    return Peer(link, ["node", AUTOPILOT, "--samples", samples, "--speed", str(SPEED), *args], log_path)
+
+
+def Sensor(link, samples, args, log_path, speed=SPEED):
+    return Peer(link, [sys.executable, SENSOR, "--samples", samples, "--speed", str(speed), *args], log_path)
+
+
 def device(link, configure=None):
-    d = {"name": "autopilot", "transport": "serial", "path": link, "protocol": "mavlink", "baud": 921600}
+    d = {"name": "dev", "transport": "serial", "path": link, "protocol": "mavlink", "baud": 921600}
     if configure is not None:
         d["configure"] = configure
     return d
@@ -118,7 +141,7 @@ def status_of(client):
 
 
 def meets_bar(name, client, truth):
-    served = client.call("calibration", {"device": "autopilot"})
+    served = client.call("calibration", {"device": "dev"})
     for i in range(3):
         check(abs(served["scale"][i] - truth["scale"][i]) <= SCALE_BAR,
               "%s: scale[%d] %.6f within %g of %.6f" % (name, i, served["scale"][i], SCALE_BAR, truth["scale"][i]))
@@ -136,23 +159,27 @@ def only_companion_frames(name, summary):
           "%s: every frame the daemon wrote is valid MAVLink (%s)" % (name, summary))
 
 
-def run_to_end(name, work, paths, samples, truth, autopilot_args, expect):
-    """One autopilot, one daemon, the whole experiment; `expect(status, autopilot, daemon)`."""
+def run_to_end(name, work, paths, truth, start_peer, dev, expect, frames_check=None):
+    """One emulator, one daemon, the whole experiment; `expect(status, peer, daemon)`.
+
+    start_peer(link, log_path) starts the emulator; dev(link) is the daemon's device entry;
+    frames_check(name, summary) judges what the emulator received."""
+    frames_check = frames_check or only_companion_frames
     directory = os.path.join(work, name)
     os.makedirs(directory)
-    link = os.path.join(directory, "ttyAUTOPILOT")
-    pilot = Autopilot(link, samples, autopilot_args, os.path.join(directory, "autopilot.log"))
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [device(link)]))
+    link = os.path.join(directory, "ttyDEVICE")
+    peer = start_peer(link, os.path.join(directory, "peer.log"))
+    daemon = h.start_daemon(paths, directory, h.base_config(directory, [dev(link)]))
     started = time.monotonic()
     try:
         client = daemon.connect(BOUND_S)
         client.call("status")
-        check(pilot.wait("streaming"), "%s: the autopilot was asked to stream" % name)
-        streaming = pilot.find("streaming")
+        check(peer.wait("streaming"), "%s: the device was asked to stream" % name)
+        streaming = peer.find("streaming")
         if streaming:
-            print("%s: streaming %.2f s after the daemon started" % (name, streaming[0]["seen_at"] - started),
+            print("%s: streaming %.2f s after the daemon started" % (name, streaming[-1]["seen_at"] - started),
                   flush=True)
-        check(pilot.wait("end"), "%s: the autopilot sent the whole experiment" % name)
+        check(peer.wait("end"), "%s: the device sent the whole experiment" % name)
         # every sample sent has reached the filter once the sample count stops growing
         last = {"samples": -1}
 
@@ -164,15 +191,19 @@ def run_to_end(name, work, paths, samples, truth, autopilot_args, expect):
         h.wait_for(settled, BOUND_S, 0.5)
         status = status_of(client)
         served = meets_bar(name, client, truth)
-        expect(status, pilot, daemon)
+        expect(status, peer, daemon)
         print("%s: scale %s offset %s; configure %s" % (
             name, ["%.5f" % v for v in served["scale"]], ["%.6f" % v for v in served["bias_radps"]],
             json.dumps(status.get("configure"))), flush=True)
         client.close()
     finally:
         daemon.stop()
-        only_companion_frames(name, pilot.stop())
+        frames_check(name, peer.stop())
     print("%s: %.1f s" % (name, time.monotonic() - started), flush=True)
+
+
+def autopilot_run(name, work, paths, samples, truth, args, expect):
+    run_to_end(name, work, paths, truth, lambda link, log: Autopilot(link, samples, args, log), device, expect)
 
 
 def accepting(work, paths, samples, truth):
@@ -190,7 +221,7 @@ def accepting(work, paths, samples, truth):
               "accept: SET_MESSAGE_INTERVAL(HIGHRES_IMU, 5000 us) (%s)" % commands[:1])
         check(commands and commands[0]["target"] == [1, 1], "accept: addressed to the autopilot 1/1")
         check("problem" not in status, "accept: no problem (%s)" % status.get("problem_text"))
-    run_to_end("accept", work, paths, samples, truth, ["--autopilot", "px4", "--supports", "105",
+    autopilot_run("accept", work, paths, samples, truth, ["--autopilot", "px4", "--supports", "105",
                                                        "--default-scaled-imu-hz", "2"], expect)
 
 
@@ -207,7 +238,7 @@ def denying(work, paths, samples, truth):
               "deny: REQUEST_DATA_STREAM RAW_SENSORS at 200 Hz (%s)" % requests[:1])
         denied_lines = [line for line in daemon.log_text().splitlines() if "MAV_RESULT_DENIED" in line]
         check(len(denied_lines) == 1, "deny: one log line for the episode (%d)" % len(denied_lines))
-    run_to_end("deny", work, paths, samples, truth, ["--autopilot", "ardupilot", "--answer", "deny",
+    autopilot_run("deny", work, paths, samples, truth, ["--autopilot", "ardupilot", "--answer", "deny",
                                                      "--data-stream"], expect)
 
 
@@ -220,7 +251,7 @@ def garbage(work, paths, samples, truth):
         check(confirmations == [0, 1, 2, 3], "garbage: four attempts, confirmation 0..3 (%s)" % confirmations)
         check(status["counters"]["decode_errors"] + status["counters"]["resyncs"] > 0,
               "garbage: the random answers are counted by the decoder")
-    run_to_end("garbage", work, paths, samples, truth, ["--autopilot", "ardupilot", "--answer", "garbage",
+    autopilot_run("garbage", work, paths, samples, truth, ["--autopilot", "ardupilot", "--answer", "garbage",
                                                         "--data-stream"], expect)
 
 
@@ -290,6 +321,121 @@ def replug(work, paths, samples):
         daemon.stop()
 
 
+def witmotion_device(baud, options=None, configure=None):
+    def make(link):
+        d = {"name": "dev", "transport": "serial", "path": link, "protocol": "witmotion", "baud": baud,
+             "options": {"time_source": "device", **(options or {})}}
+        if configure is not None:
+            d["configure"] = configure
+        return d
+    return make
+
+
+def only_commands(name, summary):
+    """The daemon wrote whole WitMotion commands and nothing else."""
+    check(summary.get("noise_bytes", -1) == 0 and summary.get("bytes_received", -1) == 5 * summary.get("commands", 0),
+          "%s: the daemon wrote only whole commands (%s)" % (name, summary))
+
+
+def writes(peer):
+    return [(e["reg"], e["value"], e["taken"]) for e in peer.find("command")]
+
+
+def witmotion_switching(work, paths, samples, truth):
+    """A WT901 at its factory 9600 bit/s, switched to 115200 and 200 Hz; not saved."""
+    def expect(status, peer, daemon):
+        unlock = (0x69, 0xB588, True)
+        check(writes(peer) == [unlock, (0x04, 0x06, True), unlock, (0x02, 0x17, True), (0x03, 0x0B, True)],
+              "witmotion: unlock, BAUD 115200, unlock at 115200, RSW time+acc+gyro+mag, RRATE 200 Hz, no SAVE "
+              "(%s)" % writes(peer))
+        check([e["reg"] for e in peer.find("read")] == [0x02], "witmotion: RSW, RRATE and BAUD read back")
+        c = status.get("configure", {})
+        check(c.get("stage") == "streaming" and c.get("baud") == 115200,
+              "witmotion: streaming at 115200 bit/s (%s)" % c)
+        check(c.get("registers") == {"RSW": 0x17, "RRATE": 0x0B, "BAUD": 0x06},
+              "witmotion: the registers read back as written (%s)" % c.get("registers"))
+        check("problem" not in status, "witmotion: no problem (%s)" % status.get("problem_text"))
+    run_to_end("witmotion", work, paths, truth,
+               lambda link, log: Sensor(link, samples, ["--baud", "9600"], log),
+               witmotion_device(9600, configure={"baud": 115200}), expect, only_commands)
+
+
+def witmotion_persist_replug(work, paths, samples):
+    """options.persist: SAVE follows the settings; a sensor plugged in again is set up again."""
+    directory = os.path.join(work, "witmotion_replug")
+    os.makedirs(directory)
+    link = os.path.join(directory, "ttyDEVICE")
+    first = Sensor(link, samples, ["--baud", "115200"], os.path.join(directory, "sensor1.log"))
+    dev = witmotion_device(115200, options={"persist": True})(link)
+    daemon = h.start_daemon(paths, directory, h.base_config(directory, [dev]))
+    try:
+        client = daemon.connect(BOUND_S)
+        check(first.wait("streaming"), "witmotion_replug: the first sensor was set up")
+        check(h.wait_for(lambda: (0x00, 0, True) in writes(first), BOUND_S), "witmotion_replug: SAVE sent and taken")
+        check(writes(first)[-1] == (0x00, 0, True), "witmotion_replug: SAVE after the settings (%s)" % writes(first))
+        only_commands("witmotion_replug", first.stop())
+        second = Sensor(link, samples, ["--baud", "115200"], os.path.join(directory, "sensor2.log"))
+        check(second.wait("streaming"), "witmotion_replug: the sensor plugged in again was set up again")
+        check(h.wait_for(lambda: status_of(client)["configure"]["stage"] == "streaming", BOUND_S, 0.2),
+              "witmotion_replug: streaming again")
+        status = status_of(client)
+        check(status["configure"]["request_cycles"] >= 2, "witmotion_replug: two cycles (%s)" % status["configure"])
+        client.close()
+        only_commands("witmotion_replug", second.stop())
+    finally:
+        daemon.stop()
+
+
+def witmotion_clone(work, paths, samples):
+    """A clone that ignores the unlock stays at 10 Hz: reported, logged once, still served."""
+    directory = os.path.join(work, "witmotion_clone")
+    os.makedirs(directory)
+    link = os.path.join(directory, "ttyDEVICE")
+    # at its own content (no time frames) samples carry their arrival time: real time, then
+    peer = Sensor(link, samples, ["--baud", "115200", "--ignore-unlock"], os.path.join(directory, "sensor.log"),
+                  speed=1)
+    daemon = h.start_daemon(paths, directory, h.base_config(directory, [witmotion_device(115200)(link)]))
+    try:
+        client = daemon.connect(BOUND_S)
+        check(h.wait_for(lambda: status_of(client).get("configure", {}).get("stage") == "not_streaming",
+                         BOUND_S, 0.2), "witmotion_clone: the daemon gives up asking")
+        status = status_of(client)
+        check(status.get("problem") == "rate_too_low", "witmotion_clone: rate_too_low (%s)" % status.get("problem"))
+        check("ignores the unlock" in status.get("problem_text", ""),
+              "witmotion_clone: the text names the cause (%s)" % status.get("problem_text"))
+        check(abs(status["configure"]["measured_rate_hz"] - 10.0) < 1.0,
+              "witmotion_clone: the sensor's own 10 Hz is measured (%s)" % status["configure"]["measured_rate_hz"])
+        lines = [line for line in daemon.log_text().splitlines() if "ignores the unlock" in line]
+        check(len(lines) == 1, "witmotion_clone: one log line for the episode (%d)" % len(lines))
+        check(daemon.alive(), "witmotion_clone: the daemon keeps serving")
+        client.close()
+    finally:
+        daemon.stop()
+        only_commands("witmotion_clone", peer.stop())
+
+
+def witmotion_off(work, paths, samples):
+    """configure: false: not one byte to the sensor, which stays at its 10 Hz."""
+    directory = os.path.join(work, "witmotion_off")
+    os.makedirs(directory)
+    link = os.path.join(directory, "ttyDEVICE")
+    peer = Sensor(link, samples, ["--baud", "115200"], os.path.join(directory, "sensor.log"))
+    dev = witmotion_device(115200, configure=False)(link)
+    daemon = h.start_daemon(paths, directory, h.base_config(directory, [dev]))
+    try:
+        client = daemon.connect(BOUND_S)
+        check(h.wait_for(lambda: status_of(client)["samples"] >= 40, BOUND_S, 0.2),
+              "witmotion_off: the sensor's own stream is read")
+        status = status_of(client)
+        check("configure" not in status, "witmotion_off: no configurer in status")
+        client.close()
+    finally:
+        daemon.stop()
+        summary = peer.stop()
+        check(summary.get("bytes_received") == 0, "witmotion_off: the daemon wrote nothing (%s)" % summary)
+        check(peer.find("streaming") == [], "witmotion_off: the rate was never changed")
+
+
 def main():
     build = h.build_dir_from_argv()
     paths = h.Paths(build)
@@ -300,7 +446,7 @@ def main():
     if probe.returncode != 0:
         print("the npm package node-mavlink is not installed (tools/setup.sh test installs it)")
         return 77
-    work = h.scratch_dir("imucal-stream-requests-")
+    work = h.scratch_dir("imucal-device-configuration-")
     samples = os.path.join(work, "paper.csv")
     truth_path = os.path.join(work, "truth.json")
     subprocess.run([paths.imucal, "sim", "paper", "--seed", "7", "--scale", "1.05,0.93,1.08",
@@ -318,6 +464,10 @@ def main():
         threading.Thread(target=silent, args=(work, paths, short)),
         threading.Thread(target=silent_link, args=(work, paths, short)),
         threading.Thread(target=replug, args=(work, paths, short)),
+        threading.Thread(target=witmotion_switching, args=(work, paths, samples, truth)),
+        threading.Thread(target=witmotion_persist_replug, args=(work, paths, short)),
+        threading.Thread(target=witmotion_clone, args=(work, paths, short)),
+        threading.Thread(target=witmotion_off, args=(work, paths, short)),
     ]
     for t in scenarios:
         t.start()
