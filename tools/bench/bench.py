@@ -19,6 +19,11 @@ absolute times drift):
             each next to itself against a server that answers every line at once
             (tools/bench/echo_floor); notifications/s delivered to 50 clients watching at 50 Hz
   startup   exec to READY=1 (a notify listener, as systemd) and to the first answered request
+  configure exec to the first 200 Hz sample, and to the first once-a-second reading of >= 190 Hz
+            in `status`, from a device that streams only when asked, in
+            real time: the MAVLink autopilot (tests/daemon/mavlink_autopilot.js, needs node and
+            node-mavlink) and the WitMotion sensor switched from 9600 to 115200 bit/s
+            (tests/daemon/witmotion_sensor.py)
   scaling   1, 4 and 16 replay devices at 1 kHz (worker CPU per device); RSS after replaying
             10 h of samples (must not grow with capture length)
 --quick runs every section briefly (under a minute) so CI can check that the harness works.
@@ -124,6 +129,7 @@ class Daemon:
         if notify:
             env["NOTIFY_SOCKET"] = notify
         self.started = time.perf_counter()
+        self.started_monotonic = time.monotonic()
         self.proc = subprocess.Popen([os.path.join(build, "src", "imucald", "imucald"), "--config",
                                       self.config_path], env=env, stderr=open(
                                           os.path.join(workdir, "imucald.log"), "ab"))
@@ -413,6 +419,57 @@ def startup(build, workdir, captures, quick):
             "exec_to_first_answer_ms": {"p50": statistics.median(answered), "max": max(answered)}}
 
 
+def configure_startup(build, workdir, quick):
+    """Daemon exec to the first measured second of >= 190 Hz, per emulator, in real time."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "daemon"))
+    import device_configuration as peers  # noqa: E402  (the emulators' pty launcher)
+    imucal = os.path.join(build, "tools", "imucal", "imucal")
+    samples = os.path.join(workdir, "still.csv")
+    run([imucal, "sim", "static", "--duration-s", "60", "-o", samples], stdout=subprocess.DEVNULL)
+    kinds = {
+        "mavlink": (lambda link, log: peers.Autopilot(link, samples, ["--speed", "1"], log),
+                    lambda link: {"name": "dev", "transport": "serial", "path": link, "protocol": "mavlink"}),
+        "witmotion": (lambda link, log: peers.Sensor(link, samples, ["--baud", "9600"], log, speed=1),
+                      lambda link: {"name": "dev", "transport": "serial", "path": link, "protocol": "witmotion",
+                                    "baud": 9600, "configure": {"baud": 115200}}),
+    }
+    out = {}
+    for kind, (start_peer, dev) in kinds.items():
+        if kind == "mavlink" and shutil.which("node") is None:
+            continue
+        times, first_sample = [], []
+        for i in range(1 if quick else 5):
+            run_dir = os.path.join(workdir, "configure-%s-%d" % (kind, i))
+            os.makedirs(run_dir)
+            link = os.path.join(run_dir, "tty")
+            peer = start_peer(link, os.path.join(run_dir, "peer.log"))
+            daemon = Daemon(build, run_dir, [dev(link)])
+            try:
+                client = daemon.connect()
+                deadline = time.monotonic() + 30.0
+                while time.monotonic() < deadline:
+                    status = client.call("status")["devices"][0]
+                    if status.get("configure", {}).get("measured_rate_hz", 0.0) >= 190.0:
+                        # the meter reads once a second: the first reading of >= 190 Hz
+                        times.append((time.perf_counter() - daemon.started) * 1e3)
+                        break
+                    time.sleep(0.01)
+                client.close()
+                # the emulator's own record of when it began to send at 200 Hz
+                started = [e for e in peer.find("streaming") if e.get("hz", 0) == 200 or e.get("interval_us") == 5000]
+                if started:
+                    first_sample.append((started[0]["seen_at"] - daemon.started_monotonic) * 1e3)
+            finally:
+                daemon.stop()
+                peer.stop()
+        if times:
+            out[kind + "_exec_to_first_200hz_sample_ms"] = {"p50": statistics.median(first_sample),
+                                                            "max": max(first_sample)}
+            out[kind + "_exec_to_rate_confirmed_ms"] = {"p50": statistics.median(times), "max": max(times),
+                                                               "runs": len(times)}
+    return out
+
+
 def scaling(build, workdir, quick):
     imucal = os.path.join(build, "tools", "imucal", "imucal")
     capture = os.path.join(workdir, "paper-1khz.csv")
@@ -544,7 +601,7 @@ def print_table(results):
         print("  %-10s %8.3f s  %10.0f samples/s   %s %.3f s   ratio %.2f" % (
             r["input"], r["replay_s"], r["samples_per_s"], r["baseline"], r["baseline_s"],
             r["ratio_to_baseline"]))
-    for section in ("live", "socket", "startup", "scaling"):
+    for section in ("live", "socket", "startup", "configure", "scaling"):
         if section in results:
             print("\n== " + section)
             print("  " + json.dumps(results[section], indent=2).replace("\n", "\n  "))
@@ -588,6 +645,8 @@ def main():
             results["socket"] = socket_latency(build, os.path.join(workdir), captures, args.quick)
         if want("startup"):
             results["startup"] = startup(build, workdir, captures, args.quick)
+        if want("configure"):
+            results["configure"] = configure_startup(build, workdir, args.quick)
         if want("scaling"):
             results["scaling"] = scaling(build, workdir, args.quick)
     finally:
