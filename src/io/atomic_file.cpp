@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
+#include "io/special_file.hpp"
 
 namespace imucal::io {
 namespace {
@@ -32,6 +33,15 @@ bool write_all(int fd, std::string_view content) {
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view content,
                            unsigned mode) {
+  if (is_special_file(path.string())) {
+    // a device or a pipe: written to as it is, never replaced (special_file.hpp)
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) fail(path, "cannot open", errno);
+    const bool written = write_all(fd, content);
+    const int saved = errno;
+    if (::close(fd) != 0 || !written) fail(path, "cannot write", written ? errno : saved);
+    return;
+  }
   // A hidden name next to the target, so that rename() stays within one file system.
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   std::string temp = (dir / ("." + path.filename().string() + ".tmp-XXXXXX")).string();

@@ -10,6 +10,7 @@
 
 #include "imucal/core/error.hpp"
 #include "io/decimal_seconds.hpp"
+#include "io/special_file.hpp"
 
 namespace imucal::io {
 namespace {
@@ -52,6 +53,15 @@ SampleCsvWriter::SampleCsvWriter(std::FILE* out, std::string name, bool with_tem
 
 SampleCsvWriter::SampleCsvWriter(const std::string& path, bool with_temperature)
     : name_(path), buffer_(new char[kBufferBytes]), with_temperature_(with_temperature) {
+  if (is_special_file(path)) {
+    // a device or a pipe: written to as it is, never replaced (special_file.hpp)
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd_ < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
+    append(kHeader);
+    if (with_temperature_) append(kTemperatureColumn);
+    append("\n");
+    return;
+  }
   // A hidden name next to the target, so that rename() stays within one file system.
   static std::atomic<unsigned> counter{0};
   const std::string dir = directory_of(path);
@@ -81,7 +91,7 @@ SampleCsvWriter::~SampleCsvWriter() {
     std::fflush(stream_);
   } else if (fd_ >= 0) {
     ::close(fd_);
-    ::unlink(temp_path_.c_str());
+    if (!temp_path_.empty()) ::unlink(temp_path_.c_str());
   }
 }
 
@@ -138,6 +148,12 @@ void SampleCsvWriter::finish() {
   finished_ = true;
   if (stream_ != nullptr) {
     if (std::fflush(stream_) != 0) fail("cannot write", errno);
+    return;
+  }
+  if (temp_path_.empty()) {  // written directly to a device or a pipe
+    const int closed = ::close(fd_);
+    fd_ = -1;
+    if (closed != 0) fail("cannot write", errno);
     return;
   }
   // Data must be on disk before the rename makes it visible under the final name.

@@ -4,3 +4,4 @@ imucal_add_test(test_capture ${CMAKE_CURRENT_LIST_DIR}/test_capture.cpp
   ${CMAKE_CURRENT_LIST_DIR}/test_capture_player.cpp)
 imucal_add_test(test_foreign_file ${CMAKE_CURRENT_LIST_DIR}/test_foreign_file.cpp)
 imucal_add_test(test_read_ahead_file ${CMAKE_CURRENT_LIST_DIR}/test_read_ahead_file.cpp)
+imucal_add_test(test_special_outputs ${CMAKE_CURRENT_LIST_DIR}/test_special_outputs.cpp)
