@@ -17,8 +17,9 @@ packages=(cmake ninja-build g++ ccache pkg-config libeigen3-dev libboost-dev lib
 command -v node >/dev/null || packages+=(nodejs)
 command -v npm >/dev/null || packages+=(npm)
 # the tests also check imucal against other implementations: chromium drives the live view,
-# can-utils reads and writes candump logs
-[ "$mode" = test ] && packages+=(chromium can-utils)
+# can-utils reads and writes candump logs and plays them on vcan; qemu boots Debian's kernel
+# with a busybox initramfs (cpio, kmod) for the real-kernel tests (tests/realkernel)
+[ "$mode" = test ] && packages+=(chromium can-utils qemu-system-x86 busybox-static cpio kmod)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
