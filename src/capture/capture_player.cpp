@@ -48,6 +48,7 @@ class Source {
   virtual std::uint64_t size() const = 0;
   virtual std::uint64_t truncated_records() const { return 0; }
   virtual nlohmann::json sources() const { return nlohmann::json::array(); }
+  virtual std::string_view choice_needed() const { return {}; }
 };
 
 class SampleCsvSource final : public Source {
@@ -149,6 +150,7 @@ class DecodedSource final : public Source {
   std::uint64_t size() const override { return reader_->size_bytes(); }
   std::uint64_t truncated_records() const override { return reader_->truncated_records(); }
   nlohmann::json sources() const override { return decoder_->describe_sources(); }
+  std::string_view choice_needed() const override { return decoder_->choice_needed(); }
 
  private:
   class Collect final : public protocol::SampleSink {
@@ -472,5 +474,6 @@ std::uint64_t CapturePlayer::truncated_records() const {
   return impl_->source->truncated_records();
 }
 nlohmann::json CapturePlayer::sources() const { return impl_->source->sources(); }
+std::string_view CapturePlayer::choice_needed() const { return impl_->source->choice_needed(); }
 
 }  // namespace imucal::capture

@@ -89,6 +89,8 @@ class CapturePlayer {
   std::uint64_t truncated_records() const;
   // What the input offered to choose from so far (Decoder::describe_sources()).
   nlohmann::json sources() const;
+  // Decoder::choice_needed(): the input must be refused until an option chooses.
+  std::string_view choice_needed() const;
 
  private:
   struct Impl;

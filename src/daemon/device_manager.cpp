@@ -316,6 +316,8 @@ nlohmann::json DeviceManager::status_json() const {
       const std::optional<InputProblem> asked = configurer->problem();
       if (asked && (!problem || problem->code == asked->code)) problem = asked;
     }
+    if (const std::string choice = d->reader->choice_needed(); !choice.empty())
+      problem = InputProblem{"choice_needed", choice};
     if (problem) {
       entry["problem"] = std::string(problem->code);
       entry["problem_text"] = problem->message;

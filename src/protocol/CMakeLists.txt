@@ -6,6 +6,8 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/can_layout.cpp
   ${CMAKE_CURRENT_LIST_DIR}/can_signal_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/candump_decoder.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/chunk_decompressor.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/crc32.cpp
   ${CMAKE_CURRENT_LIST_DIR}/candump_record.cpp
   ${CMAKE_CURRENT_LIST_DIR}/csv_line_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dataflash_decoder.cpp
@@ -25,8 +27,11 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_message_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_messages.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_options.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mcap_decoder.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mcap_options.cpp
   ${CMAKE_CURRENT_LIST_DIR}/physical_unit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/protocol_table.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/ros_imu_cdr.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sony_calibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/stream_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tlog_decoder.cpp

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -65,6 +66,11 @@ class Decoder {
   // log, with their record counts), as a JSON array; empty for protocols with one stream.
   // May allocate: for `imucal decode --list`, not for the hot path.
   virtual nlohmann::json describe_sources() const;
+
+  // Set when the input offers several streams of one kind and the options chose none (a bag
+  // with two IMU topics): what there is and which option chooses. The caller must refuse the
+  // input naming it, not guess. Empty for most protocols.
+  virtual std::string_view choice_needed() const noexcept { return {}; }
 
   // Where to send the link messages this protocol has (none for most); null stops it.
   void observe_link(LinkObserver* observer) noexcept { link_observer_ = observer; }

@@ -15,6 +15,7 @@
 #include "core/option_reader.hpp"
 #include "protocol/protocol_descriptor.hpp"
 #include "protocol/tlog_decoder.hpp"
+#include "protocol/mcap_decoder.hpp"
 #include "protocol/ulog_decoder.hpp"
 #include "protocol/witmotion_decoder.hpp"
 #include "protocol/witmotion_record_decoder.hpp"
@@ -75,6 +76,12 @@ int probe_candump(std::span<const std::uint8_t> head) {
   return frames >= 2 ? 100 * frames / lines : 0;
 }
 // A log file announces itself by its magic bytes at the start.
+int probe_mcap(std::span<const std::uint8_t> head) {
+  return head.size() >= mcap::kMagic.size() &&
+                 std::equal(mcap::kMagic.begin(), mcap::kMagic.end(), head.begin())
+             ? 100
+             : 0;
+}
 int probe_ulog(std::span<const std::uint8_t> head) {
   return head.size() >= ulog::kMagic.size() &&
                  std::equal(ulog::kMagic.begin(), ulog::kMagic.end(), head.begin())
@@ -106,6 +113,9 @@ std::unique_ptr<Decoder> make_mavlink(const nlohmann::json& o) {
 }
 std::unique_ptr<Decoder> make_tlog(const nlohmann::json& o) {
   return std::make_unique<TlogDecoder>(MavlinkOptions::from_json(o, "tlog"));
+}
+std::unique_ptr<Decoder> make_mcap(const nlohmann::json& o) {
+  return std::make_unique<McapDecoder>(McapOptions::from_json(o));
 }
 std::unique_ptr<Decoder> make_ulog(const nlohmann::json& o) {
   return std::make_unique<UlogDecoder>(UlogOptions::from_json(o));
@@ -175,6 +185,8 @@ constexpr ProtocolDescriptor kProtocols[] = {
      probe_tlog, make_tlog, true, "FRD"},
     {"ulog", "PX4 ULog flight log (.ulg: sensor_combined, sensor_gyro/accel/mag)", Framing::kStream,
      false, probe_ulog, make_ulog, true, "FRD"},
+    {"mcap", "MCAP file, ROS 2 bag (sensor_msgs/msg/Imu, MagneticField in CDR; zstd, lz4)",
+     Framing::kStream, false, probe_mcap, make_mcap, false, "FLU"},
     {"dataflash", "ArduPilot DataFlash log (.bin: IMU, IMU2, IMU3, MAG through FMT/FMTU)",
      Framing::kStream, false, probe_dataflash, make_dataflash, true, "FRD"},
     {"witmotion", "WitMotion WT901/JY901 normal protocol (0x55 frames)", Framing::kStream, false,

@@ -49,6 +49,10 @@ class Reader {
   virtual const protocol::DecoderCounters& decoder_counters() const { return decoder_->counters(); }
   // What the decoder has seen on the link (Decoder::describe_sources()), for `status`.
   virtual nlohmann::json decoder_sources() const;
+  // Decoder::choice_needed(): set while the input waits for an option to choose its stream.
+  virtual std::string choice_needed() const {
+    return decoder_ ? std::string(decoder_->choice_needed()) : std::string();
+  }
   // True once a reader has delivered everything it ever will (a replay at its end).
   bool ended() const { return ended_; }
   const transport::DeviceConfig& device() const { return device_; }

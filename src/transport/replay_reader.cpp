@@ -31,6 +31,10 @@ const protocol::DecoderCounters& ReplayReader::decoder_counters() const {
   return player_ ? player_->decoder_counters() : no_counters_;
 }
 
+std::string ReplayReader::choice_needed() const {
+  return player_ ? std::string(player_->choice_needed()) : std::string();
+}
+
 nlohmann::json ReplayReader::decoder_sources() const {
   return player_ ? player_->sources() : nlohmann::json::array();
 }

@@ -21,6 +21,7 @@ class ReplayReader final : public Reader {
   ~ReplayReader() override;
   const protocol::DecoderCounters& decoder_counters() const override;
   nlohmann::json decoder_sources() const override;
+  std::string choice_needed() const override;
   nlohmann::json details() const override;
 
  private:

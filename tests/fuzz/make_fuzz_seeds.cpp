@@ -19,6 +19,9 @@
 #include "protocol/mavlink_encoder.hpp"
 #include "protocol/witmotion_encoder.hpp"
 
+#include <lz4frame.h>
+#include <zstd.h>
+
 using namespace imucal;
 using namespace imucal::protocol;
 using Bytes = std::vector<std::uint8_t>;
@@ -46,6 +49,83 @@ ImuSample sample(int i) {
   return s;
 }
 
+// A small ROS 2 bag, MCAP: one Imu and one MagneticField channel, CDR messages, in one chunk
+// compressed with `compression` ("", "zstd", "lz4"), or outside chunks when `chunked` is false.
+// Built here, after the MCAP and CDR layouts, only to seed the fuzzer; the tests read bags
+// written by other implementations (tests/protocol/mcap_vectors.js).
+Bytes mcap_seed(bool chunked, const std::string& compression) {
+  auto u16 = [](Bytes& b, std::uint16_t v) { b.push_back(v & 0xFF); b.push_back(v >> 8); };
+  auto u32 = [](Bytes& b, std::uint32_t v) { for (int i = 0; i < 4; ++i) b.push_back((v >> (8 * i)) & 0xFF); };
+  auto u64 = [](Bytes& b, std::uint64_t v) { for (int i = 0; i < 8; ++i) b.push_back((v >> (8 * i)) & 0xFF); };
+  auto str = [&](Bytes& b, const std::string& s) { u32(b, static_cast<std::uint32_t>(s.size())); b.insert(b.end(), s.begin(), s.end()); };
+  auto f64 = [&](Bytes& b, double d) { std::uint64_t v; std::memcpy(&v, &d, 8); u64(b, v); };
+  auto record = [&](Bytes& out, std::uint8_t op, const Bytes& body) { out.push_back(op); u64(out, body.size()); out.insert(out.end(), body.begin(), body.end()); };
+  Bytes records;
+  for (std::uint16_t id : {1, 2}) {
+    Bytes schema;
+    u16(schema, id);
+    str(schema, id == 1 ? "sensor_msgs/msg/Imu" : "sensor_msgs/msg/MagneticField");
+    str(schema, "ros2msg");
+    str(schema, "");
+    record(records, 0x03, schema);
+    Bytes channel;
+    u16(channel, id);
+    u16(channel, id);
+    str(channel, id == 1 ? "/imu" : "/mag");
+    str(channel, "cdr");
+    u32(channel, 0);
+    record(records, 0x04, channel);
+  }
+  for (int i = 0; i < 6; ++i) {
+    for (std::uint16_t channel : {1, 2}) {
+      Bytes cdr = {0x00, 0x01, 0x00, 0x00};
+      u32(cdr, 1700000000);
+      u32(cdr, static_cast<std::uint32_t>(i * 5'000'000));
+      str(cdr, std::string("imu\0", 4));
+      while ((cdr.size() - 4) % 8 != 0) cdr.push_back(0);
+      const int doubles = channel == 1 ? 4 + 9 + 3 + 9 + 3 + 9 : 3 + 9;
+      for (int k = 0; k < doubles; ++k) f64(cdr, k < 3 ? 0.01 * i + k : (k == 4 ? -1.0 : 0.5));
+      Bytes message;
+      u16(message, channel);
+      u32(message, static_cast<std::uint32_t>(i));
+      u64(message, 1'700'000'000'000'000'000ULL + i * 5'000'000ULL);
+      u64(message, 1'700'000'000'000'000'000ULL + i * 5'000'000ULL);
+      message.insert(message.end(), cdr.begin(), cdr.end());
+      record(records, 0x05, message);
+    }
+  }
+  Bytes file = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+  Bytes header;
+  str(header, "ros2");
+  str(header, "seed");
+  record(file, 0x01, header);
+  if (!chunked) {
+    file.insert(file.end(), records.begin(), records.end());
+  } else {
+    Bytes packed = records;
+    if (compression == "zstd") {
+      packed.resize(ZSTD_compressBound(records.size()));
+      packed.resize(ZSTD_compress(packed.data(), packed.size(), records.data(), records.size(), 3));
+    } else if (compression == "lz4") {
+      packed.resize(LZ4F_compressFrameBound(records.size(), nullptr));
+      packed.resize(LZ4F_compressFrame(packed.data(), packed.size(), records.data(), records.size(), nullptr));
+    }
+    Bytes chunk;
+    u64(chunk, 0);
+    u64(chunk, 0);
+    u64(chunk, records.size());
+    u32(chunk, 0);  // no CRC
+    str(chunk, compression);
+    u64(chunk, packed.size());
+    chunk.insert(chunk.end(), packed.begin(), packed.end());
+    record(file, 0x06, chunk);
+  }
+  record(file, 0x0F, Bytes(4, 0));  // DataEnd
+  record(file, 0x02, Bytes(20, 0));  // Footer
+  file.insert(file.end(), {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'});
+  return file;
+}
+
 Bytes with_split_byte(std::uint8_t split, const Bytes& b) {
   Bytes out{split};
   out.insert(out.end(), b.begin(), b.end());
@@ -60,6 +140,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   g_out = argv[1];
+
+  // MCAP: outside chunks, and in uncompressed, zstd and lz4 chunks, whole and split.
+  {
+    int k = 0;
+    for (const auto& [chunked, compression] :
+         std::vector<std::pair<bool, std::string>>{{false, ""}, {true, ""}, {true, "zstd"}, {true, "lz4"}}) {
+      for (const std::uint8_t split : {0, 7}) write("mcap", k++, with_split_byte(split, mcap_seed(chunked, compression)));
+    }
+  }
 
   // ULog and DataFlash: the first 16 KiB of the real logs where they are present (they are
   // not part of the repository), after a split byte of 0 (whole) and of 7.

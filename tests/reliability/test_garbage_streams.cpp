@@ -49,6 +49,8 @@
 #include "protocol/decoder_test_util.hpp"
 #include "protocol/can_decoder.hpp"
 #include "protocol/dataflash_decoder.hpp"
+#include "protocol/mcap_decoder.hpp"
+#include "support/temp_dir.hpp"
 #include "protocol/ulog_decoder.hpp"
 #include "protocol/witmotion_record_decoder.hpp"
 #include "protocol/can_encoder.hpp"
@@ -260,7 +262,7 @@ void report(const char* protocol, std::size_t bytes, std::size_t frames, std::si
 TEST(garbage_streams, covers_every_protocol_of_the_table) {
   std::vector<std::string> names;
   for (const auto& d : p::protocol_table()) names.emplace_back(d.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "dataflash", "witmotion",
+  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "dataflash", "witmotion",
                                              "witmotion_record", "csv", "candump", "hid", "can"}));
 }
 
@@ -671,6 +673,45 @@ TEST(garbage_streams, ulog_skips_noise_before_its_header_and_invents_nothing_aft
   p::UlogDecoder decoder;
   const Outcome run = feed_stream(decoder, damaged, rng);
   EXPECT_TRUE(invented_none(clean, run.samples));
+}
+
+// MCAP (a ROS 2 bag written by @mcap/core, tests/protocol/mcap_vectors.js): noise before the
+// magic is skipped; noise inside the file breaks the chunk it lands in, whose CRC-32 then fails,
+// or the record structure, which loses what follows; either way it invents nothing.
+TEST(garbage_streams, mcap_skips_noise_before_its_magic_and_invents_nothing_after_it) {
+  imucal::test_support::TempDir dir;
+  const std::string csv = dir.file("tumble.csv");
+  const std::string bag = dir.file("tumble.mcap");
+  ASSERT_EQ(std::system((std::string(IMUCAL_BINARY_DIR) + "/tools/imucal/imucal sim tumble --seed 9 --duration-s 30 -o " +
+                         csv).c_str()),
+            0);
+  const std::string writer = std::string("cd " IMUCAL_SOURCE_DIR "/tests && node protocol/mcap_vectors.js '") + csv +
+                             "' '" + bag + "' --compression zstd --chunk-size 20000 2>/dev/null";
+  if (std::system(writer.c_str()) != 0) GTEST_SKIP() << "node or the npm packages of tests/package.json are missing";
+  const Bytes log = imucal::protocol::test::read_bytes(bag);
+  Rng rng(0x3CA9'0001);
+  p::McapDecoder clean_decoder;
+  const std::vector<ImuSample> clean = feed_stream(clean_decoder, log, rng).samples;
+  ASSERT_EQ(clean.size(), 2u * 6000u);
+  Bytes prefixed;
+  for (int i = 0; i < 5000; ++i) {
+    std::uint8_t b = rng.byte();
+    while (b == 0x89) b = rng.byte();
+    prefixed.push_back(b);
+  }
+  prefixed.insert(prefixed.end(), log.begin(), log.end());
+  p::McapDecoder after_noise;
+  const Outcome skipped = feed_stream(after_noise, prefixed, rng);
+  ASSERT_EQ(skipped.samples.size(), clean.size());
+  EXPECT_TRUE(invented_none(clean, skipped.samples));
+  EXPECT_EQ(skipped.counters.discarded_bytes, 5000u);
+
+  std::size_t bursts = 0;
+  const Bytes damaged = with_noise_bursts(log, {0x05}, 0, rng, 30, &bursts);
+  p::McapDecoder decoder;
+  const Outcome run = feed_stream(decoder, damaged, rng);
+  EXPECT_TRUE(invented_none(clean, run.samples));
+  EXPECT_LT(run.samples.size(), clean.size());
 }
 
 // ---- Text lines: CSV and candump --------------------------------------------------------------

@@ -15,8 +15,8 @@ std::vector<std::uint8_t> bytes(const std::string& s) { return {s.begin(), s.end
 
 TEST(foreign_file, known_kinds_are_named_by_their_magic) {
   EXPECT_EQ(name_foreign_file(bytes("#ROSBAG V2.0\nE\0\0\0")), "a ROS 1 bag (rosbag v2.0)");
-  EXPECT_EQ(name_foreign_file(bytes(std::string("\x89MCAP0\r\n\x01", 9))),
-            "an MCAP file (ROS 2 bag storage)");
+  // MCAP is read (protocol "mcap"), so it is no foreign file
+  EXPECT_TRUE(name_foreign_file(bytes(std::string("\x89MCAP0\r\n\x01", 9))).empty());
   EXPECT_EQ(name_foreign_file(bytes(std::string("SQLite format 3\0\x10\0", 18))),
             "an SQLite database (a ROS 2 .db3 bag?)");
   EXPECT_EQ(name_foreign_file(bytes(std::string("\x89HDF\r\n\x1a\n\0", 9))), "an HDF5 file");

@@ -10,7 +10,8 @@ absolute times drift):
             line through the server's dispatcher; 5 repetitions each, the least disturbed
             reported with the median beside it
   replay    `imucal replay --speed max` samples/s on the 400 s paper experiment as CSV, MAVLink
-            and WitMotion captures, next to `awk` summing one CSV column and `cat` of the capture
+            and WitMotion captures and a ROS 2 bag (MCAP, zstd; needs node and the test peers),
+            next to `awk` summing one CSV column and `cat` of the capture
   live      imucald at 200 Hz over a pty (`imucal emulate`) with 1 device and 4 watching clients:
             CPU % of a core (per thread), RSS, context switches, worker tick rate, overruns, tick
             jitter, next to a thread that does nothing but wake at 200 Hz (tools/bench/wakeup_floor)
@@ -203,6 +204,14 @@ def make_captures(build, workdir, quick):
             paths[protocol] = path
         except subprocess.CalledProcessError:
             pass
+    # a ROS 2 bag (MCAP, zstd chunks) of the same samples, written by @mcap/core where node and
+    # the test peers (tests/package.json) are installed
+    tests_dir = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests")
+    bag = os.path.join(workdir, "paper.mcap")
+    if shutil.which("node") and subprocess.run(
+            ["node", os.path.join("protocol", "mcap_vectors.js"), paths["csv"], bag, "--compression", "zstd"],
+            cwd=tests_dir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0:
+        paths["mcap"] = bag
     return paths
 
 
@@ -218,8 +227,8 @@ def replay(build, captures, quick):
         baseline_name = "awk" if protocol == "csv" else "cat"
         baseline = awk if protocol == "csv" else best_time(["cat", path], repeats)
         results.append({"input": protocol, "bytes": os.path.getsize(path), "samples": rows,
-                        "replay_s": t, "samples_per_s": rows / t, "baseline": baseline_name,
-                        "baseline_s": baseline, "ratio_to_baseline": t / baseline})
+                        "replay_s": t, "samples_per_s": rows / t, "MB_per_s": os.path.getsize(path) / t / 1e6,
+                        "baseline": baseline_name, "baseline_s": baseline, "ratio_to_baseline": t / baseline})
     return results
 
 
@@ -555,6 +564,8 @@ def targets(results):
         if r["input"] == "csv":
             check("replay csv, time / awk's", r["ratio_to_baseline"], "<= 1",
                   r["ratio_to_baseline"] <= 1.0)
+        elif r["input"] == "mcap":
+            check("replay of a ROS 2 bag (MCAP, zstd), MB/s", r["MB_per_s"], ">= 100", r["MB_per_s"] >= 100.0)
         else:
             check("replay %s, samples/s" % r["input"], r["samples_per_s"], ">= 2e6",
                   r["samples_per_s"] >= 2e6)

@@ -360,6 +360,11 @@ int run_replay(int argc, char** argv) {
     if (!args.quiet && player.truncated_records() > 0)
       std::fprintf(stderr, "imucal replay: %s: last record cut off (ignored)\n",
                    args.input.c_str());
+    // Several streams and no option to choose: which one is the user's to say.
+    if (const std::string_view choice = player.choice_needed(); !choice.empty()) {
+      std::fprintf(stderr, "imucal replay: %s: %s\n", args.input.c_str(), std::string(choice).c_str());
+      return 2;
+    }
     // Input that cannot be calibrated is an error, not the prior printed as a result.
     auto problem = pipeline.input().problem(counters.ticks, true, player.protocol());
     if (!problem && args.filter.method == filter::Method::paper)

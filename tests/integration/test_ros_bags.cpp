@@ -1,0 +1,200 @@
+// ROS 2 bags as MCAP, written by other implementations than imucal's (tests/protocol/
+// mcap_vectors.js: @mcap/core, @foxglove/rosmsg2-serialization, zstd and lz4 compressors):
+// every sample as written, in any split, through every chunk compression; the paper experiment
+// replays to the robust bar; a bag with two IMU topics is refused naming them until an option
+// chooses. Skipped where node or the npm packages are missing.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_support.hpp"
+#include "protocol/crc32.hpp"
+#include "protocol/function_sink.hpp"
+#include "protocol/mcap_decoder.hpp"
+#include "support/temp_dir.hpp"
+
+namespace {
+
+using imucal::test_support::imucal;
+using imucal::test_support::last_json_line;
+using imucal::test_support::slurp;
+using imucal::test_support::TempDir;
+using Bytes = std::vector<std::uint8_t>;
+
+// The robust bar of test_replay_protocols: the bag carries doubles, no quantisation.
+constexpr double kScaleBar = 5e-4;
+constexpr double kBiasBar_radps = 2e-4;
+
+// Writes OUT.mcap from the CSV with mcap_vectors.js; false when node or its packages are absent.
+bool write_bag(const std::string& csv, const std::string& out, const std::string& args) {
+  const std::string script = std::string(IMUCAL_SOURCE_DIR) + "/tests/protocol/mcap_vectors.js";
+  const int rc = std::system(("cd '" + std::string(IMUCAL_SOURCE_DIR) + "/tests' && node '" + script + "' '" + csv +
+                              "' '" + out + "' " + args + " 2>/dev/null").c_str());
+  return rc == 0;
+}
+
+Bytes read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return Bytes(std::istreambuf_iterator<char>(in), {});
+}
+
+std::vector<std::vector<double>> csv_rows(const std::string& path, std::size_t max_rows) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (rows.size() < max_rows && std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+struct Decoded {
+  std::vector<imucal::ImuSample> samples;
+  imucal::protocol::DecoderCounters counters;
+};
+
+Decoded decode(const Bytes& bag, std::size_t chunk, imucal::protocol::McapOptions options = {}) {
+  imucal::protocol::McapDecoder decoder(options);
+  Decoded out;
+  imucal::protocol::FunctionSink sink([&](const imucal::ImuSample& s) { out.samples.push_back(s); });
+  for (std::size_t pos = 0; pos < bag.size(); pos += chunk)
+    decoder.feed(std::span<const std::uint8_t>(bag).subspan(pos, std::min(chunk, bag.size() - pos)), 0, sink);
+  decoder.finish(sink);
+  out.counters = decoder.counters();
+  return out;
+}
+
+TEST(ros_bags, chunk_crc_is_crc32_iso_hdlc) {
+  const std::string check = "123456789";
+  EXPECT_EQ(imucal::protocol::crc32({reinterpret_cast<const std::uint8_t*>(check.data()), check.size()}),
+            0xCBF43926u);
+}
+
+// A bit flipped inside an uncompressed chunk: its CRC fails, and the chunk gives nothing.
+TEST(ros_bags, a_damaged_chunk_gives_no_samples) {
+  TempDir dir;
+  const std::string csv = dir.file("tumble.csv");
+  ASSERT_EQ(imucal("sim tumble --seed 3 --duration-s 5 -o " + csv), 0);
+  const std::string bag = dir.file("bag.mcap");
+  if (!write_bag(csv, bag, "--compression none --chunk-size 20000")) GTEST_SKIP() << "node or the npm packages are missing";
+  Bytes bytes = read_file(bag);
+  const Decoded clean = decode(bytes, bytes.size());
+  bytes[bytes.size() / 2] ^= 0x10;
+  const Decoded damaged = decode(bytes, bytes.size());
+  EXPECT_EQ(damaged.counters.checksum_errors, 1u);
+  EXPECT_LT(damaged.samples.size(), clean.samples.size());
+  std::size_t j = 0;  // every sample left is one of the clean ones, in order
+  for (const imucal::ImuSample& s : damaged.samples) {
+    while (j < clean.samples.size() && clean.samples[j].time_ns != s.time_ns) ++j;
+    ASSERT_LT(j, clean.samples.size());
+    EXPECT_EQ(clean.samples[j].gyro_radps, s.gyro_radps);
+    ++j;
+  }
+}
+
+class mcap_compression : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(mcap_compression, every_sample_as_written_in_any_split) {
+  TempDir dir;
+  const std::string csv = dir.file("tumble.csv");
+  ASSERT_EQ(imucal("sim tumble --seed 3 --duration-s 5 -o " + csv), 0);
+  const std::string bag = dir.file("bag.mcap");
+  const std::string mode = GetParam();
+  const std::string args = mode == std::string("outside") ? "--no-chunks" : "--compression " + mode + " --chunk-size 20000";
+  if (!write_bag(csv, bag, args)) GTEST_SKIP() << "node or the npm packages of tests/package.json are missing";
+  const Bytes bytes = read_file(bag);
+  const Decoded whole = decode(bytes, bytes.size());
+  const auto rows = csv_rows(csv, 1000);
+  // one Imu sample (gyro, accel) and one MagneticField sample per row, in that order
+  ASSERT_EQ(whole.samples.size(), 2 * rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const imucal::ImuSample& imu = whole.samples[2 * r];
+    const imucal::ImuSample& mag = whole.samples[2 * r + 1];
+    ASSERT_TRUE(imu.has_gyro() && imu.has_accel() && !imu.has_mag()) << r;
+    ASSERT_TRUE(mag.has_mag() && !mag.has_gyro()) << r;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(imu.gyro_radps[i], rows[r][1 + i]) << r;  // doubles carried exactly
+      EXPECT_EQ(imu.accel_mps2[i], rows[r][4 + i]) << r;
+      EXPECT_NEAR(mag.mag_uT[i], rows[r][7 + i], 1e-9 * std::abs(rows[r][7 + i])) << r;  // via tesla
+    }
+    // the header stamp (1.7e9 s + the row's time), not the log time 3 ms later
+    const std::int64_t stamp_ns = 1'700'000'000'000'000'000 + std::llround(rows[r][0] * 1e9);
+    EXPECT_EQ(imu.time_ns, stamp_ns) << r;
+  }
+  EXPECT_EQ(whole.counters.unknown_messages, (rows.size() + 99) / 100);  // the /chatter strings
+  EXPECT_EQ(whole.counters.malformed + whole.counters.checksum_errors + whole.counters.oversize, 0u);
+  for (std::size_t split : {std::size_t{1}, std::size_t{7}, std::size_t{4093}}) {
+    const Decoded cut = decode(bytes, split);
+    ASSERT_EQ(cut.samples.size(), whole.samples.size()) << split;
+    for (std::size_t k = 0; k < cut.samples.size(); ++k) {
+      EXPECT_EQ(cut.samples[k].time_ns, whole.samples[k].time_ns);
+      EXPECT_EQ(cut.samples[k].gyro_radps, whole.samples[k].gyro_radps);
+    }
+    EXPECT_TRUE(cut.counters == whole.counters) << split;
+  }
+  // the log time, when asked for
+  imucal::protocol::McapOptions by_log;
+  by_log.time_source = imucal::protocol::McapOptions::TimeSource::kLog;
+  EXPECT_EQ(decode(bytes, bytes.size(), by_log).samples[0].time_ns, whole.samples[0].time_ns + 3'000'000);
+}
+
+INSTANTIATE_TEST_SUITE_P(ros2, mcap_compression, ::testing::Values("zstd", "lz4", "none", "outside"),
+                         [](const auto& p) { return std::string(p.param); });
+
+TEST(ros_bags, mcap_paper_experiment_meets_the_robust_bar) {
+  TempDir dir;
+  const std::string csv = dir.file("paper.csv");
+  const std::string truth_path = dir.file("truth.json");
+  ASSERT_EQ(imucal("sim paper --seed 7 --scale 1.05,0.93,1.08 --bias-radps 0.03,-0.02,0.04 -o " + csv +
+                   " --truth " + truth_path),
+            0);
+  const std::string bag = dir.file("paper.mcap");
+  if (!write_bag(csv, bag, "--compression zstd")) GTEST_SKIP() << "node or the npm packages are missing";
+  const std::string out = dir.file("out.json");
+  const std::string err = dir.file("err.txt");
+  ASSERT_EQ(imucal("replay " + bag + " --protocol auto --speed max --json > " + out + " 2> " + err), 0) << slurp(err);
+  EXPECT_NE(slurp(err).find("\"protocol\":\"mcap\""), std::string::npos);
+  const nlohmann::json result = last_json_line(out);
+  const nlohmann::json truth = nlohmann::json::parse(slurp(truth_path));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(std::abs(result["scale"][i].get<double>() - truth["scale"][i].get<double>()), kScaleBar) << i;
+    EXPECT_LE(std::abs(result["bias_radps"][i].get<double>() - truth["bias_radps"][i].get<double>()), kBiasBar_radps) << i;
+  }
+}
+
+TEST(ros_bags, two_imu_topics_are_refused_until_an_option_chooses) {
+  TempDir dir;
+  const std::string csv = dir.file("tumble.csv");
+  ASSERT_EQ(imucal("sim tumble --seed 5 --duration-s 60 -o " + csv), 0);
+  const std::string bag = dir.file("two.mcap");
+  if (!write_bag(csv, bag, "--imu-topics /imu/a,/imu/b")) GTEST_SKIP() << "node or the npm packages are missing";
+  const std::string err = dir.file("err.txt");
+  // GIVEN two sensor_msgs/msg/Imu topics WHEN replayed without options THEN exit 2 naming both
+  EXPECT_EQ(imucal("replay " + bag + " --speed max --json > /dev/null 2> " + err), 2);
+  const std::string message = slurp(err);
+  EXPECT_NE(message.find("/imu/a, /imu/b"), std::string::npos) << message;
+  EXPECT_NE(message.find("imu_topic"), std::string::npos) << message;
+  // WHEN one is chosen THEN it replays; the second topic's gyro reads 2 % more than the first's
+  // (60 s of tumbling find each scale factor to about 1e-3)
+  const std::string a = dir.file("a.json");
+  const std::string b = dir.file("b.json");
+  ASSERT_EQ(imucal("replay " + bag + " --speed max --json --options '{\"imu_topic\":\"/imu/a\"}' > " + a + " 2> " + err), 0)
+      << slurp(err);
+  ASSERT_EQ(imucal("replay " + bag + " --speed max --json --options '{\"imu_topic\":\"/imu/b\"}' > " + b + " 2> " + err), 0)
+      << slurp(err);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(last_json_line(b)["scale"][i].get<double>(), 1.02 * last_json_line(a)["scale"][i].get<double>(), 5e-3) << i;
+  // a topic the bag does not have is named with the ones it has
+  EXPECT_EQ(imucal("replay " + bag + " --speed max --options '{\"imu_topic\":\"/imu/c\"}' > /dev/null 2> " + err), 2);
+  EXPECT_NE(slurp(err).find("/imu/c"), std::string::npos) << slurp(err);
+}
+
+}  // namespace
