@@ -10,11 +10,13 @@
 // after construction; a device that does not answer is reported in status() and problem().
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -29,6 +31,12 @@ namespace imucal::transport {
 
 class DeviceConfigurer : public protocol::LinkObserver {
  public:
+  using Clock = std::chrono::steady_clock;
+  // How long after an answer the rate is judged, and the fraction of the rate asked for that
+  // counts as streaming.
+  static constexpr std::chrono::seconds kSettle{3};
+  static constexpr double kLowRateFraction = 0.8;
+
   // Writes to the open device; false when nothing or only part of it could be written.
   using Write = std::function<bool(std::span<const std::uint8_t>)>;
   // What the reader lends: the write, and for a serial port, a change of its bit rate (false
@@ -55,7 +63,28 @@ class DeviceConfigurer : public protocol::LinkObserver {
   }
 
  protected:
+  // The rate meter restarts (a new connection): nothing measured yet.
+  void restart_rate(Clock::time_point now) {
+    rate_.restart();
+    measured_rate_hz_ = 0.0;
+    next_rate_reading_ = now + std::chrono::seconds(1);
+  }
+  // Once a second: the rate over the last second, by the samples' own clock.
+  void read_rate(Clock::time_point now) {
+    if (now < next_rate_reading_) return;
+    measured_rate_hz_ = rate_.take_rate_hz();
+    next_rate_reading_ = now + std::chrono::seconds(1);
+  }
+  bool rate_reaches(double asked_hz) const { return measured_rate_hz_ >= kLowRateFraction * asked_hz; }
+  double measured_rate_hz() const { return measured_rate_hz_; }
+  // "200.0 Hz", for messages.
+  static std::string rate_text(double hz);
+
   SampleRateMeter rate_;
+
+ private:
+  double measured_rate_hz_ = 0.0;
+  Clock::time_point next_rate_reading_{};
 };
 
 // The configurer for a device, or null: `configure` off, a transport that cannot write (only

@@ -2,7 +2,15 @@
 #include "transport/mavlink_configurer.hpp"
 #include "transport/witmotion_configurer.hpp"
 
+#include <cstdio>
+
 namespace imucal::transport {
+
+std::string DeviceConfigurer::rate_text(double hz) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f Hz", hz);
+  return text;
+}
 
 std::unique_ptr<DeviceConfigurer> make_configurer(asio::io_context& io, const DeviceConfig& device,
                                                   protocol::Decoder& decoder,

@@ -5,19 +5,12 @@
 
 #include <spdlog/spdlog.h>
 
-#include <cstdio>
 
 namespace imucal::transport {
 
 namespace mav = protocol::mavlink;
 
 namespace {
-
-std::string rate_text_hz(double hz) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f Hz", hz);
-  return text;
-}
 
 std::string id_pair(std::uint8_t sysid, std::uint8_t compid) {
   return std::to_string(sysid) + "/" + std::to_string(compid);
@@ -79,11 +72,9 @@ void MavlinkConfigurer::connected() {
   stage_ = Stage::waiting_for_autopilot;
   autopilot_.reset();
   decoder_.take_only(0);
-  rate_.restart();
-  measured_rate_hz_ = 0.0;
+  restart_rate(now);
   connected_at_ = now;
   next_heartbeat_ = now;
-  next_rate_reading_ = now + std::chrono::seconds(1);
   last_answer_.clear();
   not_streaming_why_.clear();
   answer_log_.clear();
@@ -110,10 +101,7 @@ void MavlinkConfigurer::tick(Clock::time_point now) {
     send_heartbeat();
     next_heartbeat_ = now + std::chrono::seconds(1);
   }
-  if (now >= next_rate_reading_) {
-    measured_rate_hz_ = rate_.take_rate_hz();
-    next_rate_reading_ = now + std::chrono::seconds(1);
-  }
+  read_rate(now);
   if (autopilot_ && !autopilot_->lost && now - autopilot_->last_heartbeat > kHeartbeatLost) {
     autopilot_->lost = true;
     spdlog::warn("device {}: no HEARTBEAT from {} for {} s; asking again when it is back",
@@ -281,7 +269,7 @@ void MavlinkConfigurer::request_data_stream(Clock::time_point now) {
 
 void MavlinkConfigurer::watch_rate(Clock::time_point now) {
   if (now < deadline_) return;
-  if (measured_rate_hz_ >= kLowRateFraction * settings_.rate_hz) {
+  if (rate_reaches(settings_.rate_hz)) {
     round_ = 0;
     rate_log_.clear();
     return;
@@ -295,13 +283,13 @@ void MavlinkConfigurer::watch_rate(Clock::time_point now) {
     }
     return request_data_stream(now);
   }
-  if (stage_ == Stage::accepted && measured_rate_hz_ == 0.0)
+  if (stage_ == Stage::accepted && measured_rate_hz() == 0.0)
     return next_message(now, "accepted, but not one sample came");
   stage_ = Stage::not_streaming;
   not_streaming_why_ = "asked " + std::to_string(kRequestRounds) + " times";
   deadline_ = now + std::chrono::seconds(30);  // then the whole round again
   rate_log_.warn("device " + device_name_ + ": " + autopilot_name() + " sends the IMU at " +
-                 rate_text_hz(measured_rate_hz_) + ", asked for " + rate_text_hz(settings_.rate_hz) +
+                 rate_text(measured_rate_hz()) + ", asked for " + rate_text(settings_.rate_hz) +
                  "; listening to what comes");
 }
 
@@ -334,7 +322,7 @@ void MavlinkConfigurer::send(std::uint32_t msgid, std::uint8_t crc_extra,
 nlohmann::json MavlinkConfigurer::status() const {
   nlohmann::json out = {{"stage", to_string(stage_)},
                         {"rate_hz", settings_.rate_hz},
-                        {"measured_rate_hz", measured_rate_hz_}};
+                        {"measured_rate_hz", measured_rate_hz()}};
   const std::optional<std::uint8_t> own = own_sysid();
   out["own"] = {{"sysid", own ? nlohmann::json(*own) : nlohmann::json(nullptr)},
                 {"compid", settings_.mavlink_compid}};
@@ -372,10 +360,10 @@ nlohmann::json MavlinkConfigurer::status() const {
 
 std::optional<InputProblem> MavlinkConfigurer::problem() const {
   if (stage_ == Stage::stopped) return std::nullopt;
-  if (measured_rate_hz_ >= kLowRateFraction * settings_.rate_hz) return std::nullopt;
+  if (rate_reaches(settings_.rate_hz)) return std::nullopt;
   const Clock::time_point now = Clock::now();
-  const std::string arrives = "the gyro arrives at " + rate_text_hz(measured_rate_hz_) +
-                              ", asked for " + rate_text_hz(settings_.rate_hz);
+  const std::string arrives = "the gyro arrives at " + rate_text(measured_rate_hz()) +
+                              ", asked for " + rate_text(settings_.rate_hz);
   switch (stage_) {
     case Stage::waiting_for_autopilot:
       if (now - connected_at_ < kHeartbeatLost) return std::nullopt;

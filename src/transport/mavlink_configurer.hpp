@@ -37,12 +37,8 @@ namespace imucal::transport {
 
 class MavlinkConfigurer final : public DeviceConfigurer {
  public:
-  using Clock = std::chrono::steady_clock;
-
   static constexpr int kAttempts = 4;                                // per message asked for
   static constexpr std::chrono::milliseconds kFirstAckWait{500};     // doubled per attempt
-  static constexpr std::chrono::seconds kSettle{3};                  // before judging the rate
-  static constexpr double kLowRateFraction = 0.8;
   static constexpr int kRequestRounds = 3;
   static constexpr std::chrono::seconds kHeartbeatLost{5};
   static constexpr std::chrono::milliseconds kTick{250};
@@ -112,9 +108,7 @@ class MavlinkConfigurer final : public DeviceConfigurer {
   int round_ = 0;  // requests of the current message since the last answer
   Clock::time_point deadline_{};   // of the COMMAND_ACK awaited, or of the settling
   Clock::time_point next_heartbeat_{};
-  Clock::time_point next_rate_reading_{};
   Clock::time_point connected_at_{};
-  double measured_rate_hz_ = 0.0;
   std::string last_answer_;        // "MAV_RESULT_ACCEPTED", "no answer", ...
   std::string not_streaming_why_;
 

@@ -12,12 +12,6 @@ namespace wm = protocol::witmotion;
 
 namespace {
 
-std::string hz_text(double hz) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g Hz", hz);
-  return text;
-}
-
 std::string hex_text(unsigned value) {
   char text[16];
   std::snprintf(text, sizeof text, "0x%02X", value);
@@ -55,9 +49,7 @@ const char* WitmotionConfigurer::to_string(Stage stage) {
 void WitmotionConfigurer::connected() {
   const Clock::time_point now = Clock::now();
   line_baud_ = configured_baud_;  // the reader opened the port at devices[].baud
-  rate_.restart();
-  measured_rate_hz_ = 0.0;
-  next_rate_reading_ = now + std::chrono::seconds(1);
+  restart_rate(now);
   last_reply_.reset();
   log_.clear();
   start_cycle(now);
@@ -129,10 +121,7 @@ void WitmotionConfigurer::run_steps(Clock::time_point now) {
 }
 
 void WitmotionConfigurer::tick(Clock::time_point now) {
-  if (now >= next_rate_reading_) {
-    measured_rate_hz_ = rate_.take_rate_hz();
-    next_rate_reading_ = now + std::chrono::seconds(1);
-  }
+  read_rate(now);
   switch (stage_) {
     case Stage::sending: run_steps(now); break;
     case Stage::verifying:
@@ -152,7 +141,7 @@ void WitmotionConfigurer::judge_round(Clock::time_point now) {
     low_since_ = {};
     log_.clear();
     spdlog::info("device {}: WitMotion sends time, acceleration, angular velocity and magnetic field at {}",
-                 device_name_, hz_text(asked_.hz));
+                 device_name_, rate_text(asked_.hz));
     return;
   }
   // not one sample in the round, with a bit rate change asked for: try the other bit rate
@@ -161,7 +150,7 @@ void WitmotionConfigurer::judge_round(Clock::time_point now) {
   if (++round_ < kRounds) return start_round(now);
   stage_ = Stage::not_streaming;
   deadline_ = now + kRetryAfter;
-  log_.warn("device " + device_name_ + ": asked the WitMotion sensor for " + hz_text(asked_.hz) + " " +
+  log_.warn("device " + device_name_ + ": asked the WitMotion sensor for " + rate_text(asked_.hz) + " " +
             std::to_string(kRounds) + " times; " + why_not() + "; listening to what comes");
 }
 
@@ -199,7 +188,7 @@ void WitmotionConfigurer::on_link_message(const protocol::LinkMessage& message) 
 }
 
 std::string WitmotionConfigurer::why_not() const {
-  const std::string arrives = "the gyro arrives at " + hz_text(measured_rate_hz_);
+  const std::string arrives = "the gyro arrives at " + rate_text(measured_rate_hz());
   if (!last_reply_) return "no register reply came; " + arrives;
   const auto& r = *last_reply_;
   const bool taken = static_cast<std::uint16_t>(r[0]) == wm::kCalibrationContent && r[1] == asked_.code;
@@ -214,7 +203,7 @@ std::string WitmotionConfigurer::why_not() const {
 nlohmann::json WitmotionConfigurer::status() const {
   nlohmann::json out = {{"stage", to_string(stage_)},
                         {"rate_hz", asked_.hz},
-                        {"measured_rate_hz", measured_rate_hz_},
+                        {"measured_rate_hz", measured_rate_hz()},
                         {"content", {"time", "accel", "gyro", "mag"}},
                         {"baud", line_baud_},
                         {"persist", persist_},
@@ -244,7 +233,7 @@ std::optional<InputProblem> WitmotionConfigurer::problem() const {
       [[fallthrough]];
     case Stage::not_streaming:
     case Stage::streaming:
-      return InputProblem{"rate_too_low", "the WitMotion sensor was asked for " + hz_text(asked_.hz) +
+      return InputProblem{"rate_too_low", "the WitMotion sensor was asked for " + rate_text(asked_.hz) +
                                               "; " + why_not() + ". The daemon keeps listening."};
     case Stage::stopped: break;
   }

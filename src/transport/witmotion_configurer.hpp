@@ -30,12 +30,8 @@ namespace imucal::transport {
 
 class WitmotionConfigurer final : public DeviceConfigurer {
  public:
-  using Clock = std::chrono::steady_clock;
-
   static constexpr std::chrono::milliseconds kStepGap{100};
   static constexpr std::chrono::milliseconds kBaudSettle{200};
-  static constexpr std::chrono::seconds kSettle{3};
-  static constexpr double kLowRateFraction = 0.8;
   static constexpr int kRounds = 3;
   static constexpr std::chrono::seconds kRetryAfter{30};
   static constexpr std::chrono::milliseconds kTick{50};
@@ -69,7 +65,7 @@ class WitmotionConfigurer final : public DeviceConfigurer {
   void watch_rate(Clock::time_point now);
   bool switch_baud(unsigned baud);
   void send(const protocol::witmotion::Command& command);
-  bool rate_ok() const { return measured_rate_hz_ >= kLowRateFraction * asked_.hz; }
+  bool rate_ok() const { return rate_reaches(asked_.hz); }
   std::string why_not() const;
 
   asio::steady_timer timer_;
@@ -85,9 +81,7 @@ class WitmotionConfigurer final : public DeviceConfigurer {
   std::size_t next_step_ = 0;
   Clock::time_point next_step_at_{};
   Clock::time_point deadline_{};
-  Clock::time_point next_rate_reading_{};
   Clock::time_point low_since_{};
-  double measured_rate_hz_ = 0.0;
   unsigned line_baud_ = 0;
   unsigned start_baud_ = 0;
   int round_ = 0;

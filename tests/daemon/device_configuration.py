@@ -165,11 +165,7 @@ def run_to_end(name, work, paths, truth, start_peer, dev, expect, frames_check=N
     start_peer(link, log_path) starts the emulator; dev(link) is the daemon's device entry;
     frames_check(name, summary) judges what the emulator received."""
     frames_check = frames_check or only_companion_frames
-    directory = os.path.join(work, name)
-    os.makedirs(directory)
-    link = os.path.join(directory, "ttyDEVICE")
-    peer = start_peer(link, os.path.join(directory, "peer.log"))
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [dev(link)]))
+    peer, daemon, _, _ = start(work, paths, name, start_peer, dev)
     started = time.monotonic()
     try:
         client = daemon.connect(BOUND_S)
@@ -200,6 +196,16 @@ def run_to_end(name, work, paths, truth, start_peer, dev, expect, frames_check=N
         daemon.stop()
         frames_check(name, peer.stop())
     print("%s: %.1f s" % (name, time.monotonic() - started), flush=True)
+
+
+def start(work, paths, name, start_peer, dev):
+    """A scratch directory, the emulator on a pty there, and imucald reading it."""
+    directory = os.path.join(work, name)
+    os.makedirs(directory)
+    link = os.path.join(directory, "ttyDEVICE")
+    peer = start_peer(link, os.path.join(directory, "peer.log"))
+    daemon = h.start_daemon(paths, directory, h.base_config(directory, [dev(link)]))
+    return peer, daemon, link, directory
 
 
 def autopilot_run(name, work, paths, samples, truth, args, expect):
@@ -256,11 +262,8 @@ def garbage(work, paths, samples, truth):
 
 
 def silent(work, paths, samples):
-    directory = os.path.join(work, "silent")
-    os.makedirs(directory)
-    link = os.path.join(directory, "ttyAUTOPILOT")
-    pilot = Autopilot(link, samples, ["--answer", "silent"], os.path.join(directory, "autopilot.log"))
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [device(link)]))
+    pilot, daemon, _, _ = start(work, paths, "silent",
+                                lambda link, log: Autopilot(link, samples, ["--answer", "silent"], log), device)
     try:
         client = daemon.connect(BOUND_S)
         check(h.wait_for(lambda: status_of(client).get("configure", {}).get("stage") == "not_streaming",
@@ -280,11 +283,8 @@ def silent(work, paths, samples):
 
 def silent_link(work, paths, samples):
     """configure: false: not one byte goes to the device, and so nothing streams."""
-    directory = os.path.join(work, "off")
-    os.makedirs(directory)
-    link = os.path.join(directory, "ttyAUTOPILOT")
-    pilot = Autopilot(link, samples, [], os.path.join(directory, "autopilot.log"))
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [device(link, configure=False)]))
+    pilot, daemon, _, _ = start(work, paths, "off", lambda link, log: Autopilot(link, samples, [], log),
+                                lambda link: device(link, configure=False))
     try:
         client = daemon.connect(BOUND_S)
         check(h.wait_for(lambda: status_of(client)["counters"]["frames"] >= 3, BOUND_S, 0.2),
@@ -301,11 +301,8 @@ def silent_link(work, paths, samples):
 
 def replug(work, paths, samples):
     """Unplugged and plugged in again: the new autopilot is asked again."""
-    directory = os.path.join(work, "replug")
-    os.makedirs(directory)
-    link = os.path.join(directory, "ttyAUTOPILOT")
-    first = Autopilot(link, samples, [], os.path.join(directory, "autopilot1.log"))
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [device(link)]))
+    first, daemon, link, directory = start(work, paths, "replug",
+                                           lambda link, log: Autopilot(link, samples, [], log), device)
     try:
         client = daemon.connect(BOUND_S)
         check(first.wait("streaming"), "replug: the first autopilot was asked")
@@ -362,12 +359,9 @@ def witmotion_switching(work, paths, samples, truth):
 
 def witmotion_persist_replug(work, paths, samples):
     """options.persist: SAVE follows the settings; a sensor plugged in again is set up again."""
-    directory = os.path.join(work, "witmotion_replug")
-    os.makedirs(directory)
-    link = os.path.join(directory, "ttyDEVICE")
-    first = Sensor(link, samples, ["--baud", "115200"], os.path.join(directory, "sensor1.log"))
-    dev = witmotion_device(115200, options={"persist": True})(link)
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [dev]))
+    first, daemon, link, directory = start(work, paths, "witmotion_replug",
+                                           lambda link, log: Sensor(link, samples, ["--baud", "115200"], log),
+                                           witmotion_device(115200, options={"persist": True}))
     try:
         client = daemon.connect(BOUND_S)
         check(first.wait("streaming"), "witmotion_replug: the first sensor was set up")
@@ -388,13 +382,11 @@ def witmotion_persist_replug(work, paths, samples):
 
 def witmotion_clone(work, paths, samples):
     """A clone that ignores the unlock stays at 10 Hz: reported, logged once, still served."""
-    directory = os.path.join(work, "witmotion_clone")
-    os.makedirs(directory)
-    link = os.path.join(directory, "ttyDEVICE")
     # at its own content (no time frames) samples carry their arrival time: real time, then
-    peer = Sensor(link, samples, ["--baud", "115200", "--ignore-unlock"], os.path.join(directory, "sensor.log"),
-                  speed=1)
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [witmotion_device(115200)(link)]))
+    peer, daemon, _, _ = start(
+        work, paths, "witmotion_clone",
+        lambda link, log: Sensor(link, samples, ["--baud", "115200", "--ignore-unlock"], log, speed=1),
+        witmotion_device(115200))
     try:
         client = daemon.connect(BOUND_S)
         check(h.wait_for(lambda: status_of(client).get("configure", {}).get("stage") == "not_streaming",
@@ -416,12 +408,9 @@ def witmotion_clone(work, paths, samples):
 
 def witmotion_off(work, paths, samples):
     """configure: false: not one byte to the sensor, which stays at its 10 Hz."""
-    directory = os.path.join(work, "witmotion_off")
-    os.makedirs(directory)
-    link = os.path.join(directory, "ttyDEVICE")
-    peer = Sensor(link, samples, ["--baud", "115200"], os.path.join(directory, "sensor.log"))
-    dev = witmotion_device(115200, configure=False)(link)
-    daemon = h.start_daemon(paths, directory, h.base_config(directory, [dev]))
+    peer, daemon, _, _ = start(work, paths, "witmotion_off",
+                               lambda link, log: Sensor(link, samples, ["--baud", "115200"], log),
+                               witmotion_device(115200, configure=False))
     try:
         client = daemon.connect(BOUND_S)
         check(h.wait_for(lambda: status_of(client)["samples"] >= 40, BOUND_S, 0.2),

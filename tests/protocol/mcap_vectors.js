@@ -32,6 +32,20 @@ try {
   process.exit(77);
 }
 
+// ros2msg schema text: the message, then each type it uses after a separator line.
+const SEPARATOR = '================================================================================\n';
+const HEADER_TYPES = `MSG: std_msgs/Header
+builtin_interfaces/Time stamp
+string frame_id
+${SEPARATOR}MSG: builtin_interfaces/Time
+int32 sec
+uint32 nanosec
+`;
+const VECTOR3 = `MSG: geometry_msgs/Vector3
+float64 x
+float64 y
+float64 z
+`;
 const IMU_DEFINITION = `std_msgs/Header header
 geometry_msgs/Quaternion orientation
 float64[9] orientation_covariance
@@ -39,43 +53,16 @@ geometry_msgs/Vector3 angular_velocity
 float64[9] angular_velocity_covariance
 geometry_msgs/Vector3 linear_acceleration
 float64[9] linear_acceleration_covariance
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-================================================================================
-MSG: geometry_msgs/Quaternion
+${SEPARATOR}${HEADER_TYPES}${SEPARATOR}MSG: geometry_msgs/Quaternion
 float64 x
 float64 y
 float64 z
 float64 w
-================================================================================
-MSG: geometry_msgs/Vector3
-float64 x
-float64 y
-float64 z
-`;
+${SEPARATOR}${VECTOR3}`;
 const MAG_DEFINITION = `std_msgs/Header header
 geometry_msgs/Vector3 magnetic_field
 float64[9] magnetic_field_covariance
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-================================================================================
-MSG: geometry_msgs/Vector3
-float64 x
-float64 y
-float64 z
-`;
+${SEPARATOR}${HEADER_TYPES}${SEPARATOR}${VECTOR3}`;
 const STRING_DEFINITION = 'string data\n';
 
 function parseArgs(argv) {
