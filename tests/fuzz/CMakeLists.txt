@@ -39,7 +39,7 @@ add_library(imucal_fuzz_daemon STATIC
   ${PROJECT_SOURCE_DIR}/src/api/request_dispatcher.cpp
   ${PROJECT_SOURCE_DIR}/src/api/watch_subscription.cpp)
 target_include_directories(imucal_fuzz_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src/api)
-target_link_libraries(imucal_fuzz_daemon PUBLIC imucal_fuzz_protocol Boost::headers)
+target_link_libraries(imucal_fuzz_daemon PUBLIC imucal_fuzz_protocol Boost::headers Eigen3::Eigen)
 target_compile_options(imucal_fuzz_daemon PUBLIC ${_fuzz_sanitize} -fsanitize=fuzzer-no-link)
 
 add_executable(make_fuzz_seeds ${CMAKE_CURRENT_LIST_DIR}/make_fuzz_seeds.cpp)
