@@ -11,7 +11,7 @@ case "$mode" in demo|test) ;; *) echo "usage: tools/setup.sh demo|test" >&2; exi
 
 packages=(cmake ninja-build g++ ccache pkg-config libeigen3-dev libboost-dev libspdlog-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
-  clang libclang-rt-14-dev libserialport-dev libsystemd-dev libfast-float-dev libzstd-dev liblz4-dev zlib1g-dev
+  clang libclang-rt-14-dev libserialport-dev libsystemd-dev libfast-float-dev libzstd-dev liblz4-dev zlib1g-dev libbz2-dev
   dpkg-dev file systemd fakeroot)
 # node and npm build the live view (web/); the tests drive it in Debian's chromium
 command -v node >/dev/null || packages+=(nodejs)
@@ -20,6 +20,8 @@ command -v npm >/dev/null || packages+=(npm)
 # can-utils reads and writes candump logs and plays them on vcan; qemu boots Debian's kernel
 # with a busybox initramfs (cpio, kmod) for the real-kernel tests (tests/realkernel)
 [ "$mode" = test ] && packages+=(chromium can-utils qemu-system-x86 busybox-static cpio kmod)
+# ROS's own rosbag writes the ROS 1 bags the tests read (tests/protocol/rosbag_vectors.py)
+[ "$mode" = test ] && packages+=(python3-rosbag python3-sensor-msgs)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

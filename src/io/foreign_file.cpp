@@ -17,9 +17,8 @@ using namespace std::string_view_literals;
 // Sources: each format's own specification (ROS bag 2.0 format page; MCAP specification;
 // SQLite file format §1.3; libpcap/pcapng file format; HDF5 format specification; the gzip,
 // zip, xz, zstd and bzip2 headers; MAT-file level 5 header).
-constexpr std::array<Magic, 15> kMagics = {{
-    {"#ROSBAG V2.0\n"sv, 0, "a ROS 1 bag (rosbag v2.0)"},
-    {"#ROSBAG V"sv, 0, "a ROS 1 bag of an old version"},
+constexpr std::array<Magic, 14> kMagics = {{
+    {"#ROSBAG V1."sv, 0, "a ROS 1 bag of an old version (1.x; imucal reads 2.0)"},
     {"SQLite format 3\0"sv, 0, "an SQLite database (a ROS 2 .db3 bag?)"},
     {"\xd4\xc3\xb2\xa1"sv, 0, "a pcap packet capture"},
     {"\xa1\xb2\xc3\xd4"sv, 0, "a pcap packet capture"},
@@ -50,8 +49,8 @@ std::string unrecognised_capture_message(const std::string& path,
                                          std::span<const std::uint8_t> head) {
   const std::string_view kind = name_foreign_file(head);
   const std::string reads =
-      "imucal reads imucal captures, candump -l logs, MAVLink .tlog files, PX4 ULog, ROS 2 MCAP "
-      "bags, ArduPilot DataFlash .bin, sample CSV and raw MAVLink or WitMotion byte streams";
+      "imucal reads imucal captures, candump -l logs, MAVLink .tlog files, PX4 ULog, ROS 1 and "
+      "ROS 2 (MCAP) bags, ArduPilot DataFlash .bin, sample CSV and raw MAVLink or WitMotion byte streams";
   if (!kind.empty()) return path + ": this is " + std::string(kind) + "; " + reads;
   return path + ": capture format not recognised; " + reads + " (or give the protocol)";
 }

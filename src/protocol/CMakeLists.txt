@@ -1,5 +1,6 @@
 # Wire-protocol decoders, encoders and layout loading (src/protocol/).
 target_sources(imucal_core PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/bag_options.cpp
   ${CMAKE_CURRENT_LIST_DIR}/can_bits.cpp
   ${CMAKE_CURRENT_LIST_DIR}/can_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/can_encoder.cpp
@@ -28,10 +29,11 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_messages.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_options.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mcap_decoder.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/mcap_options.cpp
   ${CMAKE_CURRENT_LIST_DIR}/physical_unit.cpp
   ${CMAKE_CURRENT_LIST_DIR}/protocol_table.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/ros_imu_cdr.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/rosbag_decoder.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/ros_messages.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/ros_topics.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sony_calibration.cpp
   ${CMAKE_CURRENT_LIST_DIR}/stream_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tlog_decoder.cpp

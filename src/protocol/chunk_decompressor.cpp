@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include <bzlib.h>
 #include <lz4frame.h>
 #include <zstd.h>
 
@@ -24,7 +25,8 @@ ChunkDecompressor::ChunkDecompressor() : contexts_(std::make_unique<Contexts>())
 ChunkDecompressor::~ChunkDecompressor() = default;
 
 std::optional<ChunkDecompressor::Method> ChunkDecompressor::method_named(std::string_view name) {
-  if (name.empty()) return Method::none;
+  if (name.empty() || name == "none") return Method::none;
+  if (name == "bz2") return Method::bz2;
   if (name == "zstd") return Method::zstd;
   if (name == "lz4") return Method::lz4;
   return std::nullopt;
@@ -44,6 +46,15 @@ bool ChunkDecompressor::decompress(Method method, std::span<const std::uint8_t> 
       const std::size_t n = ZSTD_decompressDCtx(contexts_->zstd, out.data(), out.size(), compressed.data(),
                                                 compressed.size());
       return !ZSTD_isError(n) && n == expected_bytes;
+    }
+    case Method::bz2: {
+      // bzip2 streams carry a CRC per block and for the whole stream
+      unsigned int length = static_cast<unsigned int>(expected_bytes);
+      if (length != expected_bytes) return false;
+      const int r = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(out.data()), &length,
+                                              const_cast<char*>(reinterpret_cast<const char*>(compressed.data())),
+                                              static_cast<unsigned int>(compressed.size()), 0, 0);
+      return r == BZ_OK && length == expected_bytes;
     }
     case Method::lz4: {
       if (contexts_->lz4 == nullptr) return false;

@@ -1,6 +1,7 @@
-// Decompression of a container's chunk (MCAP: "zstd" or "lz4" frames, or none), in one call
+// Decompression of a container's chunk (MCAP: "zstd" or "lz4" frames; ROS 1 bags: "bz2" or
+// "lz4"; or none), in one call
 // once the whole chunk is there, so that what a chunk decodes to never depends on how its
-// bytes arrived. Debian's libzstd and liblz4 (frame API).
+// bytes arrived. Debian's libzstd, liblz4 (frame API) and libbz2.
 #pragma once
 
 #include <cstddef>
@@ -15,14 +16,14 @@ namespace imucal::protocol {
 
 class ChunkDecompressor {
  public:
-  enum class Method : std::uint8_t { none, zstd, lz4 };
+  enum class Method : std::uint8_t { none, zstd, lz4, bz2 };
 
   ChunkDecompressor();
   ~ChunkDecompressor();
   ChunkDecompressor(const ChunkDecompressor&) = delete;
   ChunkDecompressor& operator=(const ChunkDecompressor&) = delete;
 
-  // "" (none), "zstd" or "lz4"; empty for another name.
+  // "" or "none", "zstd", "lz4", "bz2"; empty for another name.
   static std::optional<Method> method_named(std::string_view name);
 
   // `compressed` decoded into `out` (resized to what it holds). True only when every input

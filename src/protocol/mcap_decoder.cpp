@@ -8,7 +8,7 @@
 
 #include "protocol/byte_order.hpp"
 #include "protocol/crc32.hpp"
-#include "protocol/ros_imu_cdr.hpp"
+#include "protocol/ros_messages.hpp"
 
 namespace imucal::protocol {
 
@@ -32,10 +32,9 @@ bool ros2_schema_encoding(std::string_view encoding) { return encoding == "ros2m
 
 }  // namespace
 
-McapDecoder::McapDecoder(const McapOptions& options) : options_(options) {
+McapDecoder::McapDecoder(const BagOptions& options)
+    : options_(options), topics_(options.imu_topic, options.mag_topic, kImuType, kMagType) {
   schemas_.reserve(kMaxSchemas);
-  channels_.resize(kMaxChannels);
-  for (Channel& c : channels_) c.topic.reserve(kMaxTopicBytes);
   outer_.body.reserve(kBodyCapacity);
   inner_.body.reserve(kBodyCapacity);
   chunk_prefix_.reserve(mcap::kChunkFixedBytes + 4 + 64 + 8);
@@ -43,8 +42,7 @@ McapDecoder::McapDecoder(const McapOptions& options) : options_(options) {
 
 void McapDecoder::reset() noexcept {
   schemas_.clear();
-  channel_count_ = 0;
-  choice_needed_.clear();
+  topics_.clear();
   magic_have_ = 0;
   skipping_ = false;
   chunk_buffer_.clear();
@@ -85,18 +83,7 @@ void McapDecoder::finish(SampleSink&) noexcept {
   if ((outer_.header_have > 0 && !closing_magic) || outer_.consumed > 0) ++counters_.malformed;
   outer_.clear_record();
   inner_.clear_record();
-  if (!options_.imu_topic.empty() && choice_needed_.empty()) {
-    bool found = false;
-    std::string imu_topics;
-    for (std::size_t i = 0; i < channel_count_; ++i) {
-      if (channels_[i].kind != Kind::imu) continue;
-      found = found || channels_[i].topic == options_.imu_topic;
-      imu_topics += (imu_topics.empty() ? "" : ", ") + channels_[i].topic;
-    }
-    if (!found)
-      choice_needed_ = "no sensor_msgs/msg/Imu topic \"" + options_.imu_topic + "\" (the file has " +
-                       (imu_topics.empty() ? std::string("none") : imu_topics) + ")";
-  }
+  topics_.finish();
 }
 
 void McapDecoder::feed_level(Level& level, bool outer, std::span<const std::uint8_t> bytes,
@@ -259,83 +246,33 @@ void McapDecoder::on_channel(std::span<const std::uint8_t> body) noexcept {
   const auto topic = read_string(body, pos);
   const auto encoding = read_string(body, pos);
   if (!topic || !encoding) return (void)++counters_.malformed;
-  if (channel(id) != nullptr) return;  // the summary repeats the channels
-  if (channel_count_ == kMaxChannels || topic->size() > kMaxTopicBytes) return (void)++counters_.oversize;
-  Channel& c = channels_[channel_count_++];
-  c.id = id;
-  c.kind = Kind::other;
+  Kind kind = Kind::other;
   for (const Schema& s : schemas_)
-    if (s.id == schema_id) c.kind = s.kind;
-  c.cdr = *encoding == "cdr";
-  if (!c.cdr) c.kind = Kind::other;
-  c.topic.assign(topic->data(), topic->size());
-  c.messages = 0;
-  if (c.kind == Kind::other) return;
-  // several topics of one kind and no option to choose: refuse rather than guess
-  const bool optioned = c.kind == Kind::imu ? !options_.imu_topic.empty() : !options_.mag_topic.empty();
-  if (optioned || !choice_needed_.empty()) return;
-  std::string topics;
-  int same_kind = 0;
-  for (std::size_t i = 0; i < channel_count_; ++i) {
-    if (channels_[i].kind != c.kind) continue;
-    ++same_kind;
-    topics += (topics.empty() ? "" : ", ") + channels_[i].topic;
-  }
-  if (same_kind > 1)
-    choice_needed_ = "several " + std::string(c.kind == Kind::imu ? kImuType : kMagType) + " topics (" + topics +
-                     "): choose one with options " + (c.kind == Kind::imu ? "imu_topic" : "mag_topic");
-}
-
-McapDecoder::Channel* McapDecoder::channel(std::uint16_t id) noexcept {
-  for (std::size_t i = 0; i < channel_count_; ++i)
-    if (channels_[i].id == id) return &channels_[i];
-  return nullptr;
-}
-
-bool McapDecoder::chosen(const Channel& c) noexcept {
-  const std::string& wanted = c.kind == Kind::imu ? options_.imu_topic : options_.mag_topic;
-  if (!wanted.empty()) return c.topic == wanted;
-  for (std::size_t i = 0; i < channel_count_; ++i)
-    if (channels_[i].kind == c.kind && &channels_[i] != &c) return false;  // not the only one
-  return true;
+    if (s.id == schema_id) kind = s.kind;
+  if (*encoding != "cdr") kind = Kind::other;
+  if (!topics_.add(id, kind, *topic)) ++counters_.oversize;
 }
 
 void McapDecoder::on_message(std::span<const std::uint8_t> body, SampleSink& sink) noexcept {
   if (body.size() < mcap::kMessageDataOffset) return (void)++counters_.malformed;
-  Channel* c = channel(bytes::load_u16_le(body.data()));
+  RosTopics::Topic* c = topics_.find(bytes::load_u16_le(body.data()));
   if (c == nullptr || c->kind == Kind::other) return (void)++counters_.unknown_messages;
   const std::uint64_t log_time_ns = bytes::load_u64_le(body.data() + 6);
-  if (c->messages == 0) c->first_ns = log_time_ns;
-  c->last_ns = log_time_ns;
-  ++c->messages;
-  if (!chosen(*c)) return (void)++counters_.filtered;
+  RosTopics::count(*c, log_time_ns);
+  if (!topics_.chosen(*c)) return (void)++counters_.filtered;
   const std::span<const std::uint8_t> data = body.subspan(mcap::kMessageDataOffset);
   const std::optional<ros::StampedReading> reading =
-      c->kind == Kind::imu ? ros::parse_imu_cdr(data) : ros::parse_magnetic_field_cdr(data);
+      c->kind == Kind::imu ? ros::parse_imu(data, ros::Serialization::cdr)
+                           : ros::parse_magnetic_field(data, ros::Serialization::cdr);
   if (!reading) return (void)++counters_.malformed;
   if (reading->sample.present == 0) return;
   ImuSample s = reading->sample;
-  const bool use_stamp = options_.time_source == McapOptions::TimeSource::kHeader && reading->stamp_ns != 0;
+  const bool use_stamp = options_.time_source == BagOptions::TimeSource::kHeader && reading->stamp_ns != 0;
   s.time_ns = use_stamp ? reading->stamp_ns : static_cast<std::int64_t>(log_time_ns);
   ++counters_.samples;
   sink.on_sample(s);
 }
 
-nlohmann::json McapDecoder::describe_sources() const {
-  nlohmann::json out = nlohmann::json::array();
-  for (std::size_t i = 0; i < channel_count_; ++i) {
-    const Channel& c = channels_[i];
-    if (c.kind == Kind::other) continue;
-    nlohmann::json row = {{"topic", c.topic}, {"type", c.kind == Kind::imu ? kImuType : kMagType}};
-    describe_records(row, c.messages, c.first_ns / 1000, c.last_ns / 1000);
-    const std::string& wanted = c.kind == Kind::imu ? options_.imu_topic : options_.mag_topic;
-    bool only = true;
-    for (std::size_t j = 0; j < channel_count_; ++j)
-      if (j != i && channels_[j].kind == c.kind) only = false;
-    row["used"] = wanted.empty() ? only : c.topic == wanted;
-    out.push_back(row);
-  }
-  return out;
-}
+nlohmann::json McapDecoder::describe_sources() const { return topics_.describe(); }
 
 }  // namespace imucal::protocol

@@ -1,11 +1,11 @@
 // Decoder for MCAP files (ROS 2 bags; layout in mcap_format.hpp and protocols/mcap/README.md):
-// sensor_msgs/msg/Imu and sensor_msgs/msg/MagneticField messages in CDR (ros_imu_cdr.hpp),
+// sensor_msgs/msg/Imu and sensor_msgs/msg/MagneticField messages in CDR (ros_messages.hpp),
 // in uncompressed, zstd and lz4 chunks or outside chunks.
 //
-// Topics: `imu_topic` and `mag_topic` (McapOptions) name them. Without them the file's one Imu
+// Topics: `imu_topic` and `mag_topic` (BagOptions) name them. Without them the file's one Imu
 // topic (and its one MagneticField topic, if any) is taken. A file with several gives no samples
 // from that kind: choice_needed() says which topics there are, and the caller refuses the file
-// naming them, rather than guess. Samples carry the header stamps (McapOptions::time_source),
+// naming them, rather than guess. Samples carry the header stamps (BagOptions::time_source),
 // in the axes the messages come in: FLU by REP-103.
 //
 // Streaming: the file is read in one pass, in any split. A chunk is gathered as it arrives,
@@ -26,19 +26,18 @@
 #include "protocol/chunk_decompressor.hpp"
 #include "protocol/decoder.hpp"
 #include "protocol/mcap_format.hpp"
-#include "protocol/mcap_options.hpp"
+#include "protocol/bag_options.hpp"
+#include "protocol/ros_topics.hpp"
 
 namespace imucal::protocol {
 
 class McapDecoder final : public Decoder {
  public:
-  static constexpr std::size_t kMaxChannels = 256;
   static constexpr std::size_t kMaxSchemas = 256;
-  static constexpr std::size_t kMaxTopicBytes = 255;
   static constexpr std::size_t kBodyCapacity = 64 * 1024;
   static constexpr std::uint64_t kMaxChunkBytes = 64ull << 20;  // larger chunks: oversize
 
-  explicit McapDecoder(const McapOptions& options = {});
+  explicit McapDecoder(const BagOptions& options = {});
 
   void feed(std::span<const std::uint8_t> bytes, ArrivalSpan arrival, SampleSink& sink) noexcept override;
   void finish(SampleSink& sink) noexcept override;
@@ -52,23 +51,14 @@ class McapDecoder final : public Decoder {
 
   // Set when the file has several topics of a kind and no option chose one: "several
   // sensor_msgs/msg/Imu topics (/imu/a, /imu/b): choose one with options imu_topic".
-  std::string_view choice_needed() const noexcept override { return choice_needed_; }
+  std::string_view choice_needed() const noexcept override { return topics_.choice_needed(); }
 
  private:
-  enum class Kind : std::uint8_t { other, imu, mag };
+  using Kind = RosTopics::Kind;
 
   struct Schema {
     std::uint16_t id = 0;
     Kind kind = Kind::other;
-  };
-  struct Channel {
-    std::uint16_t id = 0;
-    Kind kind = Kind::other;
-    bool cdr = false;
-    std::string topic;  // capacity reserved at construction
-    std::uint64_t messages = 0;
-    std::uint64_t first_ns = 0;
-    std::uint64_t last_ns = 0;
   };
 
   // One level of records: the file's (after the magic), or one chunk's.
@@ -93,14 +83,10 @@ class McapDecoder final : public Decoder {
   void on_schema(std::span<const std::uint8_t> body) noexcept;
   void on_channel(std::span<const std::uint8_t> body) noexcept;
   void on_message(std::span<const std::uint8_t> body, SampleSink& sink) noexcept;
-  Channel* channel(std::uint16_t id) noexcept;
-  bool chosen(const Channel& c) noexcept;
 
-  McapOptions options_;
-  std::vector<Schema> schemas_;    // kMaxSchemas reserved
-  std::vector<Channel> channels_;  // kMaxChannels, each topic's capacity reserved
-  std::size_t channel_count_ = 0;
-  std::string choice_needed_;
+  BagOptions options_;
+  std::vector<Schema> schemas_;  // kMaxSchemas reserved
+  RosTopics topics_;            // the channels
 
   std::size_t magic_have_ = 0;
   bool skipping_ = false;  // bytes before the magic

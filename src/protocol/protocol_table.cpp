@@ -16,6 +16,7 @@
 #include "protocol/protocol_descriptor.hpp"
 #include "protocol/tlog_decoder.hpp"
 #include "protocol/mcap_decoder.hpp"
+#include "protocol/rosbag_decoder.hpp"
 #include "protocol/ulog_decoder.hpp"
 #include "protocol/witmotion_decoder.hpp"
 #include "protocol/witmotion_record_decoder.hpp"
@@ -82,6 +83,12 @@ int probe_mcap(std::span<const std::uint8_t> head) {
              ? 100
              : 0;
 }
+int probe_rosbag(std::span<const std::uint8_t> head) {
+  return head.size() >= rosbag::kMagic.size() &&
+                 std::equal(rosbag::kMagic.begin(), rosbag::kMagic.end(), head.begin())
+             ? 100
+             : 0;
+}
 int probe_ulog(std::span<const std::uint8_t> head) {
   return head.size() >= ulog::kMagic.size() &&
                  std::equal(ulog::kMagic.begin(), ulog::kMagic.end(), head.begin())
@@ -115,7 +122,10 @@ std::unique_ptr<Decoder> make_tlog(const nlohmann::json& o) {
   return std::make_unique<TlogDecoder>(MavlinkOptions::from_json(o, "tlog"));
 }
 std::unique_ptr<Decoder> make_mcap(const nlohmann::json& o) {
-  return std::make_unique<McapDecoder>(McapOptions::from_json(o));
+  return std::make_unique<McapDecoder>(BagOptions::from_json(o, "mcap"));
+}
+std::unique_ptr<Decoder> make_rosbag(const nlohmann::json& o) {
+  return std::make_unique<RosbagDecoder>(BagOptions::from_json(o, "rosbag"));
 }
 std::unique_ptr<Decoder> make_ulog(const nlohmann::json& o) {
   return std::make_unique<UlogDecoder>(UlogOptions::from_json(o));
@@ -187,6 +197,8 @@ constexpr ProtocolDescriptor kProtocols[] = {
      false, probe_ulog, make_ulog, true, "FRD"},
     {"mcap", "MCAP file, ROS 2 bag (sensor_msgs/msg/Imu, MagneticField in CDR; zstd, lz4)",
      Framing::kStream, false, probe_mcap, make_mcap, false, "FLU"},
+    {"rosbag", "ROS 1 bag v2.0 (sensor_msgs/Imu, MagneticField; bz2, lz4 chunks)", Framing::kStream,
+     false, probe_rosbag, make_rosbag, false, "FLU"},
     {"dataflash", "ArduPilot DataFlash log (.bin: IMU, IMU2, IMU3, MAG through FMT/FMTU)",
      Framing::kStream, false, probe_dataflash, make_dataflash, true, "FRD"},
     {"witmotion", "WitMotion WT901/JY901 normal protocol (0x55 frames)", Framing::kStream, false,

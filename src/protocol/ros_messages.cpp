@@ -1,4 +1,4 @@
-#include "protocol/ros_imu_cdr.hpp"
+#include "protocol/ros_messages.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +9,16 @@ namespace {
 
 constexpr double kMicroteslaPerTesla = 1e6;
 
-// Reads CDR primitives from the body after the encapsulation header.
-class CdrReader {
+// Reads the primitives of a serialised message: CDR (after its encapsulation header, each
+// aligned to its size) or ROS 1 (packed, little-endian).
+class FieldReader {
  public:
-  explicit CdrReader(std::span<const std::uint8_t> data) {
+  FieldReader(std::span<const std::uint8_t> data, Serialization serialization)
+      : aligned_(serialization == Serialization::cdr) {
+    if (!aligned_) {
+      body_ = data;
+      return;
+    }
     if (data.size() < 4 || data[0] != 0x00 || (data[1] != 0x00 && data[1] != 0x01)) {
       ok_ = false;
       return;
@@ -56,19 +62,28 @@ class CdrReader {
   }
 
  private:
-  void align(std::size_t n) { pos_ = (pos_ + n - 1) / n * n; }
+  void align(std::size_t n) {
+    if (aligned_) pos_ = (pos_ + n - 1) / n * n;
+  }
 
   std::span<const std::uint8_t> body_;
   std::size_t pos_ = 0;
   bool little_ = true;
   bool ok_ = true;
+  bool aligned_;
 };
 
-std::int64_t read_header(CdrReader& r) {
-  const std::int32_t sec = r.read<std::int32_t>();
+std::int64_t read_header(FieldReader& r, Serialization serialization) {
+  std::int64_t sec = 0;
+  if (serialization == Serialization::ros1) {
+    (void)r.read<std::uint32_t>();  // seq
+    sec = r.read<std::uint32_t>();
+  } else {
+    sec = r.read<std::int32_t>();
+  }
   const std::uint32_t nanosec = r.read<std::uint32_t>();
   r.skip_string();  // frame_id
-  return static_cast<std::int64_t>(sec) * 1'000'000'000 + nanosec;
+  return sec * 1'000'000'000 + nanosec;
 }
 
 // Readings beyond these are no measurement (a publisher's uninitialised memory, a damaged
@@ -85,10 +100,10 @@ bool plausible(const Vec3d& v, double max_abs) {
 
 }  // namespace
 
-std::optional<StampedReading> parse_imu_cdr(std::span<const std::uint8_t> data) {
-  CdrReader r(data);
+std::optional<StampedReading> parse_imu(std::span<const std::uint8_t> data, Serialization serialization) {
+  FieldReader r(data, serialization);
   StampedReading out;
-  out.stamp_ns = read_header(r);
+  out.stamp_ns = read_header(r, serialization);
   r.skip_doubles(4 + 9);  // orientation and its covariance
   Vec3d gyro{};
   r.read_vector(gyro);
@@ -112,10 +127,11 @@ std::optional<StampedReading> parse_imu_cdr(std::span<const std::uint8_t> data) 
   return out;
 }
 
-std::optional<StampedReading> parse_magnetic_field_cdr(std::span<const std::uint8_t> data) {
-  CdrReader r(data);
+std::optional<StampedReading> parse_magnetic_field(std::span<const std::uint8_t> data,
+                                                   Serialization serialization) {
+  FieldReader r(data, serialization);
   StampedReading out;
-  out.stamp_ns = read_header(r);
+  out.stamp_ns = read_header(r, serialization);
   Vec3d field_T{};
   r.read_vector(field_T);
   const double covariance0 = r.read<double>();

@@ -1,11 +1,14 @@
-// sensor_msgs/msg/Imu and sensor_msgs/msg/MagneticField of ROS 2, as CDR (XCDR1) serialises
-// them. Source: the message definitions (common_interfaces, sensor_msgs/msg/Imu.msg,
-// MagneticField.msg, std_msgs/msg/Header.msg, builtin_interfaces/msg/Time.msg) and the OMG CDR
-// rules: a 4-byte encapsulation header (00 01 little-endian, 00 00 big-endian, then 2 option
-// bytes), then each primitive aligned to its size, counted from the end of that header.
+// sensor_msgs Imu and MagneticField as the ROS bags store them. Sources: the message
+// definitions (common_msgs for ROS 1, common_interfaces for ROS 2: Imu.msg, MagneticField.msg,
+// std_msgs Header.msg, builtin_interfaces Time.msg), the ROS 1 serialization (roscpp: fields
+// packed in order, little-endian, no padding) and the OMG CDR rules of ROS 2 (a 4-byte
+// encapsulation header, 00 01 little-endian, 00 00 big-endian, then 2 option bytes; then each
+// primitive aligned to its size, counted from the end of that header).
 //
-//   Header:  stamp.sec int32, stamp.nanosec uint32, frame_id string (uint32 length with the
-//            terminating NUL, the bytes)
+//   Header:  ROS 2 (CDR): stamp.sec int32, stamp.nanosec uint32, frame_id string (uint32 length
+//            with the terminating NUL, the bytes)
+//            ROS 1: seq uint32, stamp.secs uint32, stamp.nsecs uint32, frame_id string (uint32
+//            length, the bytes)
 //   Imu:     Header; orientation 4 double; orientation_covariance 9 double; angular_velocity
 //            3 double [rad/s]; angular_velocity_covariance 9 double; linear_acceleration
 //            3 double [m/s^2]; linear_acceleration_covariance 9 double
@@ -13,7 +16,7 @@
 //
 // By the message's own comment, element 0 of a covariance set to -1 means "this quantity is
 // not provided": such a sensor is left out of the sample. A reading that is not finite, or
-// beyond any real sensor (ros_imu_cdr.cpp), makes the message malformed. Axes: REP-103
+// beyond any real sensor (ros_messages.cpp), makes the message malformed. Axes: REP-103
 // (x forward, y left, z up, FLU).
 #pragma once
 
@@ -30,8 +33,11 @@ struct StampedReading {
   ImuSample sample;           // time_ns not set
 };
 
-// Empty when the data is too short, not CDR, or the frame_id string runs past the end.
-std::optional<StampedReading> parse_imu_cdr(std::span<const std::uint8_t> data);
-std::optional<StampedReading> parse_magnetic_field_cdr(std::span<const std::uint8_t> data);
+enum class Serialization : std::uint8_t { cdr, ros1 };
+
+// Empty when the data is too short, not CDR (for cdr), or the frame_id string runs past the end.
+std::optional<StampedReading> parse_imu(std::span<const std::uint8_t> data, Serialization serialization);
+std::optional<StampedReading> parse_magnetic_field(std::span<const std::uint8_t> data,
+                                                   Serialization serialization);
 
 }  // namespace imucal::protocol::ros

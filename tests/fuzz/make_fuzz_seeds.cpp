@@ -19,6 +19,7 @@
 #include "protocol/mavlink_encoder.hpp"
 #include "protocol/witmotion_encoder.hpp"
 
+#include <bzlib.h>
 #include <lz4frame.h>
 #include <zstd.h>
 
@@ -126,6 +127,78 @@ Bytes mcap_seed(bool chunked, const std::string& compression) {
   return file;
 }
 
+// A small ROS 1 bag: one Imu and one MagneticField connection, messages in one chunk
+// compressed with `compression` ("none", "bz2", "lz4"). Built here, after the bag format, only
+// to seed the fuzzer; the tests read bags written by ROS's rosbag (tests/protocol/rosbag_vectors.py).
+Bytes rosbag_seed(const std::string& compression) {
+  auto u32 = [](Bytes& b, std::uint32_t v) { for (int i = 0; i < 4; ++i) b.push_back((v >> (8 * i)) & 0xFF); };
+  auto f64 = [&](Bytes& b, double d) { std::uint64_t v; std::memcpy(&v, &d, 8); for (int i = 0; i < 8; ++i) b.push_back((v >> (8 * i)) & 0xFF); };
+  auto field = [&](Bytes& b, const std::string& name, const Bytes& value) {
+    u32(b, static_cast<std::uint32_t>(name.size() + 1 + value.size()));
+    b.insert(b.end(), name.begin(), name.end());
+    b.push_back('=');
+    b.insert(b.end(), value.begin(), value.end());
+  };
+  auto text = [](const std::string& s) { return Bytes(s.begin(), s.end()); };
+  auto le32 = [&](std::uint32_t v) { Bytes b; u32(b, v); return b; };
+  auto record = [&](Bytes& out, const Bytes& header, const Bytes& data) {
+    u32(out, static_cast<std::uint32_t>(header.size()));
+    out.insert(out.end(), header.begin(), header.end());
+    u32(out, static_cast<std::uint32_t>(data.size()));
+    out.insert(out.end(), data.begin(), data.end());
+  };
+  Bytes records;
+  for (std::uint32_t conn : {0u, 1u}) {
+    Bytes header, data;
+    field(header, "op", {0x07});
+    field(header, "conn", le32(conn));
+    field(header, "topic", text(conn == 0 ? "/imu" : "/mag"));
+    field(data, "topic", text(conn == 0 ? "/imu" : "/mag"));
+    field(data, "type", text(conn == 0 ? "sensor_msgs/Imu" : "sensor_msgs/MagneticField"));
+    field(data, "md5sum", text("*"));
+    record(records, header, data);
+  }
+  for (int i = 0; i < 6; ++i) {
+    for (std::uint32_t conn : {0u, 1u}) {
+      Bytes header, data;
+      field(header, "op", {0x02});
+      field(header, "conn", le32(conn));
+      Bytes time = le32(1700000000);
+      u32(time, static_cast<std::uint32_t>(i * 5'000'000));
+      field(header, "time", time);
+      u32(data, static_cast<std::uint32_t>(i));  // seq
+      data.insert(data.end(), time.begin(), time.end());
+      u32(data, 3);
+      data.insert(data.end(), {'i', 'm', 'u'});
+      const int doubles = conn == 0 ? 4 + 9 + 3 + 9 + 3 + 9 : 3 + 9;
+      for (int k = 0; k < doubles; ++k) f64(data, k < 3 ? 0.01 * i + k : (k == 4 ? -1.0 : 0.5));
+      record(records, header, data);
+    }
+  }
+  Bytes packed = records;
+  if (compression == "bz2") {
+    unsigned int length = static_cast<unsigned int>(records.size() * 2 + 600);
+    packed.resize(length);
+    BZ2_bzBuffToBuffCompress(reinterpret_cast<char*>(packed.data()), &length,
+                             reinterpret_cast<char*>(records.data()), static_cast<unsigned int>(records.size()), 9, 0, 0);
+    packed.resize(length);
+  } else if (compression == "lz4") {
+    packed.resize(LZ4F_compressFrameBound(records.size(), nullptr));
+    packed.resize(LZ4F_compressFrame(packed.data(), packed.size(), records.data(), records.size(), nullptr));
+  }
+  const std::string magic = "#ROSBAG V2.0\n";
+  Bytes file(magic.begin(), magic.end());
+  Bytes bag_header;
+  field(bag_header, "op", {0x03});
+  record(file, bag_header, Bytes(64, ' '));
+  Bytes chunk_header;
+  field(chunk_header, "op", {0x05});
+  field(chunk_header, "compression", text(compression));
+  field(chunk_header, "size", le32(static_cast<std::uint32_t>(records.size())));
+  record(file, chunk_header, packed);
+  return file;
+}
+
 Bytes with_split_byte(std::uint8_t split, const Bytes& b) {
   Bytes out{split};
   out.insert(out.end(), b.begin(), b.end());
@@ -147,6 +220,14 @@ int main(int argc, char** argv) {
     for (const auto& [chunked, compression] :
          std::vector<std::pair<bool, std::string>>{{false, ""}, {true, ""}, {true, "zstd"}, {true, "lz4"}}) {
       for (const std::uint8_t split : {0, 7}) write("mcap", k++, with_split_byte(split, mcap_seed(chunked, compression)));
+    }
+  }
+
+  // ROS 1 bags: uncompressed, bz2 and lz4 chunks, whole and split.
+  {
+    int k = 0;
+    for (const char* compression : {"none", "bz2", "lz4"}) {
+      for (const std::uint8_t split : {0, 7}) write("rosbag", k++, with_split_byte(split, rosbag_seed(compression)));
     }
   }
 

@@ -1,8 +1,9 @@
-// ROS 2 bags as MCAP, written by other implementations than imucal's (tests/protocol/
-// mcap_vectors.js: @mcap/core, @foxglove/rosmsg2-serialization, zstd and lz4 compressors):
-// every sample as written, in any split, through every chunk compression; the paper experiment
-// replays to the robust bar; a bag with two IMU topics is refused naming them until an option
-// chooses. Skipped where node or the npm packages are missing.
+// ROS bags written by other implementations than imucal's: ROS 2 bags as MCAP
+// (tests/protocol/mcap_vectors.js: @mcap/core, @foxglove/rosmsg2-serialization, zstd and lz4
+// compressors) and ROS 1 bags (tests/protocol/rosbag_vectors.py: ROS's own rosbag package, bz2
+// and lz4 chunks). Every sample as written, in any split, through every chunk compression; the
+// paper experiment replays to the robust bar; a bag with two IMU topics is refused naming them
+// until an option chooses; a damaged chunk gives nothing. Skipped where a writer is missing.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include "protocol/crc32.hpp"
 #include "protocol/function_sink.hpp"
 #include "protocol/mcap_decoder.hpp"
+#include "protocol/rosbag_decoder.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -29,12 +31,18 @@ using Bytes = std::vector<std::uint8_t>;
 constexpr double kScaleBar = 5e-4;
 constexpr double kBiasBar_radps = 2e-4;
 
-// Writes OUT.mcap from the CSV with mcap_vectors.js; false when node or its packages are absent.
-bool write_bag(const std::string& csv, const std::string& out, const std::string& args) {
-  const std::string script = std::string(IMUCAL_SOURCE_DIR) + "/tests/protocol/mcap_vectors.js";
-  const int rc = std::system(("cd '" + std::string(IMUCAL_SOURCE_DIR) + "/tests' && node '" + script + "' '" + csv +
-                              "' '" + out + "' " + args + " 2>/dev/null").c_str());
-  return rc == 0;
+enum class Bag { mcap, ros1 };
+
+// Writes OUT from the CSV with the bag kind's writer; false when it or its packages are absent.
+bool write_bag(Bag kind, const std::string& csv, const std::string& out, const std::string& args) {
+  const std::string tests = std::string(IMUCAL_SOURCE_DIR) + "/tests";
+  const std::string writer = kind == Bag::mcap ? "node protocol/mcap_vectors.js" : "/usr/bin/python3 protocol/rosbag_vectors.py";
+  return std::system(("cd '" + tests + "' && " + writer + " '" + csv + "' '" + out + "' " + args + " 2>/dev/null").c_str()) == 0;
+}
+
+const char* missing_writer(Bag kind) {
+  return kind == Bag::mcap ? "node or the npm packages of tests/package.json are missing"
+                           : "python3-rosbag or python3-sensor-msgs is missing";
 }
 
 Bytes read_file(const std::string& path) {
@@ -61,8 +69,14 @@ struct Decoded {
   imucal::protocol::DecoderCounters counters;
 };
 
-Decoded decode(const Bytes& bag, std::size_t chunk, imucal::protocol::McapOptions options = {}) {
-  imucal::protocol::McapDecoder decoder(options);
+std::unique_ptr<imucal::protocol::Decoder> make_decoder(Bag kind, const imucal::protocol::BagOptions& options) {
+  if (kind == Bag::mcap) return std::make_unique<imucal::protocol::McapDecoder>(options);
+  return std::make_unique<imucal::protocol::RosbagDecoder>(options);
+}
+
+Decoded decode(Bag kind, const Bytes& bag, std::size_t chunk, imucal::protocol::BagOptions options = {}) {
+  const auto owned = make_decoder(kind, options);
+  imucal::protocol::Decoder& decoder = *owned;
   Decoded out;
   imucal::protocol::FunctionSink sink([&](const imucal::ImuSample& s) { out.samples.push_back(s); });
   for (std::size_t pos = 0; pos < bag.size(); pos += chunk)
@@ -78,40 +92,55 @@ TEST(ros_bags, chunk_crc_is_crc32_iso_hdlc) {
             0xCBF43926u);
 }
 
-// A bit flipped inside an uncompressed chunk: its CRC fails, and the chunk gives nothing.
-TEST(ros_bags, a_damaged_chunk_gives_no_samples) {
+// A bit flipped inside a chunk: its CRC (MCAP), or its bz2 stream's (ROS 1), fails, and the
+// chunk gives nothing.
+class damaged_chunk : public ::testing::TestWithParam<Bag> {};
+
+TEST_P(damaged_chunk, gives_no_samples) {
   TempDir dir;
+  const Bag kind = GetParam();
   const std::string csv = dir.file("tumble.csv");
   ASSERT_EQ(imucal("sim tumble --seed 3 --duration-s 5 -o " + csv), 0);
-  const std::string bag = dir.file("bag.mcap");
-  if (!write_bag(csv, bag, "--compression none --chunk-size 20000")) GTEST_SKIP() << "node or the npm packages are missing";
+  const std::string bag = dir.file("bag");
+  const std::string args = kind == Bag::mcap ? "--compression none --chunk-size 20000" : "--compression bz2 --chunk-size 20000";
+  if (!write_bag(kind, csv, bag, args)) GTEST_SKIP() << missing_writer(kind);
   Bytes bytes = read_file(bag);
-  const Decoded clean = decode(bytes, bytes.size());
+  const Decoded clean = decode(kind, bytes, bytes.size());
   bytes[bytes.size() / 2] ^= 0x10;
-  const Decoded damaged = decode(bytes, bytes.size());
+  const Decoded damaged = decode(kind, bytes, bytes.size());
   EXPECT_EQ(damaged.counters.checksum_errors, 1u);
   EXPECT_LT(damaged.samples.size(), clean.samples.size());
   std::size_t j = 0;  // every sample left is one of the clean ones, in order
   for (const imucal::ImuSample& s : damaged.samples) {
-    while (j < clean.samples.size() && clean.samples[j].time_ns != s.time_ns) ++j;
+    while (j < clean.samples.size() && (clean.samples[j].time_ns != s.time_ns || clean.samples[j].present != s.present))
+      ++j;
     ASSERT_LT(j, clean.samples.size());
     EXPECT_EQ(clean.samples[j].gyro_radps, s.gyro_radps);
     ++j;
   }
 }
 
-class mcap_compression : public ::testing::TestWithParam<const char*> {};
+INSTANTIATE_TEST_SUITE_P(bags, damaged_chunk, ::testing::Values(Bag::mcap, Bag::ros1),
+                         [](const auto& p) { return std::string(p.param == Bag::mcap ? "mcap" : "ros1"); });
 
-TEST_P(mcap_compression, every_sample_as_written_in_any_split) {
+struct Case {
+  Bag kind;
+  const char* compression;  // "outside": MCAP messages outside chunks
+};
+
+class bag_compression : public ::testing::TestWithParam<Case> {};
+
+TEST_P(bag_compression, every_sample_as_written_in_any_split) {
   TempDir dir;
   const std::string csv = dir.file("tumble.csv");
   ASSERT_EQ(imucal("sim tumble --seed 3 --duration-s 5 -o " + csv), 0);
-  const std::string bag = dir.file("bag.mcap");
-  const std::string mode = GetParam();
-  const std::string args = mode == std::string("outside") ? "--no-chunks" : "--compression " + mode + " --chunk-size 20000";
-  if (!write_bag(csv, bag, args)) GTEST_SKIP() << "node or the npm packages of tests/package.json are missing";
+  const std::string bag = dir.file("bag");
+  const Case c = GetParam();
+  const std::string mode = c.compression;
+  const std::string args = mode == "outside" ? "--no-chunks" : "--compression " + mode + " --chunk-size 20000";
+  if (!write_bag(c.kind, csv, bag, args)) GTEST_SKIP() << missing_writer(c.kind);
   const Bytes bytes = read_file(bag);
-  const Decoded whole = decode(bytes, bytes.size());
+  const Decoded whole = decode(c.kind, bytes, bytes.size());
   const auto rows = csv_rows(csv, 1000);
   // one Imu sample (gyro, accel) and one MagneticField sample per row, in that order
   ASSERT_EQ(whole.samples.size(), 2 * rows.size());
@@ -132,7 +161,7 @@ TEST_P(mcap_compression, every_sample_as_written_in_any_split) {
   EXPECT_EQ(whole.counters.unknown_messages, (rows.size() + 99) / 100);  // the /chatter strings
   EXPECT_EQ(whole.counters.malformed + whole.counters.checksum_errors + whole.counters.oversize, 0u);
   for (std::size_t split : {std::size_t{1}, std::size_t{7}, std::size_t{4093}}) {
-    const Decoded cut = decode(bytes, split);
+    const Decoded cut = decode(c.kind, bytes, split);
     ASSERT_EQ(cut.samples.size(), whole.samples.size()) << split;
     for (std::size_t k = 0; k < cut.samples.size(); ++k) {
       EXPECT_EQ(cut.samples[k].time_ns, whole.samples[k].time_ns);
@@ -141,27 +170,37 @@ TEST_P(mcap_compression, every_sample_as_written_in_any_split) {
     EXPECT_TRUE(cut.counters == whole.counters) << split;
   }
   // the log time, when asked for
-  imucal::protocol::McapOptions by_log;
-  by_log.time_source = imucal::protocol::McapOptions::TimeSource::kLog;
-  EXPECT_EQ(decode(bytes, bytes.size(), by_log).samples[0].time_ns, whole.samples[0].time_ns + 3'000'000);
+  imucal::protocol::BagOptions by_log;
+  by_log.time_source = imucal::protocol::BagOptions::TimeSource::kLog;
+  EXPECT_EQ(decode(c.kind, bytes, bytes.size(), by_log).samples[0].time_ns, whole.samples[0].time_ns + 3'000'000);
 }
 
-INSTANTIATE_TEST_SUITE_P(ros2, mcap_compression, ::testing::Values("zstd", "lz4", "none", "outside"),
-                         [](const auto& p) { return std::string(p.param); });
+INSTANTIATE_TEST_SUITE_P(bags, bag_compression,
+                         ::testing::Values(Case{Bag::mcap, "zstd"}, Case{Bag::mcap, "lz4"}, Case{Bag::mcap, "none"},
+                                           Case{Bag::mcap, "outside"}, Case{Bag::ros1, "bz2"},
+                                           Case{Bag::ros1, "lz4"}, Case{Bag::ros1, "none"}),
+                         [](const auto& p) {
+                           return std::string(p.param.kind == Bag::mcap ? "mcap_" : "ros1_") + p.param.compression;
+                         });
 
-TEST(ros_bags, mcap_paper_experiment_meets_the_robust_bar) {
+class bag_kind : public ::testing::TestWithParam<Bag> {};
+
+TEST_P(bag_kind, paper_experiment_meets_the_robust_bar) {
   TempDir dir;
+  const Bag kind = GetParam();
   const std::string csv = dir.file("paper.csv");
   const std::string truth_path = dir.file("truth.json");
   ASSERT_EQ(imucal("sim paper --seed 7 --scale 1.05,0.93,1.08 --bias-radps 0.03,-0.02,0.04 -o " + csv +
                    " --truth " + truth_path),
             0);
-  const std::string bag = dir.file("paper.mcap");
-  if (!write_bag(csv, bag, "--compression zstd")) GTEST_SKIP() << "node or the npm packages are missing";
+  const std::string bag = dir.file("paper.bag");
+  if (!write_bag(kind, csv, bag, kind == Bag::mcap ? "--compression zstd" : "--compression bz2"))
+    GTEST_SKIP() << missing_writer(kind);
   const std::string out = dir.file("out.json");
   const std::string err = dir.file("err.txt");
   ASSERT_EQ(imucal("replay " + bag + " --protocol auto --speed max --json > " + out + " 2> " + err), 0) << slurp(err);
-  EXPECT_NE(slurp(err).find("\"protocol\":\"mcap\""), std::string::npos);
+  EXPECT_NE(slurp(err).find(kind == Bag::mcap ? "\"protocol\":\"mcap\"" : "\"protocol\":\"rosbag\""),
+            std::string::npos);
   const nlohmann::json result = last_json_line(out);
   const nlohmann::json truth = nlohmann::json::parse(slurp(truth_path));
   for (int i = 0; i < 3; ++i) {
@@ -170,12 +209,13 @@ TEST(ros_bags, mcap_paper_experiment_meets_the_robust_bar) {
   }
 }
 
-TEST(ros_bags, two_imu_topics_are_refused_until_an_option_chooses) {
+TEST_P(bag_kind, two_imu_topics_are_refused_until_an_option_chooses) {
   TempDir dir;
+  const Bag kind = GetParam();
   const std::string csv = dir.file("tumble.csv");
   ASSERT_EQ(imucal("sim tumble --seed 5 --duration-s 60 -o " + csv), 0);
-  const std::string bag = dir.file("two.mcap");
-  if (!write_bag(csv, bag, "--imu-topics /imu/a,/imu/b")) GTEST_SKIP() << "node or the npm packages are missing";
+  const std::string bag = dir.file("two.bag");
+  if (!write_bag(kind, csv, bag, "--imu-topics /imu/a,/imu/b")) GTEST_SKIP() << missing_writer(kind);
   const std::string err = dir.file("err.txt");
   // GIVEN two sensor_msgs/msg/Imu topics WHEN replayed without options THEN exit 2 naming both
   EXPECT_EQ(imucal("replay " + bag + " --speed max --json > /dev/null 2> " + err), 2);
@@ -196,5 +236,8 @@ TEST(ros_bags, two_imu_topics_are_refused_until_an_option_chooses) {
   EXPECT_EQ(imucal("replay " + bag + " --speed max --options '{\"imu_topic\":\"/imu/c\"}' > /dev/null 2> " + err), 2);
   EXPECT_NE(slurp(err).find("/imu/c"), std::string::npos) << slurp(err);
 }
+
+INSTANTIATE_TEST_SUITE_P(bags, bag_kind, ::testing::Values(Bag::mcap, Bag::ros1),
+                         [](const auto& p) { return std::string(p.param == Bag::mcap ? "mcap" : "ros1"); });
 
 }  // namespace

@@ -66,9 +66,10 @@ ${SEPARATOR}${HEADER_TYPES}${SEPARATOR}${VECTOR3}`;
 const STRING_DEFINITION = 'string data\n';
 
 function parseArgs(argv) {
-  const o = { csv: argv[0], out: argv[1], compression: 'zstd', imuTopics: ['/imu/data'], magTopic: '/imu/mag',
+  const o = { csv: null, out: null, compression: 'zstd', imuTopics: ['/imu/data'], magTopic: '/imu/mag',
     chunkSize: 262144, chunks: true, rows: Infinity };
-  for (let i = 2; i < argv.length; ++i) {
+  const positional = [];
+  for (let i = 0; i < argv.length; ++i) {
     const a = argv[i];
     const next = () => argv[++i];
     if (a === '--compression') o.compression = next();
@@ -77,8 +78,10 @@ function parseArgs(argv) {
     else if (a === '--chunk-size') o.chunkSize = Number(next());
     else if (a === '--no-chunks') o.chunks = false;
     else if (a === '--rows') o.rows = Number(next());
-    else { console.error('unknown argument ' + a); process.exit(2); }
+    else if (a.startsWith('--')) { console.error('unknown argument ' + a); process.exit(2); }
+    else positional.push(a);
   }
+  [o.csv, o.out] = positional;
   if (!o.csv || !o.out) { console.error('usage: mcap_vectors.js SAMPLES_CSV OUT.mcap [options]'); process.exit(2); }
   return o;
 }

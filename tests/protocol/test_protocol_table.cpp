@@ -84,7 +84,7 @@ Bytes candump_head() {
 TEST(proto_table, names_and_factories) {
   std::vector<std::string> names;
   for (const auto& p : protocol_table()) names.emplace_back(p.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "dataflash", "witmotion",
+  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "rosbag", "dataflash", "witmotion",
                                              "witmotion_record", "csv", "candump", "hid", "can"}));
   for (const char* name : {"mavlink", "tlog", "witmotion", "csv"}) {
     auto d = make_decoder(name, nlohmann::json::object());

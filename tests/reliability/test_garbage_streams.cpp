@@ -37,6 +37,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -50,6 +51,7 @@
 #include "protocol/can_decoder.hpp"
 #include "protocol/dataflash_decoder.hpp"
 #include "protocol/mcap_decoder.hpp"
+#include "protocol/rosbag_decoder.hpp"
 #include "support/temp_dir.hpp"
 #include "protocol/ulog_decoder.hpp"
 #include "protocol/witmotion_record_decoder.hpp"
@@ -262,7 +264,7 @@ void report(const char* protocol, std::size_t bytes, std::size_t frames, std::si
 TEST(garbage_streams, covers_every_protocol_of_the_table) {
   std::vector<std::string> names;
   for (const auto& d : p::protocol_table()) names.emplace_back(d.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "dataflash", "witmotion",
+  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "rosbag", "dataflash", "witmotion",
                                              "witmotion_record", "csv", "candump", "hid", "can"}));
 }
 
@@ -675,43 +677,62 @@ TEST(garbage_streams, ulog_skips_noise_before_its_header_and_invents_nothing_aft
   EXPECT_TRUE(invented_none(clean, run.samples));
 }
 
-// MCAP (a ROS 2 bag written by @mcap/core, tests/protocol/mcap_vectors.js): noise before the
-// magic is skipped; noise inside the file breaks the chunk it lands in, whose CRC-32 then fails,
-// or the record structure, which loses what follows; either way it invents nothing.
-TEST(garbage_streams, mcap_skips_noise_before_its_magic_and_invents_nothing_after_it) {
+// ROS bags: an MCAP file (a ROS 2 bag written by @mcap/core, tests/protocol/mcap_vectors.js) and
+// a ROS 1 bag with bz2 chunks (ROS's rosbag, tests/protocol/rosbag_vectors.py). Noise before the
+// magic is skipped; noise inside the file breaks the chunk it lands in, whose CRC-32 (MCAP) or
+// bz2 stream then fails, or the record structure, which loses what follows; either way it
+// invents nothing.
+struct BagGarbageCase {
+  const char* name;
+  const char* writer;   // run in tests/ with the CSV and the output path
+  std::uint8_t magic0;  // the magic's first byte, kept out of the noise before it
+  std::uint8_t marker;  // a byte at whose places the noise bursts go
+};
+
+void bag_garbage_test(const BagGarbageCase& c, const std::function<std::unique_ptr<p::Decoder>()>& make) {
   imucal::test_support::TempDir dir;
   const std::string csv = dir.file("tumble.csv");
-  const std::string bag = dir.file("tumble.mcap");
+  const std::string bag = dir.file("tumble.bag");
   ASSERT_EQ(std::system((std::string(IMUCAL_BINARY_DIR) + "/tools/imucal/imucal sim tumble --seed 9 --duration-s 30 -o " +
                          csv).c_str()),
             0);
-  const std::string writer = std::string("cd " IMUCAL_SOURCE_DIR "/tests && node protocol/mcap_vectors.js '") + csv +
-                             "' '" + bag + "' --compression zstd --chunk-size 20000 2>/dev/null";
-  if (std::system(writer.c_str()) != 0) GTEST_SKIP() << "node or the npm packages of tests/package.json are missing";
+  const std::string writer = std::string("cd " IMUCAL_SOURCE_DIR "/tests && ") + c.writer + " '" + csv + "' '" + bag +
+                             "' --chunk-size 20000 2>/dev/null";
+  if (std::system(writer.c_str()) != 0) GTEST_SKIP() << c.name << ": the bag writer's packages are missing";
   const Bytes log = imucal::protocol::test::read_bytes(bag);
   Rng rng(0x3CA9'0001);
-  p::McapDecoder clean_decoder;
-  const std::vector<ImuSample> clean = feed_stream(clean_decoder, log, rng).samples;
+  const auto clean_decoder = make();
+  const std::vector<ImuSample> clean = feed_stream(*clean_decoder, log, rng).samples;
   ASSERT_EQ(clean.size(), 2u * 6000u);
   Bytes prefixed;
   for (int i = 0; i < 5000; ++i) {
     std::uint8_t b = rng.byte();
-    while (b == 0x89) b = rng.byte();
+    while (b == c.magic0) b = rng.byte();
     prefixed.push_back(b);
   }
   prefixed.insert(prefixed.end(), log.begin(), log.end());
-  p::McapDecoder after_noise;
-  const Outcome skipped = feed_stream(after_noise, prefixed, rng);
+  const auto after_noise = make();
+  const Outcome skipped = feed_stream(*after_noise, prefixed, rng);
   ASSERT_EQ(skipped.samples.size(), clean.size());
   EXPECT_TRUE(invented_none(clean, skipped.samples));
   EXPECT_EQ(skipped.counters.discarded_bytes, 5000u);
 
   std::size_t bursts = 0;
-  const Bytes damaged = with_noise_bursts(log, {0x05}, 0, rng, 30, &bursts);
-  p::McapDecoder decoder;
-  const Outcome run = feed_stream(decoder, damaged, rng);
+  const Bytes damaged = with_noise_bursts(log, {c.marker}, 0, rng, 30, &bursts);
+  const auto decoder = make();
+  const Outcome run = feed_stream(*decoder, damaged, rng);
   EXPECT_TRUE(invented_none(clean, run.samples));
   EXPECT_LT(run.samples.size(), clean.size());
+}
+
+TEST(garbage_streams, mcap_skips_noise_before_its_magic_and_invents_nothing_after_it) {
+  bag_garbage_test({"mcap", "node protocol/mcap_vectors.js --compression zstd", 0x89, 0x05},
+                   [] { return std::make_unique<p::McapDecoder>(); });
+}
+
+TEST(garbage_streams, rosbag_skips_noise_before_its_magic_and_invents_nothing_after_it) {
+  bag_garbage_test({"rosbag", "/usr/bin/python3 protocol/rosbag_vectors.py --compression bz2", '#', 0x02},
+                   [] { return std::make_unique<p::RosbagDecoder>(); });
 }
 
 // ---- Text lines: CSV and candump --------------------------------------------------------------

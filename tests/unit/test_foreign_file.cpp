@@ -14,7 +14,9 @@ using imucal::io::unrecognised_capture_message;
 std::vector<std::uint8_t> bytes(const std::string& s) { return {s.begin(), s.end()}; }
 
 TEST(foreign_file, known_kinds_are_named_by_their_magic) {
-  EXPECT_EQ(name_foreign_file(bytes("#ROSBAG V2.0\nE\0\0\0")), "a ROS 1 bag (rosbag v2.0)");
+  // ROS 1 bags of format 2.0 are read (protocol "rosbag"); older ones are named
+  EXPECT_TRUE(name_foreign_file(bytes("#ROSBAG V2.0\nE\0\0\0")).empty());
+  EXPECT_EQ(name_foreign_file(bytes("#ROSBAG V1.2\n")), "a ROS 1 bag of an old version (1.x; imucal reads 2.0)");
   // MCAP is read (protocol "mcap"), so it is no foreign file
   EXPECT_TRUE(name_foreign_file(bytes(std::string("\x89MCAP0\r\n\x01", 9))).empty());
   EXPECT_EQ(name_foreign_file(bytes(std::string("SQLite format 3\0\x10\0", 18))),

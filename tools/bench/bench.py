@@ -10,7 +10,8 @@ absolute times drift):
             line through the server's dispatcher; 5 repetitions each, the least disturbed
             reported with the median beside it
   replay    `imucal replay --speed max` samples/s on the 400 s paper experiment as CSV, MAVLink
-            and WitMotion captures and a ROS 2 bag (MCAP, zstd; needs node and the test peers),
+            and WitMotion captures, a ROS 2 bag (MCAP, zstd; needs node and the test peers) and a
+            ROS 1 bag (lz4; needs python3-rosbag),
             next to `awk` summing one CSV column and `cat` of the capture
   live      imucald at 200 Hz over a pty (`imucal emulate`) with 1 device and 4 watching clients:
             CPU % of a core (per thread), RSS, context switches, worker tick rate, overruns, tick
@@ -212,6 +213,12 @@ def make_captures(build, workdir, quick):
             ["node", os.path.join("protocol", "mcap_vectors.js"), paths["csv"], bag, "--compression", "zstd"],
             cwd=tests_dir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0:
         paths["mcap"] = bag
+    # and a ROS 1 bag (lz4 chunks) written by ROS's rosbag (Debian's python3-rosbag)
+    ros1 = os.path.join(workdir, "paper.bag")
+    if subprocess.run(["/usr/bin/python3", os.path.join("protocol", "rosbag_vectors.py"), paths["csv"], ros1,
+                       "--compression", "lz4"], cwd=tests_dir, stdout=subprocess.DEVNULL,
+                      stderr=subprocess.DEVNULL).returncode == 0:
+        paths["rosbag"] = ros1
     return paths
 
 
@@ -566,6 +573,8 @@ def targets(results):
                   r["ratio_to_baseline"] <= 1.0)
         elif r["input"] == "mcap":
             check("replay of a ROS 2 bag (MCAP, zstd), MB/s", r["MB_per_s"], ">= 100", r["MB_per_s"] >= 100.0)
+        elif r["input"] == "rosbag":
+            check("replay of a ROS 1 bag (lz4), MB/s", r["MB_per_s"], ">= 100", r["MB_per_s"] >= 100.0)
         else:
             check("replay %s, samples/s" % r["input"], r["samples_per_s"], ">= 2e6",
                   r["samples_per_s"] >= 2e6)
