@@ -14,8 +14,8 @@ namespace imucal::protocol {
 
 namespace {
 
-constexpr std::string_view kImuType = "sensor_msgs/msg/Imu";
-constexpr std::string_view kMagType = "sensor_msgs/msg/MagneticField";
+constexpr std::string_view kRos2ImuType = "sensor_msgs/msg/Imu";
+constexpr std::string_view kRos2MagType = "sensor_msgs/msg/MagneticField";
 
 // A string field at `pos` of `body`: uint32 length, bytes. Empty optional past the end.
 std::optional<std::string_view> read_string(std::span<const std::uint8_t> body, std::size_t& pos) {
@@ -33,7 +33,7 @@ bool ros2_schema_encoding(std::string_view encoding) { return encoding == "ros2m
 }  // namespace
 
 McapDecoder::McapDecoder(const BagOptions& options)
-    : options_(options), topics_(options.imu_topic, options.mag_topic, kImuType, kMagType) {
+    : options_(options), topics_(options.imu_topic, options.mag_topic, kRos2ImuType, kRos2MagType) {
   schemas_.reserve(kMaxSchemas);
   outer_.body.reserve(kBodyCapacity);
   inner_.body.reserve(kBodyCapacity);
@@ -230,8 +230,8 @@ void McapDecoder::on_schema(std::span<const std::uint8_t> body) noexcept {
   const auto encoding = read_string(body, pos);
   if (!name || !encoding) return (void)++counters_.malformed;
   Kind kind = Kind::other;
-  if (ros2_schema_encoding(*encoding) && *name == kImuType) kind = Kind::imu;
-  if (ros2_schema_encoding(*encoding) && *name == kMagType) kind = Kind::mag;
+  if (ros2_schema_encoding(*encoding) && *name == kRos2ImuType) kind = Kind::imu;
+  if (ros2_schema_encoding(*encoding) && *name == kRos2MagType) kind = Kind::mag;
   for (const Schema& s : schemas_)
     if (s.id == id) return;  // the summary repeats the schemas
   if (schemas_.size() == kMaxSchemas) return (void)++counters_.oversize;

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/units.hpp"
+
 namespace imucal::protocol::ros {
 namespace {
 
-constexpr double kMicroteslaPerTesla = 1e6;
 
 // Reads the primitives of a serialised message: CDR (after its encapsulation header, each
 // aligned to its size) or ROS 1 (packed, little-endian).
@@ -139,7 +140,7 @@ std::optional<StampedReading> parse_magnetic_field(std::span<const std::uint8_t>
   if (!r.ok()) return std::nullopt;
   if (covariance0 != -1.0 && !plausible(field_T, kMaxField_T)) return std::nullopt;
   if (covariance0 != -1.0) {
-    for (int i = 0; i < 3; ++i) out.sample.mag_uT[i] = field_T[i] * kMicroteslaPerTesla;
+    for (int i = 0; i < 3; ++i) out.sample.mag_uT[i] = field_T[i] * units::kMicroteslaPerTesla;
     out.sample.present |= ImuSample::kMag;
   }
   return out;

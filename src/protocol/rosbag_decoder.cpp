@@ -14,11 +14,11 @@ namespace imucal::protocol {
 
 namespace {
 
-constexpr std::string_view kImuType = "sensor_msgs/Imu";
-constexpr std::string_view kMagType = "sensor_msgs/MagneticField";
+constexpr std::string_view kRos1ImuType = "sensor_msgs/Imu";
+constexpr std::string_view kRos1MagType = "sensor_msgs/MagneticField";
 
 // The value of field `name` in a record header (or a connection's field list), or empty.
-std::optional<std::span<const std::uint8_t>> field(std::span<const std::uint8_t> fields, std::string_view name) {
+std::optional<std::span<const std::uint8_t>> header_field(std::span<const std::uint8_t> fields, std::string_view name) {
   std::size_t pos = 0;
   while (pos + 4 <= fields.size()) {
     const std::uint32_t length = bytes::load_u32_le(fields.data() + pos);
@@ -35,20 +35,20 @@ std::optional<std::span<const std::uint8_t>> field(std::span<const std::uint8_t>
   return std::nullopt;
 }
 
-std::optional<std::uint32_t> u32_field(std::span<const std::uint8_t> fields, std::string_view name) {
-  const auto v = field(fields, name);
+std::optional<std::uint32_t> header_u32(std::span<const std::uint8_t> fields, std::string_view name) {
+  const auto v = header_field(fields, name);
   if (!v || v->size() != 4) return std::nullopt;
   return bytes::load_u32_le(v->data());
 }
 
-std::string_view text(std::span<const std::uint8_t> v) {
+std::string_view as_text(std::span<const std::uint8_t> v) {
   return {reinterpret_cast<const char*>(v.data()), v.size()};
 }
 
 }  // namespace
 
 RosbagDecoder::RosbagDecoder(const BagOptions& options)
-    : options_(options), topics_(options.imu_topic, options.mag_topic, kImuType, kMagType) {
+    : options_(options), topics_(options.imu_topic, options.mag_topic, kRos1ImuType, kRos1MagType) {
   for (Level* l : {&outer_, &inner_}) {
     l->header.reserve(kMaxKeptBytes);
     l->data.reserve(kMaxKeptBytes);
@@ -131,7 +131,7 @@ void RosbagDecoder::feed_level(Level& level, bool outer, std::span<const std::ui
     if (level.consumed < level.length) continue;
     if (level.part == Level::Part::header) {
       if (level.header_whole) {
-        const auto op = field(level.header, "op");
+        const auto op = header_field(level.header, "op");
         level.op = op && op->size() == 1 ? (*op)[0] : 0;
       }
       level.part = Level::Part::data_length;
@@ -158,10 +158,10 @@ void RosbagDecoder::on_record(Level& level, bool outer, SampleSink& sink) noexce
 }
 
 void RosbagDecoder::on_chunk(const Level& level, SampleSink& sink) noexcept {
-  const auto compression = field(level.header, "compression");
-  const auto size = u32_field(level.header, "size");
+  const auto compression = header_field(level.header, "compression");
+  const auto size = header_u32(level.header, "size");
   if (!compression || !size) return (void)++counters_.malformed;
-  const std::optional<ChunkDecompressor::Method> method = ChunkDecompressor::method_named(text(*compression));
+  const std::optional<ChunkDecompressor::Method> method = ChunkDecompressor::method_named(as_text(*compression));
   if (!method) return (void)++counters_.unknown_messages;  // a compression this reader has not
   if (*size > kMaxChunkBytes) return (void)++counters_.oversize;
   if (chunk_buffer_.capacity() < *size) chunk_buffer_.reserve(*size);  // the largest chunk, then stays
@@ -177,19 +177,19 @@ void RosbagDecoder::on_chunk(const Level& level, SampleSink& sink) noexcept {
 }
 
 void RosbagDecoder::on_connection(const Level& level) noexcept {
-  const auto conn = u32_field(level.header, "conn");
-  const auto topic = field(level.header, "topic");
-  const auto type = field(level.data, "type");
+  const auto conn = header_u32(level.header, "conn");
+  const auto topic = header_field(level.header, "topic");
+  const auto type = header_field(level.data, "type");
   if (!conn || !topic || !type) return (void)++counters_.malformed;
   RosTopics::Kind kind = RosTopics::Kind::other;
-  if (text(*type) == kImuType) kind = RosTopics::Kind::imu;
-  if (text(*type) == kMagType) kind = RosTopics::Kind::mag;
-  if (!topics_.add(*conn, kind, text(*topic))) ++counters_.oversize;
+  if (as_text(*type) == kRos1ImuType) kind = RosTopics::Kind::imu;
+  if (as_text(*type) == kRos1MagType) kind = RosTopics::Kind::mag;
+  if (!topics_.add(*conn, kind, as_text(*topic))) ++counters_.oversize;
 }
 
 void RosbagDecoder::on_message(const Level& level, SampleSink& sink) noexcept {
-  const auto conn = u32_field(level.header, "conn");
-  const auto time = field(level.header, "time");
+  const auto conn = header_u32(level.header, "conn");
+  const auto time = header_field(level.header, "time");
   if (!conn || !time || time->size() != 8) return (void)++counters_.malformed;
   RosTopics::Topic* topic = topics_.find(*conn);
   if (topic == nullptr || topic->kind == RosTopics::Kind::other) return (void)++counters_.unknown_messages;
