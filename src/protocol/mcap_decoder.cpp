@@ -43,8 +43,7 @@ McapDecoder::McapDecoder(const BagOptions& options)
 void McapDecoder::reset() noexcept {
   schemas_.clear();
   topics_.clear();
-  magic_have_ = 0;
-  skipping_ = false;
+  magic_.reset();
   chunk_buffer_.clear();
   outer_.clear_record();
   inner_.clear_record();
@@ -55,22 +54,8 @@ void McapDecoder::reset() noexcept {
 
 void McapDecoder::feed(std::span<const std::uint8_t> bytes, ArrivalSpan, SampleSink& sink) noexcept {
   counters_.bytes += bytes.size();
-  std::size_t pos = 0;
-  // Bytes before the magic are skipped (its first byte, 0x89, occurs in it once, so a failed
-  // match restarts at the byte that broke it).
-  while (magic_have_ < mcap::kMagic.size() && pos < bytes.size()) {
-    if (bytes[pos] == mcap::kMagic[magic_have_]) {
-      ++magic_have_;
-      ++pos;
-      continue;
-    }
-    if (!skipping_) ++counters_.resyncs;
-    skipping_ = true;
-    counters_.discarded_bytes += magic_have_ == 0 ? 1 : magic_have_;
-    if (magic_have_ == 0) ++pos;
-    magic_have_ = 0;
-  }
-  if (magic_have_ < mcap::kMagic.size()) return;
+  const std::size_t pos = magic_.consume(bytes, counters_);
+  if (!magic_.found()) return;
   feed_level(outer_, true, bytes.subspan(pos), sink);
 }
 

@@ -25,6 +25,7 @@
 
 #include "protocol/chunk_decompressor.hpp"
 #include "protocol/decoder.hpp"
+#include "protocol/magic_search.hpp"
 #include "protocol/mcap_format.hpp"
 #include "protocol/bag_options.hpp"
 #include "protocol/ros_topics.hpp"
@@ -88,8 +89,7 @@ class McapDecoder final : public Decoder {
   std::vector<Schema> schemas_;  // kMaxSchemas reserved
   RosTopics topics_;            // the channels
 
-  std::size_t magic_have_ = 0;
-  bool skipping_ = false;  // bytes before the magic
+  MagicSearch<mcap::kMagic.size()> magic_{mcap::kMagic};
   Level outer_;
   Level inner_;
   // the chunk record being read: its content before the records, then the records

@@ -57,8 +57,7 @@ RosbagDecoder::RosbagDecoder(const BagOptions& options)
 
 void RosbagDecoder::reset() noexcept {
   topics_.clear();
-  magic_have_ = 0;
-  skipping_ = false;
+  magic_.reset();
   outer_.clear();
   inner_.clear();
   chunk_buffer_.clear();
@@ -66,22 +65,8 @@ void RosbagDecoder::reset() noexcept {
 
 void RosbagDecoder::feed(std::span<const std::uint8_t> bytes, ArrivalSpan, SampleSink& sink) noexcept {
   counters_.bytes += bytes.size();
-  std::size_t pos = 0;
-  // Bytes before the version line are skipped ('#' occurs in it once: a failed match restarts
-  // at the byte that broke it).
-  while (magic_have_ < rosbag::kMagic.size() && pos < bytes.size()) {
-    if (bytes[pos] == rosbag::kMagic[magic_have_]) {
-      ++magic_have_;
-      ++pos;
-      continue;
-    }
-    if (!skipping_) ++counters_.resyncs;
-    skipping_ = true;
-    counters_.discarded_bytes += magic_have_ == 0 ? 1 : magic_have_;
-    if (magic_have_ == 0) ++pos;
-    magic_have_ = 0;
-  }
-  if (magic_have_ < rosbag::kMagic.size()) return;
+  const std::size_t pos = magic_.consume(bytes, counters_);
+  if (!magic_.found()) return;
   feed_level(outer_, true, bytes.subspan(pos), sink);
 }
 

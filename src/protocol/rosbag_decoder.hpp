@@ -21,6 +21,7 @@
 #include "protocol/bag_options.hpp"
 #include "protocol/chunk_decompressor.hpp"
 #include "protocol/decoder.hpp"
+#include "protocol/magic_search.hpp"
 #include "protocol/ros_topics.hpp"
 #include "protocol/rosbag_format.hpp"
 
@@ -74,8 +75,7 @@ class RosbagDecoder final : public Decoder {
 
   BagOptions options_;
   RosTopics topics_;
-  std::size_t magic_have_ = 0;
-  bool skipping_ = false;
+  MagicSearch<rosbag::kMagic.size()> magic_{rosbag::kMagic};
   Level outer_;
   Level inner_;
   std::vector<std::uint8_t> chunk_buffer_;
