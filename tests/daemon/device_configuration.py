@@ -160,7 +160,10 @@ def only_companion_frames(name, summary):
 
 
 def run_to_end(name, work, paths, truth, start_peer, dev, expect, frames_check=None):
-    """One emulator, one daemon, the whole experiment; `expect(status, peer, daemon)`.
+    """One emulator, one daemon, the whole experiment; then `expect(streaming, status, peer,
+    daemon)` with `streaming` the status once the rate asked for arrived and `status` the one at
+    the end. (At the end the stream has stopped, and the daemon rightly reports that and asks
+    again: the stage and the problem are judged while it streams.)
 
     start_peer(link, log_path) starts the emulator; dev(link) is the daemon's device entry;
     frames_check(name, summary) judges what the emulator received."""
@@ -175,6 +178,20 @@ def run_to_end(name, work, paths, truth, start_peer, dev, expect, frames_check=N
         if streaming:
             print("%s: streaming %.2f s after the daemon started" % (name, streaming[-1]["seen_at"] - started),
                   flush=True)
+        at_rate = {"status": {}}
+
+        def rate_arrived():
+            # both once-a-second meters past the start: the configurer's, by the samples' clock,
+            # and the worker's, by the wall clock (whose last window may still hold the slow
+            # stream of before the request); and the configurer done judging
+            s = status_of(client)
+            c = s.get("configure", {})
+            if (c.get("measured_rate_hz", 0.0) >= 190.0 and s["rates_hz"]["gyro"] >= 190.0 and
+                    c.get("stage") not in ("requesting", "sending", "verifying")):
+                at_rate["status"] = s
+                return True
+            return False
+        check(h.wait_for(rate_arrived, BOUND_S, 0.1), "%s: the rate asked for arrives" % name)
         check(peer.wait("end"), "%s: the device sent the whole experiment" % name)
         # every sample sent has reached the filter once the sample count stops growing
         last = {"samples": -1}
@@ -187,7 +204,7 @@ def run_to_end(name, work, paths, truth, start_peer, dev, expect, frames_check=N
         h.wait_for(settled, BOUND_S, 0.5)
         status = status_of(client)
         served = meets_bar(name, client, truth)
-        expect(status, peer, daemon)
+        expect(at_rate["status"], status, peer, daemon)
         print("%s: scale %s offset %s; configure %s" % (
             name, ["%.5f" % v for v in served["scale"]], ["%.6f" % v for v in served["bias_radps"]],
             json.dumps(status.get("configure"))), flush=True)
@@ -213,10 +230,12 @@ def autopilot_run(name, work, paths, samples, truth, args, expect):
 
 
 def accepting(work, paths, samples, truth):
-    def expect(status, pilot, daemon):
+    def expect(streaming, status, pilot, daemon):
+        during = streaming.get("configure", {})
+        check(during.get("stage") == "accepted", "accept: stage accepted (%s)" % during.get("stage"))
+        check((during.get("requested") or {}).get("message") == "HIGHRES_IMU", "accept: HIGHRES_IMU requested")
+        check("problem" not in streaming, "accept: no problem while it streams (%s)" % streaming.get("problem_text"))
         c = status.get("configure", {})
-        check(c.get("stage") == "accepted", "accept: stage accepted (%s)" % c.get("stage"))
-        check((c.get("requested") or {}).get("message") == "HIGHRES_IMU", "accept: HIGHRES_IMU requested")
         check(c.get("acks", {}).get("MAV_RESULT_ACCEPTED", 0) >= 1, "accept: the ACCEPTED answer is counted")
         check(c.get("own") == {"sysid": 1, "compid": 194}, "accept: the daemon is component 1/194 (%s)" % c.get("own"))
         check((c.get("autopilot") or {}).get("autopilot") == 12, "accept: PX4 heard")
@@ -226,15 +245,15 @@ def accepting(work, paths, samples, truth):
         check(len(commands) >= 1 and commands[0]["param1"] == 105 and commands[0]["param2"] == 5000,
               "accept: SET_MESSAGE_INTERVAL(HIGHRES_IMU, 5000 us) (%s)" % commands[:1])
         check(commands and commands[0]["target"] == [1, 1], "accept: addressed to the autopilot 1/1")
-        check("problem" not in status, "accept: no problem (%s)" % status.get("problem_text"))
     autopilot_run("accept", work, paths, samples, truth, ["--autopilot", "px4", "--supports", "105",
                                                        "--default-scaled-imu-hz", "2"], expect)
 
 
 def denying(work, paths, samples, truth):
-    def expect(status, pilot, daemon):
+    def expect(streaming, status, pilot, daemon):
+        stage = streaming.get("configure", {}).get("stage")
+        check(stage == "data_stream_requested", "deny: fell back to REQUEST_DATA_STREAM (%s)" % stage)
         c = status.get("configure", {})
-        check(c.get("stage") == "data_stream_requested", "deny: fell back to REQUEST_DATA_STREAM (%s)" % c.get("stage"))
         check(c.get("acks", {}).get("MAV_RESULT_DENIED", 0) == 3,
               "deny: HIGHRES_IMU, SCALED_IMU and RAW_IMU denied (%s)" % c.get("acks"))
         asked = [e["param1"] for e in pilot.find("command") if e["command"] == 511]
@@ -249,10 +268,11 @@ def denying(work, paths, samples, truth):
 
 
 def garbage(work, paths, samples, truth):
-    def expect(status, pilot, daemon):
+    def expect(streaming, status, pilot, daemon):
+        stage = streaming.get("configure", {}).get("stage")
+        check(stage == "data_stream_requested", "garbage: fell back (%s)" % stage)
         c = status.get("configure", {})
         check(c.get("ack_timeouts") == 1, "garbage: no COMMAND_ACK counted as a timeout (%s)" % c)
-        check(c.get("stage") == "data_stream_requested", "garbage: fell back (%s)" % c.get("stage"))
         confirmations = [e["confirmation"] for e in pilot.find("command")]
         check(confirmations == [0, 1, 2, 3], "garbage: four attempts, confirmation 0..3 (%s)" % confirmations)
         check(status["counters"]["decode_errors"] + status["counters"]["resyncs"] > 0,
@@ -340,18 +360,19 @@ def writes(peer):
 
 def witmotion_switching(work, paths, samples, truth):
     """A WT901 at its factory 9600 bit/s, switched to 115200 and 200 Hz; not saved."""
-    def expect(status, peer, daemon):
+    def expect(streaming, status, peer, daemon):
         unlock = (0x69, 0xB588, True)
         check(writes(peer) == [unlock, (0x04, 0x06, True), unlock, (0x02, 0x17, True), (0x03, 0x0B, True)],
               "witmotion: unlock, BAUD 115200, unlock at 115200, RSW time+acc+gyro+mag, RRATE 200 Hz, no SAVE "
               "(%s)" % writes(peer))
         check([e["reg"] for e in peer.find("read")] == [0x02], "witmotion: RSW, RRATE and BAUD read back")
+        during = streaming.get("configure", {})
+        check(during.get("stage") == "streaming" and during.get("baud") == 115200,
+              "witmotion: streaming at 115200 bit/s (%s)" % during)
+        check("problem" not in streaming, "witmotion: no problem while it streams (%s)" % streaming.get("problem_text"))
         c = status.get("configure", {})
-        check(c.get("stage") == "streaming" and c.get("baud") == 115200,
-              "witmotion: streaming at 115200 bit/s (%s)" % c)
         check(c.get("registers") == {"RSW": 0x17, "RRATE": 0x0B, "BAUD": 0x06},
               "witmotion: the registers read back as written (%s)" % c.get("registers"))
-        check("problem" not in status, "witmotion: no problem (%s)" % status.get("problem_text"))
     run_to_end("witmotion", work, paths, truth,
                lambda link, log: Sensor(link, samples, ["--baud", "9600"], log),
                witmotion_device(9600, configure={"baud": 115200}), expect, only_commands)
