@@ -176,9 +176,11 @@ nlohmann::json configure_json(const DeviceConfig& d) {
   nlohmann::json out = {{"enabled", c.enabled}, {"rate_hz", c.rate_hz}};
   if (d.protocol == "mavlink") {
     out["compid"] = c.mavlink_compid;
-    out["sysid"] = c.mavlink_sysid ? nlohmann::json(*c.mavlink_sysid) : nlohmann::json("autopilot's");
+    // without a sysid the daemon takes the autopilot's: no number says that, so none is written
+    if (c.mavlink_sysid) out["sysid"] = *c.mavlink_sysid;
   } else {
-    out["baud"] = c.witmotion_baud ? nlohmann::json(*c.witmotion_baud) : nlohmann::json(d.serial.baud);
+    // without one the sensor stays at the device's `baud`
+    if (c.witmotion_baud) out["baud"] = *c.witmotion_baud;
   }
   return out;
 }
