@@ -35,6 +35,8 @@ find_package(BZip2 REQUIRED)
 pkg_check_modules(LIBZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LIBLZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
+# ROS 2 bags in sqlite3 storage (.db3)
+find_package(SQLite3 REQUIRED)
 # fast_float (header only): the decimal-to-double conversion of the sample CSV reader.
 find_path(FAST_FLOAT_INCLUDE_DIR fast_float/fast_float.h REQUIRED)
 

@@ -28,7 +28,8 @@ target_include_directories(imucal_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
 target_link_libraries(imucal_core PUBLIC imucal::calibration Eigen3::Eigen Boost::headers
   spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads)
-target_link_libraries(imucal_core PRIVATE PkgConfig::LIBZSTD PkgConfig::LIBLZ4 PkgConfig::ZLIB BZip2::BZip2)
+target_link_libraries(imucal_core PRIVATE PkgConfig::LIBZSTD PkgConfig::LIBLZ4 PkgConfig::ZLIB BZip2::BZip2
+  SQLite::SQLite3)
 target_include_directories(imucal_core SYSTEM PRIVATE ${FAST_FLOAT_INCLUDE_DIR})
 target_compile_definitions(imucal_core PUBLIC IMUCAL_VERSION="${PROJECT_VERSION}")
 imucal_apply_build_settings(imucal_core)

@@ -12,7 +12,7 @@ case "$mode" in demo|test) ;; *) echo "usage: tools/setup.sh demo|test" >&2; exi
 packages=(cmake ninja-build g++ ccache pkg-config libeigen3-dev libboost-dev libspdlog-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy
   clang libclang-rt-14-dev libserialport-dev libsystemd-dev libfast-float-dev libzstd-dev liblz4-dev zlib1g-dev libbz2-dev
-  dpkg-dev file systemd fakeroot)
+  libsqlite3-dev dpkg-dev file systemd fakeroot)
 # node and npm build the live view (web/); the tests drive it in Debian's chromium
 command -v node >/dev/null || packages+=(nodejs)
 command -v npm >/dev/null || packages+=(npm)

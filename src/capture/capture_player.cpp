@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "imucal/core/error.hpp"
+#include "capture/bag_directory.hpp"
 #include "capture/capture_reader.hpp"
 #include "io/foreign_file.hpp"
 #include "io/mapped_file.hpp"
@@ -316,7 +317,8 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
   int forced_score = 100;  // how well a protocol named by the caller fits the file's start
   {
     // Only the start decides, so only the start is read.
-    const io::MappedFile probe(path, io::FileAccess::copy,
+    // (a ROS 2 bag's directory: its first storage file)
+    const io::MappedFile probe(bag_storage_files(path).front(), io::FileAccess::copy,
                                std::max(CaptureReader::kDetectBytes, kForcedProbeBytes));
     const auto head = probe.bytes().first(std::min(probe.size(), CaptureReader::kDetectBytes));
     format = detect_capture_format(head);
@@ -365,7 +367,8 @@ CapturePlayer::CapturePlayer(const std::string& path, const CapturePlayerOptions
       throw InputError(what);
     }
     if (proto == "can") proto = "candump";
-    if (proto == "tlog") kind = CaptureKind::kTlog;
+    if (proto == "mcap" && kind == CaptureKind::kSqliteBag) kind = CaptureKind::kSqliteBag;
+    else if (proto == "tlog") kind = CaptureKind::kTlog;
     else if (proto == "candump") kind = CaptureKind::kCandumpLog;
     else if (proto == "csv") kind = kind == CaptureKind::kSampleCsv ? kind : CaptureKind::kRawStream;
     else if (is_flight_log_protocol(proto)) kind = CaptureKind::kFlightLog;

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <limits>
+#include <system_error>
 
 #include "imucal/core/error.hpp"
 #include "protocol/byte_order.hpp"
 #include "protocol/candump_record.hpp"
+#include "capture/bag_directory.hpp"
 #include "capture/capture_writer.hpp"
 #include "io/foreign_file.hpp"
 
@@ -27,11 +30,34 @@ std::size_t mavlink_frame_size(const std::uint8_t* p, std::size_t available) {
   return std::size_t{p[1]} + 12 + signature;
 }
 
+// How much of `path` the reader maps or copies: all of it, but only the first bytes of an SQLite
+// database, which libsqlite3 reads itself. Only a regular file is looked at first: a pipe's
+// bytes would be gone.
+std::size_t bytes_to_load(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return io::MappedFile::kWholeFile;
+  const io::MappedFile head(path, io::FileAccess::copy, CaptureReader::kDetectBytes);
+  return is_sqlite_database(head.bytes()) ? CaptureReader::kDetectBytes : io::MappedFile::kWholeFile;
+}
+
+std::uint64_t total_size(const std::vector<std::string>& files) {
+  std::uint64_t total = 0;
+  for (const std::string& f : files) {
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(f, ec);
+    if (!ec) total += size;
+  }
+  return total;
+}
+
 }  // namespace
 
 CaptureReader::CaptureReader(const std::string& path, CaptureKind kind, std::size_t raw_chunk_bytes,
                              io::FileAccess access)
-    : file_(path, access), kind_(kind), raw_chunk_bytes_(std::max<std::size_t>(raw_chunk_bytes, 1)) {
+    : files_(bag_storage_files(path)),
+      file_(files_.front(), access, bytes_to_load(files_.front())),
+      kind_(kind),
+      raw_chunk_bytes_(std::max<std::size_t>(raw_chunk_bytes, 1)) {
   const auto head = file_.bytes().first(std::min(file_.size(), kDetectBytes));
   const CaptureFormat detected = detect_capture_format(head);
   if (kind_ == CaptureKind::kUnknown) {
@@ -50,6 +76,12 @@ CaptureReader::CaptureReader(const std::string& path, CaptureKind kind, std::siz
     if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
     csv_columns_ = io::CsvColumnMap::from_header(line, path + ":1");
     protocol_ = "csv";
+  }
+  size_bytes_ = file_.size();
+  if (kind_ == CaptureKind::kSqliteBag) {
+    bag_ = std::make_unique<SqliteBagSource>(files_);
+    size_bytes_ = total_size(files_);
+    protocol_ = "mcap";
   }
   position_ = body_offset_;
 }
@@ -85,6 +117,7 @@ void CaptureReader::parse_header() {
 }
 
 bool CaptureReader::next(CaptureRecord& out) noexcept {
+  if (bag_ != nullptr) return next_bag_row(out);
   if (position_ >= file_.size()) return false;
   bool got = false;
   switch (kind_) {
@@ -94,6 +127,7 @@ bool CaptureReader::next(CaptureRecord& out) noexcept {
     case CaptureKind::kTlog: got = next_tlog(out); break;
     case CaptureKind::kRawStream:
     case CaptureKind::kFlightLog:
+    case CaptureKind::kSqliteBag:
     case CaptureKind::kUnknown: {
       const std::size_t n = std::min<std::uint64_t>(raw_chunk_bytes_, file_.size() - position_);
       out.bytes = file_.bytes().subspan(position_, n);
@@ -194,12 +228,31 @@ bool CaptureReader::next_tlog(CaptureRecord& out) noexcept {
   return true;
 }
 
+bool CaptureReader::next_bag_row(CaptureRecord& out) noexcept {
+  if (!bag_->next(out.bytes, out.time_ns, out.timed)) return false;
+  out.offset = position();
+  ++records_;
+  return true;
+}
+
+std::uint64_t CaptureReader::position() const noexcept {
+  if (bag_ != nullptr) return static_cast<std::uint64_t>(bag_->progress() * static_cast<double>(size_bytes_));
+  return position_;
+}
+
+std::uint64_t CaptureReader::truncated_records() const noexcept {
+  if (bag_ != nullptr) return bag_->failed() ? 1 : 0;
+  return truncated_;
+}
+
 void CaptureReader::rewind() noexcept {
+  if (bag_ != nullptr) bag_->rewind();
   position_ = body_offset_;
   csv_header_seen_ = false;
 }
 
 double CaptureReader::progress() const noexcept {
+  if (bag_ != nullptr) return bag_->progress();
   if (file_.size() == 0) return 1.0;
   return static_cast<double>(position_) / static_cast<double>(file_.size());
 }

@@ -11,20 +11,26 @@
 //                header line and malformed rows untimed).
 //   kRawStream   untimed chunks of raw_chunk_bytes.
 //   kFlightLog   the same: the log's messages carry their own times.
+//   kSqliteBag   the MCAP records of a ROS 2 bag in sqlite3 storage (sqlite_bag_source.hpp),
+//                a message's timed by its row; `path` may be the bag's directory
+//                (bag_directory.hpp).
 //
 // The file is mapped once (MappedFile); records point into it and stay valid while the reader
-// lives. Not thread-safe: one reader belongs to one thread. The constructor throws InputError
+// lives. kSqliteBag is read through libsqlite3 instead: its records are valid until the next
+// call. Not thread-safe: one reader belongs to one thread. The constructor throws InputError
 // naming the path (cannot open, format not recognised, bad capture header); next() never throws.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 
 #include "capture/capture_format.hpp"
 #include "capture/capture_header.hpp"
+#include "capture/sqlite_bag_source.hpp"
 #include "io/csv_column_map.hpp"
 #include "io/mapped_file.hpp"
 
@@ -67,10 +73,12 @@ class CaptureReader {
   std::uint64_t records() const noexcept { return records_; }
   // kRecords: 1 when the file ends inside a record (or a length claim beyond kMaxRecordBytes
   // makes the rest unreadable); such a record is not returned. kTlog: 1 for a cut-off packet.
-  std::uint64_t truncated_records() const noexcept { return truncated_; }
+  // kSqliteBag: 1 when the database failed while it was read.
+  std::uint64_t truncated_records() const noexcept;
   // File offset of the first unread byte, file size, and their ratio (1 for an empty file).
-  std::uint64_t position() const noexcept { return position_; }
-  std::uint64_t size_bytes() const noexcept { return file_.size(); }
+  // (kSqliteBag: the bag's files together, the position in proportion to the rows read.)
+  std::uint64_t position() const noexcept;
+  std::uint64_t size_bytes() const noexcept { return size_bytes_; }
   double progress() const noexcept;
   const std::string& path() const noexcept { return file_.path(); }
   // Offset of the first record (after the header line of kRecords, 0 otherwise).
@@ -81,8 +89,12 @@ class CaptureReader {
   bool next_record(CaptureRecord& out) noexcept;
   bool next_line(CaptureRecord& out) noexcept;
   bool next_tlog(CaptureRecord& out) noexcept;
+  bool next_bag_row(CaptureRecord& out) noexcept;
 
-  io::MappedFile file_;
+  std::vector<std::string> files_;  // the path, or a bag directory's storage files
+  io::MappedFile file_;             // the first of them (kSqliteBag: its first bytes only)
+  std::unique_ptr<SqliteBagSource> bag_;  // kSqliteBag
+  std::uint64_t size_bytes_ = 0;
   CaptureKind kind_;
   std::string protocol_;
   std::optional<CaptureHeader> header_;

@@ -1,18 +1,23 @@
 // ROS bags written by other implementations than imucal's: ROS 2 bags as MCAP
 // (tests/protocol/mcap_vectors.js: @mcap/core, @foxglove/rosmsg2-serialization, zstd and lz4
-// compressors) and ROS 1 bags (tests/protocol/rosbag_vectors.py: ROS's own rosbag package, bz2
-// and lz4 chunks). Every sample as written, in any split, through every chunk compression; the
+// compressors), ROS 2 bags in sqlite3 storage (tests/protocol/db3_vectors.py: the same CDR in
+// tables written by Python's sqlite3) and ROS 1 bags (tests/protocol/rosbag_vectors.py: ROS's own
+// rosbag package, bz2 and lz4 chunks). Every sample as written, in any split, through every chunk compression; the
 // paper experiment replays to the robust bar; a bag with two IMU topics is refused naming them
 // until an option chooses; a damaged chunk gives nothing. Skipped where a writer is missing.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "capture/capture_reader.hpp"
 #include "cli_support.hpp"
+#include "imucal/core/error.hpp"
 #include "protocol/crc32.hpp"
 #include "protocol/function_sink.hpp"
 #include "protocol/mcap_decoder.hpp"
@@ -31,19 +36,23 @@ using Bytes = std::vector<std::uint8_t>;
 constexpr double kScaleBar = 5e-4;
 constexpr double kBiasBar_radps = 2e-4;
 
-enum class Bag { mcap, ros1 };
+enum class Bag { mcap, db3, ros1 };
 
 // Writes OUT from the CSV with the bag kind's writer; false when it or its packages are absent.
 bool write_bag(Bag kind, const std::string& csv, const std::string& out, const std::string& args) {
   const std::string tests = std::string(IMUCAL_SOURCE_DIR) + "/tests";
-  const std::string writer = kind == Bag::mcap ? "node protocol/mcap_vectors.js" : "/usr/bin/python3 protocol/rosbag_vectors.py";
+  const std::string writer = kind == Bag::mcap  ? "node protocol/mcap_vectors.js"
+                             : kind == Bag::db3 ? "/usr/bin/python3 protocol/db3_vectors.py"
+                                                : "/usr/bin/python3 protocol/rosbag_vectors.py";
   return std::system(("cd '" + tests + "' && " + writer + " '" + csv + "' '" + out + "' " + args + " 2>/dev/null").c_str()) == 0;
 }
 
 const char* missing_writer(Bag kind) {
-  return kind == Bag::mcap ? "node or the npm packages of tests/package.json are missing"
-                           : "python3-rosbag or python3-sensor-msgs is missing";
+  return kind == Bag::ros1 ? "python3-rosbag or python3-sensor-msgs is missing"
+                           : "node or the npm packages of tests/package.json are missing";
 }
+
+const char* bag_name(Bag kind) { return kind == Bag::mcap ? "mcap" : kind == Bag::db3 ? "db3" : "ros1"; }
 
 Bytes read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -194,12 +203,12 @@ TEST_P(bag_kind, paper_experiment_meets_the_robust_bar) {
                    " --truth " + truth_path),
             0);
   const std::string bag = dir.file("paper.bag");
-  if (!write_bag(kind, csv, bag, kind == Bag::mcap ? "--compression zstd" : "--compression bz2"))
+  if (!write_bag(kind, csv, bag, kind == Bag::mcap ? "--compression zstd" : kind == Bag::db3 ? "" : "--compression bz2"))
     GTEST_SKIP() << missing_writer(kind);
   const std::string out = dir.file("out.json");
   const std::string err = dir.file("err.txt");
   ASSERT_EQ(imucal("replay " + bag + " --protocol auto --speed max --json > " + out + " 2> " + err), 0) << slurp(err);
-  EXPECT_NE(slurp(err).find(kind == Bag::mcap ? "\"protocol\":\"mcap\"" : "\"protocol\":\"rosbag\""),
+  EXPECT_NE(slurp(err).find(kind == Bag::ros1 ? "\"protocol\":\"rosbag\"" : "\"protocol\":\"mcap\""),
             std::string::npos);
   const nlohmann::json result = last_json_line(out);
   const nlohmann::json truth = nlohmann::json::parse(slurp(truth_path));
@@ -220,7 +229,9 @@ TEST_P(bag_kind, two_imu_topics_are_refused_until_an_option_chooses) {
   // GIVEN two sensor_msgs/msg/Imu topics WHEN replayed without options THEN exit 2 naming both
   EXPECT_EQ(imucal("replay " + bag + " --speed max --json > /dev/null 2> " + err), 2);
   const std::string message = slurp(err);
-  EXPECT_NE(message.find("/imu/a, /imu/b"), std::string::npos) << message;
+  // (in the order the bag lists its topics)
+  EXPECT_TRUE(message.find("/imu/a, /imu/b") != std::string::npos ||
+              message.find("/imu/b, /imu/a") != std::string::npos) << message;
   EXPECT_NE(message.find("imu_topic"), std::string::npos) << message;
   // WHEN one is chosen THEN it replays; the second topic's gyro reads 2 % more than the first's
   // (60 s of tumbling find each scale factor to about 1e-3)
@@ -237,7 +248,142 @@ TEST_P(bag_kind, two_imu_topics_are_refused_until_an_option_chooses) {
   EXPECT_NE(slurp(err).find("/imu/c"), std::string::npos) << slurp(err);
 }
 
-INSTANTIATE_TEST_SUITE_P(bags, bag_kind, ::testing::Values(Bag::mcap, Bag::ros1),
-                         [](const auto& p) { return std::string(p.param == Bag::mcap ? "mcap" : "ros1"); });
+INSTANTIATE_TEST_SUITE_P(bags, bag_kind, ::testing::Values(Bag::mcap, Bag::db3, Bag::ros1),
+                         [](const auto& p) { return std::string(bag_name(p.param)); });
+
+// ---- ROS 2 bags in sqlite3 storage: read through CaptureReader, decoded by McapDecoder ----------
+
+Decoded decode_db3(const std::string& path, imucal::protocol::BagOptions options = {}) {
+  imucal::capture::CaptureReader reader(path);
+  EXPECT_EQ(reader.kind(), imucal::capture::CaptureKind::kSqliteBag);
+  imucal::protocol::McapDecoder decoder(options);
+  Decoded out;
+  imucal::protocol::FunctionSink sink([&](const imucal::ImuSample& s) { out.samples.push_back(s); });
+  imucal::capture::CaptureRecord record;
+  while (reader.next(record)) decoder.feed(record.bytes, record.time_ns, sink);
+  decoder.finish(sink);
+  EXPECT_EQ(reader.truncated_records(), 0u);
+  EXPECT_DOUBLE_EQ(reader.progress(), 1.0);
+  out.counters = decoder.counters();
+  return out;
+}
+
+struct Db3Bag {
+  TempDir dir;
+  std::string csv = dir.file("tumble.csv");
+  std::vector<std::vector<double>> rows;
+  bool written = true;
+  Db3Bag() {
+    EXPECT_EQ(imucal("sim tumble --seed 3 --duration-s 3 -o " + csv), 0);
+    rows = csv_rows(csv, 1000);
+  }
+  std::string write(const std::string& name, const std::string& args) {
+    const std::string out = dir.file(name);
+    written = written && write_bag(Bag::db3, csv, out, args);
+    return out;
+  }
+};
+
+TEST(ros2_sqlite_bag, every_row_as_written_with_its_stamp) {
+  Db3Bag bag;
+  const std::string path = bag.write("bag.db3", "");
+  if (!bag.written) GTEST_SKIP() << missing_writer(Bag::db3);
+  const Decoded d = decode_db3(path);
+  ASSERT_EQ(d.samples.size(), 2 * bag.rows.size());
+  for (std::size_t r = 0; r < bag.rows.size(); ++r) {
+    const imucal::ImuSample& imu = d.samples[2 * r];
+    ASSERT_TRUE(imu.has_gyro() && imu.has_accel()) << r;
+    ASSERT_TRUE(d.samples[2 * r + 1].has_mag()) << r;
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(imu.gyro_radps[i], bag.rows[r][1 + i]) << r;
+    EXPECT_EQ(imu.time_ns, 1'700'000'000'000'000'000 + std::llround(bag.rows[r][0] * 1e9)) << r;
+  }
+  EXPECT_EQ(d.counters.unknown_messages, (bag.rows.size() + 99) / 100);  // the /chatter strings
+  EXPECT_EQ(d.counters.malformed + d.counters.oversize, 0u);
+  // the row's timestamp (the MCAP writer's log time, 3 ms after the stamp), when asked for
+  imucal::protocol::BagOptions by_row;
+  by_row.time_source = imucal::protocol::BagOptions::TimeSource::kLog;
+  EXPECT_EQ(decode_db3(path, by_row).samples[0].time_ns, d.samples[0].time_ns + 3'000'000);
+}
+
+TEST(ros2_sqlite_bag, rows_come_in_time_order_where_the_bag_indexes_it) {
+  Db3Bag bag;
+  const std::string indexed = bag.write("indexed.db3", "--shuffle");
+  const std::string plain = bag.write("plain.db3", "--shuffle --no-index");
+  if (!bag.written) GTEST_SKIP() << missing_writer(Bag::db3);
+  // GIVEN rows stored out of order WHEN the bag has rosbag2's timestamp index THEN time order
+  const Decoded sorted = decode_db3(indexed);
+  ASSERT_EQ(sorted.samples.size(), 2 * bag.rows.size());
+  std::size_t backwards = 0;
+  for (std::size_t k = 1; k < sorted.samples.size(); ++k)
+    backwards += sorted.samples[k].time_ns < sorted.samples[k - 1].time_ns ? 1 : 0;
+  EXPECT_EQ(backwards, 0u);
+  // WHEN it has none (ROS 2 Foxy) THEN every row still, as stored
+  const Decoded stored = decode_db3(plain);
+  ASSERT_EQ(stored.samples.size(), sorted.samples.size());
+  backwards = 0;
+  for (std::size_t k = 1; k < stored.samples.size(); ++k)
+    backwards += stored.samples[k].time_ns < stored.samples[k - 1].time_ns ? 1 : 0;
+  EXPECT_GT(backwards, 100u);
+}
+
+TEST(ros2_sqlite_bag, a_split_bag_directory_reads_every_file_in_order) {
+  Db3Bag bag;
+  const std::string whole = bag.write("whole.db3", "");
+  const std::string split = bag.write("split_bag", "--split 3");
+  if (!bag.written) GTEST_SKIP() << missing_writer(Bag::db3);
+  const Decoded one = decode_db3(whole);
+  const Decoded three = decode_db3(split);
+  ASSERT_EQ(three.samples.size(), one.samples.size());
+  for (std::size_t k = 0; k < one.samples.size(); ++k) {
+    EXPECT_EQ(three.samples[k].time_ns, one.samples[k].time_ns) << k;
+    EXPECT_EQ(three.samples[k].gyro_radps, one.samples[k].gyro_radps) << k;
+  }
+  EXPECT_TRUE(three.counters == one.counters);
+  // and imucal replays the directory as the bag
+  const std::string err = bag.dir.file("err.txt");
+  imucal("decode " + split + " --list > " + bag.dir.file("list.txt") + " 2> " + err);
+  EXPECT_NE(slurp(bag.dir.file("list.txt")).find("\"records\":600"), std::string::npos) << slurp(err);
+}
+
+TEST(ros2_sqlite_bag, what_is_not_a_bag_is_named) {
+  TempDir dir;
+  // an SQLite database of something else
+  const std::string other = dir.file("other.db3");
+  ASSERT_EQ(std::system(("sqlite3 '" + other + "' 'CREATE TABLE notes(id INTEGER)' 2>/dev/null || /usr/bin/python3 -c "
+                         "\"import sqlite3; sqlite3.connect('" + other + "').execute('CREATE TABLE notes(id INTEGER)')\"").c_str()),
+            0);
+  EXPECT_THAT([&] { imucal::capture::CaptureReader r(other); },
+              ::testing::ThrowsMessage<imucal::InputError>(::testing::HasSubstr("without the tables of a ROS 2 bag")));
+  // a directory without storage files
+  const std::string empty = dir.file("empty");
+  std::filesystem::create_directory(empty);
+  EXPECT_THAT([&] { imucal::capture::CaptureReader r(empty); },
+              ::testing::ThrowsMessage<imucal::InputError>(::testing::HasSubstr("without ROS 2 bag storage")));
+}
+
+TEST(ros2_sqlite_bag, a_damaged_file_ends_with_an_error_and_keeps_what_came_before) {
+  Db3Bag bag;
+  const std::string path = bag.write("bag.db3", "");
+  if (!bag.written) GTEST_SKIP() << missing_writer(Bag::db3);
+  // overwrite the second half of the file with noise, keeping the header and the schema page
+  Bytes bytes = read_file(path);
+  for (std::size_t k = bytes.size() / 2; k < bytes.size(); ++k) bytes[k] = static_cast<std::uint8_t>(k * 131 + 7);
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(bytes.data()),
+                                                                  static_cast<std::streamsize>(bytes.size()));
+  std::size_t samples = 0;
+  bool failed = false;
+  try {
+    imucal::capture::CaptureReader reader(path);
+    imucal::protocol::McapDecoder decoder;
+    imucal::protocol::FunctionSink sink([&](const imucal::ImuSample&) { ++samples; });
+    imucal::capture::CaptureRecord record;
+    while (reader.next(record)) decoder.feed(record.bytes, record.time_ns, sink);
+    failed = reader.truncated_records() == 1;
+  } catch (const imucal::InputError&) {
+    failed = true;  // the damage reached the tables' first pages
+  }
+  EXPECT_TRUE(failed);
+  EXPECT_LT(samples, 2 * bag.rows.size());
+}
 
 }  // namespace
