@@ -19,6 +19,9 @@ namespace {
 constexpr std::uint8_t kMavlinkV1 = 0xFE;
 constexpr std::uint8_t kMavlinkV2 = 0xFD;
 constexpr std::size_t kTlogTimeBytes = 8;
+// Pages read are given back in steps of this much, keeping the last kKeepReadBytes mapped.
+constexpr std::uint64_t kReleaseStepBytes = 16u << 20;
+constexpr std::uint64_t kKeepReadBytes = 1u << 20;
 
 bool is_mavlink_magic(std::uint8_t b) { return b == kMavlinkV1 || b == kMavlinkV2; }
 
@@ -140,6 +143,10 @@ bool CaptureReader::next(CaptureRecord& out) noexcept {
     }
   }
   if (got) ++records_;
+  if (position_ >= released_ + kReleaseStepBytes + kKeepReadBytes) {
+    released_ = position_ - kKeepReadBytes;
+    file_.release_before(static_cast<std::size_t>(released_));
+  }
   return got;
 }
 
@@ -248,6 +255,7 @@ std::uint64_t CaptureReader::truncated_records() const noexcept {
 void CaptureReader::rewind() noexcept {
   if (bag_ != nullptr) bag_->rewind();
   position_ = body_offset_;
+  released_ = 0;
   csv_header_seen_ = false;
 }
 

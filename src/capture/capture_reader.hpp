@@ -16,7 +16,8 @@
 //                (bag_directory.hpp).
 //
 // The file is mapped once (MappedFile); records point into it and stay valid while the reader
-// lives. kSqliteBag is read through libsqlite3 instead: its records are valid until the next
+// lives (the pages already read are given back to the system as the reader moves on, so a
+// long replay holds memory flat; read again, they come back from the file). kSqliteBag is read through libsqlite3 instead: its records are valid until the next
 // call. Not thread-safe: one reader belongs to one thread. The constructor throws InputError
 // naming the path (cannot open, format not recognised, bad capture header); next() never throws.
 #pragma once
@@ -95,6 +96,7 @@ class CaptureReader {
   io::MappedFile file_;             // the first of them (kSqliteBag: its first bytes only)
   std::unique_ptr<SqliteBagSource> bag_;  // kSqliteBag
   std::uint64_t size_bytes_ = 0;
+  std::uint64_t released_ = 0;  // the mapping's pages before this offset were given back
   CaptureKind kind_;
   std::string protocol_;
   std::optional<CaptureHeader> header_;

@@ -1,6 +1,7 @@
 #include "io/mapped_file.hpp"
 
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 
@@ -10,7 +11,7 @@ namespace imucal::io {
 namespace {
 
 constexpr std::size_t kStreamChunkBytes = std::size_t{1} << 20;
-constexpr std::size_t kPopulateLimitBytes = std::size_t{256} << 20;
+constexpr std::size_t kPopulateLimitBytes = std::size_t{16} << 20;
 
 }  // namespace
 
@@ -65,6 +66,15 @@ void MappedFile::read_stream(int fd, std::size_t limit_bytes) {
   owned_.resize(used);
   data_ = reinterpret_cast<const std::uint8_t*>(owned_.data());
   size_ = used;
+}
+
+void MappedFile::release_before(std::size_t offset) noexcept {
+  if (mapped_ == nullptr) return;
+  const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+  const std::size_t end = std::min(offset, size_) / page * page;
+  // A private read-only mapping has no changes of its own to lose: the pages are dropped from
+  // this process and come back from the file (or the page cache) if read again.
+  if (end > 0) ::madvise(mapped_, end, MADV_DONTNEED);
 }
 
 MappedFile::~MappedFile() {

@@ -48,6 +48,11 @@ class MappedFile {
   }
   const std::string& path() const noexcept { return path_; }
 
+  // A mapped file read from start to end: gives back the memory of the pages before `offset`,
+  // so that a replay's resident memory stays flat however long the file. The bytes stay valid:
+  // a later read of them maps the file's pages again. Copies are kept as they are.
+  void release_before(std::size_t offset) noexcept;
+
  private:
   void load(int fd, bool regular, std::size_t file_size, FileAccess access,
             std::size_t head_limit_bytes);

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -276,6 +277,32 @@ TEST(capture_file, content_detection) {
   TempDir dir;
   const std::string junk = dir.write("junk.bin", std::string(64, '\x01'));
   EXPECT_THROW(CaptureReader r(junk), UnrecognisedCaptureError);
+}
+
+TEST(capture_file, records_read_before_the_pages_were_given_back_stay_valid) {
+  TempDir dir;
+  const std::string path = dir.file("long.raw");
+  // GIVEN a raw capture of 40 MiB, more than two release steps of the reader
+  std::string content(std::size_t{40} << 20, '\0');
+  for (std::size_t k = 0; k < content.size(); ++k) content[k] = static_cast<char>((k * 2654435761u) >> 13);
+  write_all(path, content);
+  CaptureReader reader(path, CaptureKind::kRawStream, 1 << 16);
+  CaptureRecord first;
+  ASSERT_TRUE(reader.next(first));
+  CaptureRecord r;
+  std::size_t total = first.bytes.size();
+  while (reader.next(r)) {
+    // WHEN read to its end THEN every record has the file's bytes
+    ASSERT_EQ(0, std::memcmp(r.bytes.data(), content.data() + r.offset, r.bytes.size())) << r.offset;
+    total += r.bytes.size();
+  }
+  EXPECT_EQ(total, content.size());
+  // AND the first record, whose pages were given back, still reads as the file
+  EXPECT_EQ(0, std::memcmp(first.bytes.data(), content.data(), first.bytes.size()));
+  // AND a rewind reads the same again
+  reader.rewind();
+  ASSERT_TRUE(reader.next(r));
+  EXPECT_EQ(0, std::memcmp(r.bytes.data(), content.data(), r.bytes.size()));
 }
 
 }  // namespace

@@ -28,6 +28,8 @@ absolute times drift):
             (tests/daemon/witmotion_sensor.py)
   scaling   1, 4 and 16 replay devices at 1 kHz (worker CPU per device); RSS after replaying
             10 h of samples (must not grow with capture length)
+  long_log  peak RSS of `imucal replay --speed max` on a 1 kHz MAVLink log of 6 min and of 1 h
+            (quick: 1.2 and 6 min), beside the files' sizes: the replay must hold memory flat
 --quick runs every section briefly (under a minute) so CI can check that the harness works.
 Standard library only (no numpy), so it runs with any python3.
 """
@@ -542,6 +544,30 @@ def scaling(build, workdir, quick):
     return out
 
 
+def peak_rss_mb(cmd):
+    """Peak resident memory of one run of cmd, MB (the kernel's ru_maxrss of the child)."""
+    child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(child.pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise RuntimeError("%s exited %d" % (cmd[0], os.waitstatus_to_exitcode(status)))
+    return usage.ru_maxrss / 1024.0
+
+
+def long_log(build, workdir, quick):
+    imucal = os.path.join(build, "tools", "imucal", "imucal")
+    out = {}
+    for minutes in ((1.2, 6.0) if quick else (6.0, 60.0)):
+        path = os.path.join(workdir, "long_%gmin.tlog" % minutes)
+        run([imucal, "sim", "tumble", "--seed", "4", "--rate-hz", "1000", "--duration-s", str(minutes * 60),
+             "--protocol", "tlog", "-o", path], stdout=subprocess.DEVNULL)
+        t0 = time.perf_counter()
+        rss = peak_rss_mb([imucal, "replay", path, "--speed", "max", "--json", "--quiet"])
+        out["%gmin" % minutes] = {"file_mb": os.path.getsize(path) / 1e6, "peak_rss_mb": rss,
+                                  "replay_s": time.perf_counter() - t0}
+        os.remove(path)
+    return out
+
+
 # ---------------------------------------------------------------- report
 
 def targets(results):
@@ -605,6 +631,12 @@ def targets(results):
         # one page-table or allocator step of slack; growth with the capture would be far more
         check("RSS growth from the shorter to the longer replay, MB", last - first, "<= 1",
               last - first <= 1.0)
+    long_runs = sorted(results.get("long_log", {}).values(), key=lambda r: r["file_mb"])
+    if len(long_runs) == 2:
+        growth = long_runs[1]["peak_rss_mb"] - long_runs[0]["peak_rss_mb"]
+        # the release step of the file's pages (16 MiB) and allocator slack; a replay that kept
+        # the file would grow by the difference of the sizes
+        check("peak RSS, 10x longer 1 kHz log, growth MB", growth, "<= 4", growth <= 4.0)
     return rows
 
 
@@ -621,7 +653,7 @@ def print_table(results):
         print("  %-10s %8.3f s  %10.0f samples/s   %s %.3f s   ratio %.2f" % (
             r["input"], r["replay_s"], r["samples_per_s"], r["baseline"], r["baseline_s"],
             r["ratio_to_baseline"]))
-    for section in ("live", "socket", "startup", "configure", "scaling"):
+    for section in ("live", "socket", "startup", "configure", "scaling", "long_log"):
         if section in results:
             print("\n== " + section)
             print("  " + json.dumps(results[section], indent=2).replace("\n", "\n  "))
@@ -669,6 +701,8 @@ def main():
             results["configure"] = configure_startup(build, workdir, args.quick)
         if want("scaling"):
             results["scaling"] = scaling(build, workdir, args.quick)
+        if want("long_log"):
+            results["long_log"] = long_log(build, workdir, args.quick)
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
     results["targets"] = targets(results)
