@@ -43,6 +43,7 @@ add_subdirectory(reference)
 add_subdirectory(filter)
 add_subdirectory(pipeline)
 add_subdirectory(protocol)
+add_subdirectory(autopilot)
 add_subdirectory(capture)
 
 # imucal::daemon — transports, the JSON-RPC API, the worker and service-manager integration.

@@ -18,7 +18,7 @@ LAYERS = [
     ["math", "io"],                       # rotations and statistics; files, CSV and atomic writes
     ["reference", "protocol", "sim"],     # gravity and field references; wire decoders; the simulator
     ["filter", "capture"],                # the calibrators; recorded captures and their player
-    ["pipeline", "client"],               # resampling and the device pipeline; the client library
+    ["pipeline", "client", "autopilot"],  # resampling and the device pipeline; the client library; autopilot parameters
     ["transport"],                        # device readers: serial, hidraw, SocketCAN, replay
     ["api", "service"],                   # the JSON-RPC server; the service manager
     ["daemon"],                           # devices, worker, state files, configuration

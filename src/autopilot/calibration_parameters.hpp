@@ -1,0 +1,55 @@
+// An imucal calibration as an autopilot's own calibration parameters (docs/autopilot_parameters.md).
+//
+// The IMU messages an autopilot streams carry its sensors already corrected by its parameters
+// and turned into its body frame, so the calibration imucal finds is of what is left: the
+// new parameters compose it with the current ones. With p the autopilot's correction
+// (offsets o, scales k, soft iron M), s = p(r) the value it streams from the sensor's r, and
+// imucal's model s = H·t + b (t the true value):
+//
+//   gyro   PX4, ArduPilot:  s = r − o                    →  o' = o + b          (H not held)
+//   accel  PX4, ArduPilot:  s = (r − o)∘k                →  o' = o + b∘/k,  k' = k∘/diag(Sa)
+//   mag    PX4:             s = M·(r − o)    [gauss]     →  o' = o + M⁻¹·h,  M' = Sm⁻¹·M
+//          ArduPilot:       s = M·(r + o)    [mGauss]    →  o' = o − M⁻¹·h,  M' = Sm⁻¹·M
+//
+// (eq. A.1–A.4 there). These hold where the autopilot turns the sensor into the body frame
+// after the correction with no rotation, or before it: the board's rotation parameters must be
+// zero, and a rotated board is refused naming them. What a format cannot hold (the gyro's
+// scale and misalignment, the accelerometer's misalignment, an asymmetric M') is left out
+// and said in `notes`.
+
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "autopilot/parameter_file.hpp"
+#include "imucal/filter/calibration.hpp"
+
+namespace imucal::autopilot {
+
+enum class Autopilot : std::uint8_t { px4, ardupilot };
+std::string_view to_string(Autopilot autopilot);
+std::optional<Autopilot> autopilot_from_string(std::string_view name);
+
+struct ParameterExport {
+  Parameters values;                  // the parameters to set, new values
+  // what the autopilot has no parameter for, with values, and what will change the values
+  // written (ArduPilot's gyro calibration at boot)
+  std::vector<std::string> notes;
+};
+
+// The parameters of `autopilot`'s IMU (and compass) `instance` (0, 1, 2) whose correction
+// gives what `calibration` finds true, from the `current` ones. Only the sensors the
+// calibration estimated are written: the gyro offsets always, the accelerometer's offsets and
+// scales with an accel model, the compass's with a mag model. Throws InputError naming every
+// parameter needed and missing from `current`, a rotation it cannot compose with, or a
+// calibration with an axis not yet observable.
+ParameterExport compose_parameters(Autopilot autopilot, const filter::Calibration& calibration,
+                                   const Parameters& current, int instance);
+
+// Every parameter compose_parameters() may read for `instance`, to ask an autopilot for.
+std::vector<std::string> parameters_to_read(Autopilot autopilot, int instance);
+
+}  // namespace imucal::autopilot
