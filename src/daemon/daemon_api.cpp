@@ -107,6 +107,14 @@ nlohmann::json DaemonApi::call(std::string_view method, const nlohmann::json& pa
     devices_.reset(name);
     return {{"reset", name}};
   }
+  if (method == "apply") {
+    const std::string name = device_param(params, true);
+    try {
+      return devices_.apply(name);
+    } catch (const InputError& e) {
+      throw RpcError(rpc_code::kServerError, e.what());
+    }
+  }
   if (method == "save") {
     const std::string name = device_param(params, false);
     try {

@@ -254,6 +254,11 @@ DeviceConfig read_device(const nlohmann::json& object, const std::string& contex
   }
   d.ring_samples = static_cast<std::size_t>(reader.get_integer("ring_samples", 4096, 64, 1 << 20));
   d.configure = read_configure(reader, d);
+  d.allow_apply = reader.get_bool("allow_apply", false);
+  if (d.allow_apply && !(d.transport == Transport::serial && d.protocol == "mavlink" && d.configure.enabled)) {
+    reader.fail("allow_apply", "only a serial \"mavlink\" device the daemon configures can be given "
+                               "calibration parameters (configure must not be false)");
+  }
   d.filter = filter::parse_filter_options(reader.raw("filter") ? *reader.raw("filter") : nlohmann::json(),
                                   filter_defaults, reader.key_path("filter"));
   reader.finish();
@@ -368,6 +373,7 @@ nlohmann::json to_json(const DeviceConfig& d) {
       out["stop_bits"] = d.serial.stop_bits;
       out["flow_control"] = d.serial.flow_control;
       if (has_configurer(d)) out["configure"] = configure_json(d);
+      if (d.protocol == "mavlink") out["allow_apply"] = d.allow_apply;
       break;
     case Transport::socketcan: out["can_fd"] = d.can_fd; break;
     case Transport::replay:

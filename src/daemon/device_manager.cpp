@@ -7,9 +7,11 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "autopilot/calibration_parameters.hpp"
 #include "daemon/state_file.hpp"
 #include "imucal/core/error.hpp"
 #include "protocol/decoder_counters.hpp"
+#include "transport/mavlink_configurer.hpp"
 
 namespace imucal::daemon {
 
@@ -229,6 +231,27 @@ void DeviceManager::reset(std::string_view name) {
   Device& d = find(name);
   d.channel->request_reset(d.channel->initial_prior());
   spdlog::info("device {}: estimate reset to its prior", d.config.name);
+}
+
+nlohmann::json DeviceManager::apply(std::string_view name) {
+  Device& d = find(name);
+  const std::string& n = d.config.name;
+  if (!d.config.allow_apply) {
+    throw InputError(n + ": apply is off for this device; the configuration allows it with devices[].allow_apply");
+  }
+  auto* mavlink = dynamic_cast<transport::MavlinkConfigurer*>(d.reader->configurer());
+  if (mavlink == nullptr) throw InputError(n + ": no MAVLink link the daemon talks over");
+  const std::optional<autopilot::Autopilot> kind = mavlink->autopilot_kind();
+  if (!kind) throw InputError(n + ": no PX4 or ArduPilot autopilot heard on the link");
+  if (mavlink->reading_parameters()) throw InputError(n + ": the autopilot's parameters are still being read");
+  const autopilot::ParameterExport composed =
+      autopilot::compose_parameters(*kind, d.latest.calibration, mavlink->parameters(), mavlink->imu_instance());
+  if (const std::string why = mavlink->apply(composed.values); !why.empty()) throw InputError(n + ": " + why);
+  return {{"device", n},
+          {"autopilot", std::string(autopilot::to_string(*kind))},
+          {"instance", mavlink->imu_instance()},
+          {"parameters", composed.values},
+          {"notes", composed.notes}};
 }
 
 std::vector<std::string> DeviceManager::save(std::optional<std::string_view> name, SaveWhen when) {

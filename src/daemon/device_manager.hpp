@@ -56,6 +56,11 @@ class DeviceManager {
   std::vector<std::string> names() const;
 
   void reset(std::string_view name);
+  // Sets the device's calibration as its autopilot's parameters (docs/autopilot_parameters.md),
+  // composed with those read from it; the result names them. Throws InputError saying what
+  // stands in the way: apply not allowed for the device, no PX4 or ArduPilot heard, its
+  // parameters not read yet, a calibration that has not converged or cannot be composed.
+  nlohmann::json apply(std::string_view name);
   // Writes the state file of one device (or all); returns the paths written. Every device is
   // saved on its own: one that fails never keeps another from saving. Throws InputError
   // naming each device that failed, after the others are written; `status` shows per device

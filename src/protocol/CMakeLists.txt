@@ -24,6 +24,7 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_encoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_framer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_link_messages.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mavlink_param_messages.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_link_tally.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_message_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_messages.cpp

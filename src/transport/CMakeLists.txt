@@ -6,6 +6,7 @@ target_sources(imucal_daemon PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/make_configurer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/make_reader.cpp
   ${CMAKE_CURRENT_LIST_DIR}/mavlink_configurer.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/mavlink_parameter_client.cpp
   ${CMAKE_CURRENT_LIST_DIR}/witmotion_configurer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/serial_port.cpp
   ${CMAKE_CURRENT_LIST_DIR}/serial_reader.cpp

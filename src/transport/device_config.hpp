@@ -68,6 +68,9 @@ struct DeviceConfig {
   bool loop = false;      // replay: start again at the end
   std::size_t ring_samples = 4096;  // capacity of the reader → worker ring
   ConfigureSettings configure;      // serial mavlink and witmotion devices
+  // MAVLink devices the daemon configures: a client's `apply` may set the autopilot's
+  // calibration parameters (off unless the configuration says so)
+  bool allow_apply = false;
   filter::FilterOptions filter;     // the daemon's filter with this device's overrides
 
   // options for make_decoder / CapturePlayer: protocol_options plus "layout" when set

@@ -27,7 +27,11 @@ MavlinkConfigurer::MavlinkConfigurer(asio::io_context& io, const DeviceConfig& d
       decoder_(decoder),
       only_sysid_(options.sysid),
       only_compid_(options.compid),
-      write_(std::move(write)) {
+      write_(std::move(write)),
+      imu_instance_(options.imu),
+      params_([this](std::uint32_t msgid, std::uint8_t crc_extra, std::span<const std::uint8_t> payload) {
+        send(msgid, crc_extra, payload);
+      }) {
   if (options.use_highres_imu) messages_.push_back(mav::kMsgHighresImu);
   if (options.use_scaled_imu) {
     static constexpr std::array<std::uint32_t, 3> kScaled = {mav::kMsgScaledImu, mav::kMsgScaledImu2,
@@ -83,6 +87,7 @@ void MavlinkConfigurer::connected() {
 }
 
 void MavlinkConfigurer::disconnected() {
+  params_.stop();
   stage_ = Stage::stopped;
   timer_.cancel();
   decoder_.take_only(0);
@@ -102,6 +107,7 @@ void MavlinkConfigurer::tick(Clock::time_point now) {
     next_heartbeat_ = now + std::chrono::seconds(1);
   }
   read_rate(now);
+  params_.tick(now);
   if (autopilot_ && !autopilot_->lost && now - autopilot_->last_heartbeat > kHeartbeatLost) {
     autopilot_->lost = true;
     spdlog::warn("device {}: no HEARTBEAT from {} for {} s; asking again when it is back",
@@ -140,6 +146,8 @@ void MavlinkConfigurer::on_link_message(const protocol::LinkMessage& message) no
       if (const auto h = mav::parse_heartbeat(message.payload)) on_heartbeat(message, *h);
     } else if (message.id == mav::kMsgCommandAck) {
       if (const auto ack = mav::parse_command_ack(message.payload)) on_command_ack(message, *ack);
+    } else if (message.id == mav::kMsgParamValue) {
+      on_param_value(message);
     }
   } catch (...) {
     // only a failed allocation of a log line can get here; the next message tries again
@@ -218,8 +226,33 @@ void MavlinkConfigurer::on_command_ack(const protocol::LinkMessage& m, const mav
   }
 }
 
+void MavlinkConfigurer::on_param_value(const protocol::LinkMessage& m) {
+  if (!autopilot_ || m.source_system != autopilot_->sysid || m.source_component != autopilot_->compid) return;
+  if (const auto value = mav::parse_param_value(m.payload)) params_.on_param_value(*value, Clock::now());
+}
+
+std::optional<autopilot::Autopilot> MavlinkConfigurer::autopilot_kind() const {
+  if (!autopilot_) return std::nullopt;
+  if (autopilot_->autopilot == mav::kAutopilotPx4) return autopilot::Autopilot::px4;
+  if (autopilot_->autopilot == mav::kAutopilotArdupilot) return autopilot::Autopilot::ardupilot;
+  return std::nullopt;
+}
+
+std::string MavlinkConfigurer::apply(const autopilot::Parameters& values) {
+  if (stage_ == Stage::stopped) return "the device is not connected";
+  if (!autopilot_ || autopilot_->lost) return "no autopilot is heard on the link";
+  if (params_.setting()) return "parameters are being set already";
+  spdlog::info("device {}: setting {} calibration parameters on {}", device_name_, values.size(), autopilot_name());
+  params_.set(values, Clock::now());
+  return {};
+}
+
 void MavlinkConfigurer::start_requests(Clock::time_point now) {
   ++request_cycles_;
+  // (after a reboot too: the parameters may have been changed by another ground station)
+  if (const auto kind = autopilot_kind(); kind && imu_instance_ >= 0 && imu_instance_ <= 2) {
+    params_.read(autopilot_->sysid, autopilot_->compid, autopilot::parameters_to_read(*kind, imu_instance_), now);
+  }
   message_index_ = 0;
   attempt_ = 0;
   round_ = 0;
@@ -355,6 +388,10 @@ nlohmann::json MavlinkConfigurer::status() const {
   out["request_cycles"] = request_cycles_;
   out["bytes_written"] = bytes_written_;
   out["write_failures"] = write_failures_;
+  if (autopilot_kind()) {
+    out["parameters"] = params_.status();
+    out["parameters"]["instance"] = imu_instance_;
+  }
   return out;
 }
 

@@ -18,6 +18,11 @@
 // after that it keeps listening and reports "rate_too_low". A new connection, or the
 // autopilot's HEARTBEAT back after kHeartbeatLost of silence (a reboot forgets the intervals),
 // starts over.
+//
+// A PX4 or ArduPilot autopilot is also asked for its calibration parameters of the chosen IMU
+// (MavlinkParameterClient), which `export` and `apply` compose the calibration with
+// (docs/autopilot_parameters.md). apply() sets new ones: only when a client asks, and only
+// where `devices[].allow_apply` is true, which the daemon checks before calling it.
 #pragma once
 
 #include <array>
@@ -27,11 +32,13 @@
 #include <string>
 #include <vector>
 
+#include "autopilot/calibration_parameters.hpp"
 #include "core/rate_limited_log.hpp"
 #include "protocol/mavlink_decoder.hpp"
 #include "protocol/mavlink_encoder.hpp"
 #include "protocol/mavlink_link_messages.hpp"
 #include "transport/device_configurer.hpp"
+#include "transport/mavlink_parameter_client.hpp"
 
 namespace imucal::transport {
 
@@ -53,6 +60,16 @@ class MavlinkConfigurer final : public DeviceConfigurer {
   void on_link_message(const protocol::LinkMessage& message) noexcept override;
   nlohmann::json status() const override;
   std::optional<InputProblem> problem() const override;
+
+  // The autopilot heard, where it is PX4 or ArduPilot; its system id (for parameter files).
+  std::optional<autopilot::Autopilot> autopilot_kind() const;
+  std::uint8_t autopilot_sysid() const { return autopilot_ ? autopilot_->sysid : 0; }
+  int imu_instance() const { return imu_instance_; }
+  // The calibration parameters read from it; reading_parameters() while some are still asked.
+  const autopilot::Parameters& parameters() const { return params_.values(); }
+  bool reading_parameters() const { return params_.reading(); }
+  // Sets `values` on the autopilot; what stands in the way otherwise ("" when started).
+  std::string apply(const autopilot::Parameters& values);
 
  private:
   enum class Stage {
@@ -90,6 +107,8 @@ class MavlinkConfigurer final : public DeviceConfigurer {
   std::string autopilot_name() const;
   std::optional<std::uint8_t> own_sysid() const;
 
+  void on_param_value(const protocol::LinkMessage& message);
+
   asio::steady_timer timer_;
   std::string device_name_;
   ConfigureSettings settings_;
@@ -100,6 +119,8 @@ class MavlinkConfigurer final : public DeviceConfigurer {
   Write write_;
   protocol::MavlinkEncoder encoder_;
   std::vector<std::uint8_t> frame_;  // the frame being sent
+  int imu_instance_ = 0;              // the decoder's `imu`: whose parameters are read
+  MavlinkParameterClient params_;
 
   Stage stage_ = Stage::stopped;
   std::optional<Autopilot> autopilot_;

@@ -60,6 +60,7 @@ class Reader {
   virtual nlohmann::json details() const { return nlohmann::json::object(); }
   // What asks this device for its stream (device_configurer.hpp); null when nothing does.
   const DeviceConfigurer* configurer() const { return configurer_.get(); }
+  DeviceConfigurer* configurer() { return configurer_.get(); }
 
  protected:
   // Opens the device; an error (or throwing nothing and returning an error_code) means

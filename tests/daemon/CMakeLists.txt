@@ -9,6 +9,7 @@ imucal_add_daemon_test(test_state_file ${CMAKE_CURRENT_LIST_DIR}/test_state_file
 imucal_add_daemon_test(test_worker ${CMAKE_CURRENT_LIST_DIR}/test_worker.cpp)
 imucal_add_daemon_test(test_wake_grid ${CMAKE_CURRENT_LIST_DIR}/test_wake_grid.cpp)
 imucal_add_daemon_test(test_sample_rate_meter ${CMAKE_CURRENT_LIST_DIR}/test_sample_rate_meter.cpp)
+imucal_add_daemon_test(test_mavlink_parameter_client ${CMAKE_CURRENT_LIST_DIR}/test_mavlink_parameter_client.cpp)
 imucal_add_daemon_test(test_readers ${CMAKE_CURRENT_LIST_DIR}/test_readers.cpp)
 target_link_libraries(test_readers PRIVATE util)
 

@@ -17,7 +17,14 @@ THEN the stream starts only because the daemon asked; the calibration meets the 
 (scale 5e-4, offset 2e-4 rad/s, as in test_replay_protocols); `status` reports what was asked,
 the answers and the measured rate; a device that does not answer leaves the daemon serving with
 "problem":"rate_too_low" and one log line per episode; the daemon writes nothing but HEARTBEAT,
-COMMAND_LONG and REQUEST_DATA_STREAM frames, and nothing at all with `configure: false`.
+COMMAND_LONG, REQUEST_DATA_STREAM and PARAM_REQUEST_READ frames, and nothing at all with
+`configure: false`; `imucalctl apply` is refused where `allow_apply` is off.
+
+AND WHEN the autopilot corrects its sensors with calibration parameters of its own (60 % of the
+true offsets) and the device has `allow_apply: true`
+THEN the daemon reads those parameters; `imucalctl export --format px4` writes offsets that are
+the true ones within the bar; that file loads back into the emulator with the same values; and
+`imucalctl apply` sets exactly them, each confirmed by the autopilot's PARAM_VALUE.
 
 AND WHEN it reads the WitMotion sensor
   - at 9600 bit/s with `configure.baud` 115200,
@@ -51,8 +58,9 @@ BOUND_S = 90.0
 SPEED = 20
 SCALE_BAR = 5e-4
 BIAS_BAR_RADPS = 2e-4
-# The companion's messages: HEARTBEAT, REQUEST_DATA_STREAM, COMMAND_LONG.
-DAEMON_MESSAGES = {0, 66, 76}
+# The companion's messages: HEARTBEAT, PARAM_REQUEST_READ, REQUEST_DATA_STREAM, COMMAND_LONG;
+# PARAM_SET (23) only when a client applies a calibration.
+DAEMON_MESSAGES = {0, 20, 66, 76}
 
 checker = h.Checker()
 check_lock = threading.Lock()
@@ -153,8 +161,8 @@ def meets_bar(name, client, truth):
 
 def only_companion_frames(name, summary):
     received = {int(k) for k in summary.get("received", {})}
-    check(received <= DAEMON_MESSAGES, "%s: the daemon sent only HEARTBEAT, REQUEST_DATA_STREAM and "
-          "COMMAND_LONG (got %s)" % (name, sorted(received)))
+    check(received <= DAEMON_MESSAGES, "%s: the daemon sent only HEARTBEAT, PARAM_REQUEST_READ, "
+          "REQUEST_DATA_STREAM and COMMAND_LONG (got %s)" % (name, sorted(received)))
     check(summary.get("bad_crc", -1) == 0 and summary.get("invalid_packets", -1) == 0,
           "%s: every frame the daemon wrote is valid MAVLink (%s)" % (name, summary))
 
@@ -245,8 +253,86 @@ def accepting(work, paths, samples, truth):
         check(len(commands) >= 1 and commands[0]["param1"] == 105 and commands[0]["param2"] == 5000,
               "accept: SET_MESSAGE_INTERVAL(HIGHRES_IMU, 5000 us) (%s)" % commands[:1])
         check(commands and commands[0]["target"] == [1, 1], "accept: addressed to the autopilot 1/1")
+        # apply is off unless the configuration allows it: refused, and nothing is set
+        refused = imucalctl(daemon, "apply", "dev")
+        check(refused.returncode == 1 and "allow_apply" in refused.stderr,
+              "accept: apply refused without allow_apply (%d, %s)" % (refused.returncode, refused.stderr.strip()))
     autopilot_run("accept", work, paths, samples, truth, ["--autopilot", "px4", "--supports", "105",
                                                        "--default-scaled-imu-hz", "2"], expect)
+
+
+def imucalctl(daemon, *args):
+    program = os.path.join(daemon.paths.build, "tools", "imucalctl", "imucalctl")
+    return subprocess.run([program, "--socket", daemon.socket_path, *args], capture_output=True, text=True,
+                          timeout=BOUND_S)
+
+
+def parameter_file(path):
+    """A QGroundControl .params file's values, read after its format (5 tab-separated fields)."""
+    values = {}
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            vehicle, component, name, value, kind = line.rstrip("\n").split("\t")
+            values[name] = float(value)
+    return values
+
+
+def applying(work, paths, samples, truth):
+    """PX4 with its own offsets, 60 % of the true ones: export, load back, apply."""
+    directory = os.path.join(work, "apply-input")
+    os.makedirs(directory)
+    initial = os.path.join(directory, "initial.params")
+    own = [0.6 * b for b in truth["bias_radps"]]
+    with open(initial, "w") as f:
+        f.write("# Onboard parameters for Vehicle 1\n")
+        for axis, value in zip("XYZ", own):
+            f.write("1\t1\tCAL_GYRO0_%sOFF\t%.9g\t9\n" % (axis, value))
+    residual = dict(truth, bias_radps=[b - o for b, o in zip(truth["bias_radps"], own)])
+    exported = {}
+
+    def expect(streaming, status, pilot, daemon):
+        parameters = status.get("configure", {}).get("parameters", {})
+        check(parameters.get("read") == parameters.get("asked") and parameters.get("asked", 0) >= 20,
+              "apply: every calibration parameter read (%s of %s)" % (parameters.get("read"), parameters.get("asked")))
+        check(abs(parameters.get("values", {}).get("CAL_GYRO0_XOFF", 0) - own[0]) < 1e-7,
+              "apply: CAL_GYRO0_XOFF read as the autopilot holds it")
+        out = os.path.join(work, "apply", "exported.params")
+        run = imucalctl(daemon, "export", "dev", "--format", "px4", "-o", out)
+        check(run.returncode == 0, "apply: export (%s)" % run.stderr.strip())
+        check("no gyro scale parameter" in run.stderr, "apply: export says the gyro scale is not held")
+        if run.returncode != 0:
+            return
+        exported.update(parameter_file(out))
+        for i, axis in enumerate("XYZ"):
+            value = exported.get("CAL_GYRO0_%sOFF" % axis, float("nan"))
+            check(abs(value - truth["bias_radps"][i]) <= BIAS_BAR_RADPS,
+                  "apply: exported CAL_GYRO0_%sOFF %.6f within %g of the true offset %.6f" % (
+                      axis, value, BIAS_BAR_RADPS, truth["bias_radps"][i]))
+        # the file loads back into the autopilot with the same values
+        loaded = subprocess.run(["node", AUTOPILOT, "--autopilot", "px4", "--params", out, "--print-params"],
+                                capture_output=True, text=True, timeout=BOUND_S)
+        values = json.loads(loaded.stdout or "{}").get("values", {})
+        check(all(abs(values.get(k, float("nan")) - v) <= 1e-6 * max(1.0, abs(v)) for k, v in exported.items()),
+              "apply: the exported file loads back with the same values")
+        run = imucalctl(daemon, "apply", "dev")
+        check(run.returncode == 0 and "confirmed" in run.stdout, "apply: every parameter confirmed (%s %s)" % (
+            run.stdout.strip(), run.stderr.strip()))
+        check(len(pilot.find("param_set")) == len(exported),
+              "apply: one PARAM_SET per parameter (%d for %d)" % (len(pilot.find("param_set")), len(exported)))
+
+    def frames(name, summary):
+        received = {int(k) for k in summary.get("received", {})}
+        check(received <= DAEMON_MESSAGES | {23}, "apply: only the companion's frames and PARAM_SET (%s)" % sorted(received))
+        held = summary.get("params", {})
+        check(exported and all(abs(held.get(k, float("nan")) - v) <= 1e-6 * max(1.0, abs(v))
+                               for k, v in exported.items()),
+              "apply: the autopilot holds the exported values")
+
+    dev = lambda link: dict(device(link), allow_apply=True)
+    run_to_end("apply", work, paths, residual, lambda link, log: Autopilot(link, samples, ["--params", initial], log),
+               dev, expect, frames)
 
 
 def denying(work, paths, samples, truth):
@@ -474,6 +560,7 @@ def main():
     scenarios = [
         threading.Thread(target=accepting, args=(work, paths, samples, truth)),
         threading.Thread(target=denying, args=(work, paths, samples, truth)),
+        threading.Thread(target=applying, args=(work, paths, samples, truth)),
         threading.Thread(target=garbage, args=(work, paths, samples, truth)),
         threading.Thread(target=silent, args=(work, paths, short)),
         threading.Thread(target=silent_link, args=(work, paths, short)),

@@ -19,12 +19,23 @@
 //   --default-scaled-imu-hz F   SCALED_IMU sent from the start at F Hz, as a default stream
 //   --speed F               device time runs F times faster than the wall clock     [1]
 //   --mavlink 1|2           the version it sends                                  [2]
+//   --params FILE           its calibration parameters, from a QGroundControl .params or a
+//                           Mission Planner .param file, over its defaults (offsets 0, scales 1,
+//                           no rotation); the samples it streams are the CSV's rows corrected
+//                           with them, as PX4 and ArduPilot correct their sensors
+//   --refuse-set NAMES      PARAM_SET of these parameters keeps the old value (comma-separated)
+//   --print-params          print {"event":"params","values":{...}} after --params and exit
+//
+// Parameters: PARAM_REQUEST_READ by name (or index) answers PARAM_VALUE; a name it does not
+// have gets no answer, as PX4 and ArduPilot do. PARAM_SET answers PARAM_VALUE with the value
+// kept, and prints {"event":"param_set","id":..,"value":..,"kept":..}.
 //
 // stdout: one JSON object per line: {"event":"ready"}, {"event":"command",...} for each
 // COMMAND_LONG, {"event":"request_data_stream",...}, {"event":"streaming","msgid":N,
 // "interval_us":N,"wall_ms":N} when a stream starts, {"event":"end","sent":N} when the samples
 // are all sent, and on SIGTERM {"event":"summary",...} with every message id received, the
-// frames that failed their checksum and the bytes that were no frame. Exit code 77 when
+// frames that failed their checksum, the bytes that were no frame and the parameters as they
+// end. Exit code 77 when
 // node-mavlink is not installed.
 'use strict';
 const fs = require('fs');
@@ -41,7 +52,7 @@ const { common, minimal, MavLinkProtocolV1, MavLinkProtocolV2, MavLinkPacketSpli
 function parseArgs(argv) {
   const o = {
     fd: 3, samples: null, autopilot: 'px4', sysid: 1, compid: 1, supports: [105], answer: 'accept',
-    dataStream: false, defaultScaledHz: 0, speed: 1, mavlink: 2,
+    dataStream: false, defaultScaledHz: 0, speed: 1, mavlink: 2, params: null, refuseSet: [], printParams: false,
   };
   for (let i = 0; i < argv.length; ++i) {
     const a = argv[i];
@@ -57,14 +68,73 @@ function parseArgs(argv) {
     else if (a === '--default-scaled-imu-hz') o.defaultScaledHz = Number(next());
     else if (a === '--speed') o.speed = Number(next());
     else if (a === '--mavlink') o.mavlink = Number(next());
+    else if (a === '--params') o.params = next();
+    else if (a === '--refuse-set') o.refuseSet = next().split(',');
+    else if (a === '--print-params') o.printParams = true;
     else { console.error('unknown argument ' + a); process.exit(2); }
   }
-  if (!o.samples) { console.error('--samples is required'); process.exit(2); }
+  if (!o.samples && !o.printParams) { console.error('--samples is required'); process.exit(2); }
   return o;
 }
 
 const opts = parseArgs(process.argv.slice(2));
 const event = (e) => process.stdout.write(JSON.stringify(e) + '\n');
+
+// ---- calibration parameters, after PX4's sensor_calibration and ArduPilot's AP_InertialSensor
+// and AP_Compass: names, defaults, and the correction of the raw readings they make.
+const px4 = opts.autopilot !== 'ardupilot';
+const AXES = ['X', 'Y', 'Z'];
+const names = px4 ? {
+  gyroOff: AXES.map((a) => `CAL_GYRO0_${a}OFF`), accOff: AXES.map((a) => `CAL_ACC0_${a}OFF`),
+  accScale: AXES.map((a) => `CAL_ACC0_${a}SCALE`), magOff: AXES.map((a) => `CAL_MAG0_${a}OFF`),
+  magDiag: AXES.map((a) => `CAL_MAG0_${a}SCALE`), magOdi: AXES.map((a) => `CAL_MAG0_${a}ODIAG`),
+  zero: ['SENS_BOARD_ROT', 'SENS_BOARD_X_OFF', 'SENS_BOARD_Y_OFF', 'SENS_BOARD_Z_OFF'],
+} : {
+  gyroOff: AXES.map((a) => `INS_GYROFFS_${a}`), accOff: AXES.map((a) => `INS_ACCOFFS_${a}`),
+  accScale: AXES.map((a) => `INS_ACCSCAL_${a}`), magOff: AXES.map((a) => `COMPASS_OFS_${a}`),
+  magDiag: AXES.map((a) => `COMPASS_DIA_${a}`), magOdi: AXES.map((a) => `COMPASS_ODI_${a}`),
+  zero: ['AHRS_ORIENTATION'],
+};
+const params = new Map();
+for (const n of [...names.gyroOff, ...names.accOff, ...names.magOff, ...names.magOdi, ...names.zero]) params.set(n, 0);
+for (const n of [...names.accScale, ...names.magDiag]) params.set(n, 1);
+if (!px4) params.set('INS_GYRO_CAL', 1);
+
+// QGroundControl: 5 tab-separated fields (vehicle, component, name, value, type); Mission
+// Planner: NAME,VALUE. '#' lines are comments.
+function loadParams(path) {
+  for (const raw of fs.readFileSync(path, 'utf8').split(/\r?\n/)) {
+    const line = raw.trim();
+    if (line === '' || line.startsWith('#')) continue;
+    const tabs = raw.split('\t');
+    const [name, value] = tabs.length === 5 ? [tabs[2], tabs[3]] : line.split(/[ ,\t]+/);
+    if (!name || value === undefined || !Number.isFinite(Number(value))) {
+      console.error(`${path}: not a parameter line: ${raw}`);
+      process.exit(2);
+    }
+    params.set(name, Math.fround(Number(value)));
+  }
+}
+if (opts.params) loadParams(opts.params);
+if (opts.printParams) {
+  process.stdout.write(JSON.stringify({ event: 'params', values: Object.fromEntries(params) }) + '\n');
+  process.exit(0);
+}
+const p3 = (list) => list.map((n) => params.get(n));
+function symmetric(d, o) { return [[d[0], o[0], o[1]], [o[0], d[1], o[2]], [o[1], o[2], d[2]]]; }
+function times(m, v) { return m.map((row) => row[0] * v[0] + row[1] * v[1] + row[2] * v[2]); }
+// The row's raw readings (rad/s, m/s^2, uT) as the autopilot corrects them with its parameters.
+function corrected(row) {
+  const [t, gx, gy, gz, ax, ay, az, mx, my, mz] = row;
+  const go = p3(names.gyroOff), ao = p3(names.accOff), as = p3(names.accScale);
+  const gyro = [gx, gy, gz].map((v, i) => v - go[i]);
+  const accel = [ax, ay, az].map((v, i) => (v - ao[i]) * as[i]);
+  const M = symmetric(p3(names.magDiag), p3(names.magOdi)), mo = p3(names.magOff);
+  // PX4: M·(r − o) in gauss; ArduPilot: M·(r + o) in mGauss. Back to uT for the message code.
+  const mag = px4 ? times(M, [mx, my, mz].map((v, i) => v / 100 - mo[i])).map((v) => v * 100)
+    : times(M, [mx, my, mz].map((v, i) => v * 10 + mo[i])).map((v) => v / 10);
+  return [t, ...gyro, ...accel, ...mag];
+}
 
 // The sample CSV: time_s, gyro xyz [rad/s], accel xyz [m/s^2], mag xyz [uT].
 const rows = fs.readFileSync(opts.samples, 'utf8').trim().split('\n').slice(1)
@@ -157,7 +227,7 @@ function pump() {
     }
     for (const [msgid, s] of streams) {
       if (tick < s.next) continue;
-      send(imuMessage(msgid, tick, rows[r]));
+      send(imuMessage(msgid, tick, corrected(rows[r])));
       ++sent;
       s.next = tick + s.ticks;
     }
@@ -206,6 +276,25 @@ function onPacket(packet) {
     startStream(msg, interval);
     return ack(511, 0, from);
   }
+  if (msgid === common.ParamRequestRead.MSG_ID || msgid === common.ParamSet.MSG_ID) {
+    if (data.targetSystem !== opts.sysid) return;
+    const sorted = [...params.keys()].sort();
+    const id = String(data.paramId).replace(/\0+$/, '');
+    const name = msgid === common.ParamRequestRead.MSG_ID && data.paramIndex >= 0 ? sorted[data.paramIndex] : id;
+    if (!params.has(name)) return;  // an unknown name gets no answer
+    if (msgid === common.ParamSet.MSG_ID) {
+      const kept = !opts.refuseSet.includes(name);
+      if (kept) params.set(name, Math.fround(data.paramValue));
+      event({ event: 'param_set', id: name, value: data.paramValue, kept });
+    }
+    const v = new common.ParamValue();
+    v.paramId = name;
+    v.paramValue = params.get(name);
+    v.paramType = 9;  // MAV_PARAM_TYPE_REAL32
+    v.paramCount = sorted.length;
+    v.paramIndex = sorted.indexOf(name);
+    return send(v);
+  }
   if (msgid === common.RequestDataStream.MSG_ID) {
     event({ event: 'request_data_stream', stream: data.reqStreamId, rate_hz: data.reqMessageRate,
       start: data.startStop, target: [data.targetSystem, data.targetComponent], from: [sysid, compid] });
@@ -232,7 +321,7 @@ function finish() {
   clearInterval(pumpTimer);
   event({ event: 'summary', received, bad_crc: badCrc, bytes_received: rawBytes,
     valid_packets: splitter.validPackages, invalid_packets: splitter.invalidPackages,
-    unknown_packets: splitter.unknownPackagesCount });
+    unknown_packets: splitter.unknownPackagesCount, params: Object.fromEntries(params) });
   process.exit(0);
 }
 process.on('SIGTERM', finish);

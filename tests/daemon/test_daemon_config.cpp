@@ -185,6 +185,10 @@ TEST(DaemonConfig, EachMistakeNamesItsKey) {
       {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "configure": {"baud": 100000}}]})", "devices[0].configure.baud"},
       {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "configure": {"rate_hz": 250}}]})", "devices[0].configure.rate_hz"},
       {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "configure": {"sysid": 3}}]})", "devices[0].configure.sysid"},
+      // allow_apply: only for a MAVLink link the daemon configures
+      {R"({"devices": [{"name": "wt", "transport": "serial", "path": "/dev/x", "protocol": "witmotion", "baud": 115200, "allow_apply": true}]})", "devices[0].allow_apply"},
+      {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "configure": false, "allow_apply": true}]})", "devices[0].allow_apply"},
+      {R"({"devices": [{"name": "fc", "transport": "serial", "path": "/dev/x", "protocol": "mavlink", "allow_apply": "yes"}]})", "devices[0].allow_apply"},
   };
   for (const Case& c : cases) {
     json doc = minimal();
@@ -211,6 +215,12 @@ TEST(DaemonConfig, ConfigureIsOnByDefaultAndItsSettingsAreRead) {
   EXPECT_EQ(c.devices[2].configure.mavlink_sysid, std::optional<std::uint8_t>(42));
   EXPECT_EQ(c.devices[2].configure.mavlink_compid, 191);
   EXPECT_EQ(to_json(c.devices[2])["configure"]["rate_hz"], 250.0);
+  // apply is off unless allowed
+  EXPECT_FALSE(c.devices[0].allow_apply);
+  EXPECT_EQ(to_json(c.devices[0])["allow_apply"], false);
+  const DaemonConfig allowed = parse_daemon_config(json::parse(
+      R"({"devices":[{"name":"fc","transport":"serial","path":"/dev/ttyACM0","protocol":"mavlink","allow_apply":true}]})"));
+  EXPECT_TRUE(allowed.devices[0].allow_apply);
 
   // a WT901 at its factory 9600 bit/s, switched to 115200; without configuration any rate goes
   const json witmotion = json::parse(R"({"devices":[

@@ -2,6 +2,7 @@
 add_executable(imucalctl
   ${CMAKE_CURRENT_LIST_DIR}/main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/guidance_view.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/parameter_commands.cpp
   ${CMAKE_CURRENT_LIST_DIR}/text_table.cpp
   ${CMAKE_CURRENT_LIST_DIR}/views.cpp
   ${CMAKE_CURRENT_LIST_DIR}/watch_command.cpp

@@ -9,6 +9,7 @@
 #include "core/run_main.hpp"
 #include "imucal/core/error.hpp"
 #include "imucal/client.hpp"
+#include "parameter_commands.hpp"
 #include "views.hpp"
 #include "watch_command.hpp"
 #include "web_command.hpp"
@@ -34,6 +35,10 @@ constexpr const char* kUsage =
     "                         serve the live view to a browser (default 127.0.0.1:8642); Ctrl-C ends\n"
     "  reset DEVICE           restart a device's estimate from its prior\n"
     "  save [DEVICE]          write the state file(s) now\n"
+    "  export DEVICE --format px4|ardupilot|json [--params FILE] [--instance N] [-o FILE]\n"
+    "                         the calibration as the autopilot's parameters (QGroundControl\n"
+    "                         .params, Mission Planner .param) or as JSON\n"
+    "  apply DEVICE           set them on the autopilot over the daemon's link (allow_apply)\n"
     "  version                daemon and client versions\n"
     "options:\n"
     "  --socket PATH          daemon socket (default $IMUCALD_SOCKET, else /run/imucald/imucald.sock)\n"
@@ -41,12 +46,17 @@ constexpr const char* kUsage =
     "  --rate HZ              watch: notifications per second per device (default 10)\n"
     "  --samples              watch: also show the samples\n"
     "  --listen HOST:PORT     web: where to listen (an IPv4 address or localhost; port 0: any free)\n"
-    "  --root DIR             web: the built view's files (default: installed, else the build tree's)\n";
+    "  --root DIR             web: the built view's files (default: installed, else the build tree's)\n"
+    "  --format F, --params FILE, --instance N, -o FILE\n"
+    "                         export: the file's kind, the current parameters (default: as the\n"
+    "                         daemon read them), the autopilot's IMU, where to write\n";
 
 const imucal::cli::OptionSpec kOptions[] = {
     {"--socket"},           {"--json", false},    {"--rate"},
     {"--samples", false},   {"--help", false, "-h"}, {"--version", false},
     {"--listen"},           {"--root"},
+    {"--format"},           {"--params"},         {"--instance"},
+    {"--output", true, "-o"},
 };
 
 std::string socket_path(const imucal::cli::ParsedArgs& args) {
@@ -75,6 +85,8 @@ int run(const imucal::cli::ParsedArgs& args) {
   if (command != "watch" && command != "web" && args.has("--rate")) throw ConfigError("--rate: only for watch and web");
   for (const char* option : {"--listen", "--root"})
     if (command != "web" && args.has(option)) throw ConfigError(std::string(option) + ": only for web");
+  for (const char* option : {"--format", "--params", "--instance", "--output"})
+    if (command != "export" && args.has(option)) throw ConfigError(std::string(option) + ": only for export");
 
   // Everything but watch: one call, one result.
   std::string method = command;
@@ -101,6 +113,25 @@ int run(const imucal::cli::ParsedArgs& args) {
   } else if (command == "version") {
     expect_arguments(positionals, 0, 0);
     render = imucal::ctl::render_version;
+  } else if (command == "export") {
+    expect_arguments(positionals, 1, 1);
+    imucal::ctl::ExportOptions options;
+    options.device = std::string(positionals[1]);
+    const auto format = args.value("--format");
+    if (!format) throw ConfigError("export: --format px4|ardupilot|json is required");
+    options.format = std::string(*format);
+    if (const auto file = args.value("--params")) options.params = std::string(*file);
+    if (const auto instance = args.get_int("--instance")) {
+      if (*instance < 0 || *instance > 2) throw ConfigError("--instance: 0, 1 or 2");
+      options.instance = static_cast<int>(*instance);
+    }
+    if (const auto output = args.value("--output")) options.output = std::string(*output);
+    Client client(socket_path(args));
+    return imucal::ctl::run_export(client, options);
+  } else if (command == "apply") {
+    expect_arguments(positionals, 1, 1);
+    Client client(socket_path(args));
+    return imucal::ctl::run_apply(client, std::string(positionals[1]), json);
   } else if (command == "watch") {
     expect_arguments(positionals, 0, 1);
     imucal::ctl::WatchOptions options;
