@@ -75,15 +75,15 @@ class Decoder {
   // Where to send the link messages this protocol has (none for most); null stops it.
   void observe_link(LinkObserver* observer) noexcept { link_observer_ = observer; }
 
- protected:
-  Decoder() = default;
-  Decoder(const Decoder&) = default;
-  Decoder& operator=(const Decoder&) = default;
-
   // Adds "records", and where there are any "first_time_s", "last_time_s" and "rate_hz", to
   // a describe_sources() row, from the first and last record times in microseconds.
   static void describe_records(nlohmann::json& row, std::uint64_t records, std::uint64_t first_us,
                                std::uint64_t last_us);
+
+ protected:
+  Decoder() = default;
+  Decoder(const Decoder&) = default;
+  Decoder& operator=(const Decoder&) = default;
 
   // For decoders of protocols with link messages: hands one to the observer, if any.
   void report_link_message(const LinkMessage& message) const noexcept {
