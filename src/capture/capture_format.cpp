@@ -22,7 +22,7 @@ std::string_view to_string(CaptureKind kind) {
 }
 
 bool is_flight_log_protocol(std::string_view protocol) {
-  return protocol == "ulog" || protocol == "dataflash";
+  return protocol == "ulog" || protocol == "dataflash" || protocol == "dataflash_text";
 }
 
 CaptureFormat detect_capture_format(std::span<const std::uint8_t> head) {

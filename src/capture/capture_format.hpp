@@ -23,7 +23,7 @@ enum class CaptureKind : std::uint8_t {
   kTlog,        // MAVLink .tlog: 8-byte big-endian microsecond timestamp before each packet
   kSampleCsv,   // docs/contracts.md §2 sample CSV: header, then one row per sample, timed by a column
   kRawStream,   // bytes without timing (a dump of what a serial port sent): witmotion, mavlink
-  kFlightLog,   // a flight controller's own log (PX4 ULog, ArduPilot DataFlash): timed inside
+  kFlightLog,   // a flight controller's own log (PX4 ULog, ArduPilot DataFlash .bin/.log): timed inside
 };
 
 std::string_view to_string(CaptureKind kind);
@@ -31,7 +31,7 @@ std::string_view to_string(CaptureKind kind);
 struct CaptureFormat {
   CaptureKind kind = CaptureKind::kUnknown;
   // The protocol_table() name of the bytes' decoder ("mavlink", "witmotion", "csv", "candump",
-  // "tlog", "ulog", "dataflash"); empty for kRecords (the header names it) and kUnknown.
+  // "tlog", "ulog", "dataflash", "dataflash_text"); empty for kRecords (the header names it) and kUnknown.
   std::string protocol;
 };
 

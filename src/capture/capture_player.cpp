@@ -211,11 +211,13 @@ nlohmann::json merged_options(const nlohmann::json& base, const nlohmann::json& 
 // A protocol the caller names must find frames in this much of the file's start.
 constexpr std::size_t kForcedProbeBytes = 64 * 1024;
 
-// Binary protocols whose probe counts checksummed or self-described frames; text protocols
-// (csv, candump) decide line by line and are not probed.
+// Binary protocols whose probe counts checksummed or self-described frames, and the DataFlash
+// text log, which starts with its FMT lines; other text protocols (csv, candump) decide line by
+// line and are not probed.
 bool is_framed_binary(std::string_view protocol) {
   return protocol == "mavlink" || protocol == "tlog" || protocol == "witmotion" ||
-         protocol == "witmotion_record" || protocol == "ulog" || protocol == "dataflash";
+         protocol == "witmotion_record" || protocol == "ulog" || protocol == "dataflash" ||
+         protocol == "dataflash_text";
 }
 
 std::string known_protocols() {

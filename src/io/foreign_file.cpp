@@ -50,7 +50,7 @@ std::string unrecognised_capture_message(const std::string& path,
   const std::string_view kind = name_foreign_file(head);
   const std::string reads =
       "imucal reads imucal captures, candump -l logs, MAVLink .tlog files, PX4 ULog, ROS 1 and "
-      "ROS 2 (MCAP) bags, ArduPilot DataFlash .bin, sample CSV and raw MAVLink or WitMotion byte streams";
+      "ROS 2 (MCAP) bags, ArduPilot DataFlash .bin and .log, sample CSV and raw MAVLink or WitMotion byte streams";
   if (!kind.empty()) return path + ": this is " + std::string(kind) + "; " + reads;
   return path + ": capture format not recognised; " + reads + " (or give the protocol)";
 }

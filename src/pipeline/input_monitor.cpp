@@ -23,7 +23,7 @@ std::string raise_rate_advice(std::string_view protocol) {
            "(.tlog) keeps the rate the station asked for; the flight controller's own log "
            "(ULog, DataFlash) usually has the IMU at its full rate.";
   }
-  if (protocol == "dataflash") {
+  if (protocol == "dataflash" || protocol == "dataflash_text") {
     return " Log the IMU faster: the IMU_FAST bit of ArduPilot's LOG_BITMASK writes it at the "
            "main loop rate.";
   }

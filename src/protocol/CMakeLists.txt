@@ -14,6 +14,8 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/dataflash_catalog.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dataflash_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dataflash_options.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/dataflash_text_decoder.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/dataflash_text_record.cpp
   ${CMAKE_CURRENT_LIST_DIR}/decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/decoder_counters.cpp
   ${CMAKE_CURRENT_LIST_DIR}/hid_decoder.cpp

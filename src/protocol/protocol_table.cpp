@@ -10,6 +10,7 @@
 #include "protocol/candump_record.hpp"
 #include "protocol/csv_line_decoder.hpp"
 #include "protocol/dataflash_decoder.hpp"
+#include "protocol/dataflash_text_decoder.hpp"
 #include "protocol/hid_decoder.hpp"
 #include "protocol/mavlink_decoder.hpp"
 #include "core/option_reader.hpp"
@@ -103,6 +104,10 @@ int probe_dataflash(std::span<const std::uint8_t> head) {
              ? 100
              : 0;
 }
+// Its text form starts with an FMT line.
+int probe_dataflash_text(std::span<const std::uint8_t> head) {
+  return DataflashTextDecoder::looks_like_log(head) ? 100 : 0;
+}
 int probe_none(std::span<const std::uint8_t>) { return 0; }
 
 std::unique_ptr<Decoder> make_witmotion(const nlohmann::json& o) {
@@ -132,6 +137,9 @@ std::unique_ptr<Decoder> make_ulog(const nlohmann::json& o) {
 }
 std::unique_ptr<Decoder> make_dataflash(const nlohmann::json& o) {
   return std::make_unique<DataflashDecoder>(DataflashOptions::from_json(o));
+}
+std::unique_ptr<Decoder> make_dataflash_text(const nlohmann::json& o) {
+  return std::make_unique<DataflashTextDecoder>(DataflashOptions::from_json(o));
 }
 std::unique_ptr<Decoder> make_csv(const nlohmann::json& o) {
   return std::make_unique<CsvLineDecoder>(CsvLineOptions::from_json(o));
@@ -201,6 +209,8 @@ constexpr ProtocolDescriptor kProtocols[] = {
      false, probe_rosbag, make_rosbag, false, "FLU"},
     {"dataflash", "ArduPilot DataFlash log (.bin: IMU, IMU2, IMU3, MAG through FMT/FMTU)",
      Framing::kStream, false, probe_dataflash, make_dataflash, true, "FRD"},
+    {"dataflash_text", "ArduPilot DataFlash log as text (.log: the same messages, one a line)",
+     Framing::kStream, false, probe_dataflash_text, make_dataflash_text, true, "FRD"},
     {"witmotion", "WitMotion WT901/JY901 normal protocol (0x55 frames)", Framing::kStream, false,
      probe_witmotion, make_witmotion, true, "sensor"},
     {"witmotion_record", "WitMotion Bluetooth/SD-card records (0x55 0x61: acc, gyro; 0x71 replies)",

@@ -14,6 +14,8 @@ imucal_add_test(test_proto_table ${CMAKE_CURRENT_LIST_DIR}/test_protocol_table.c
 # with the independent readers in tests/reference/ (run by /usr/bin/python3).
 imucal_add_test(test_proto_ulog ${CMAKE_CURRENT_LIST_DIR}/test_ulog.cpp)
 imucal_add_test(test_proto_dataflash ${CMAKE_CURRENT_LIST_DIR}/test_dataflash.cpp)
+# test_dataflash_text has the same log converted to the text form by the reference reader.
+imucal_add_test(test_proto_dataflash_text ${CMAKE_CURRENT_LIST_DIR}/test_dataflash_text.cpp)
 imucal_add_test(test_proto_witmotion_record ${CMAKE_CURRENT_LIST_DIR}/test_witmotion_record.cpp)
 # The skeleton decoder to copy for a new protocol (protocols/skeleton/), kept building and tested.
 imucal_add_test(test_proto_skeleton ${CMAKE_CURRENT_LIST_DIR}/test_skeleton_decoder.cpp

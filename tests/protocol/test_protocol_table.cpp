@@ -84,8 +84,9 @@ Bytes candump_head() {
 TEST(proto_table, names_and_factories) {
   std::vector<std::string> names;
   for (const auto& p : protocol_table()) names.emplace_back(p.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "rosbag", "dataflash", "witmotion",
-                                             "witmotion_record", "csv", "candump", "hid", "can"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "rosbag", "dataflash",
+                                             "dataflash_text", "witmotion", "witmotion_record", "csv",
+                                             "candump", "hid", "can"}));
   for (const char* name : {"mavlink", "tlog", "witmotion", "csv"}) {
     auto d = make_decoder(name, nlohmann::json::object());
     ASSERT_NE(d, nullptr) << name;
@@ -179,6 +180,14 @@ TEST(proto_table, flight_logs_are_recognised_by_their_magic) {
   const Bytes near_miss = {'U', 'L', 'o', 'g', 0x01, 0x12, 0x36, 0x01};
   EXPECT_EQ(find_protocol("ulog")->probe(near_miss), 0);
   EXPECT_EQ(find_protocol("dataflash")->probe(Bytes{0xA3, 0x95, 0x80, 0x81, 89}), 0);
+  // DataFlash's text form, by its first FMT line; a sample CSV is not one.
+  const std::string text = "FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns\r\n";
+  p = probe_protocol(Bytes(text.begin(), text.end()), &score);
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->name, "dataflash_text");
+  EXPECT_EQ(score, 100);
+  const std::string csv = "time_ns,gyro_x_radps,gyro_y_radps,gyro_z_radps\n1,0,0,0\n";
+  EXPECT_EQ(find_protocol("dataflash_text")->probe(Bytes(csv.begin(), csv.end())), 0);
 }
 
 // Every decoder states the axes its samples come in.
@@ -186,7 +195,7 @@ TEST(proto_table, every_protocol_states_its_axes) {
   for (const auto& p : protocol_table()) {
     EXPECT_FALSE(p.axes.empty()) << p.name;
   }
-  for (const char* name : {"mavlink", "tlog", "ulog", "dataflash"}) {
+  for (const char* name : {"mavlink", "tlog", "ulog", "dataflash", "dataflash_text"}) {
     EXPECT_EQ(find_protocol(name)->axes, "FRD") << name;
   }
   EXPECT_EQ(find_protocol("witmotion")->axes, "sensor");

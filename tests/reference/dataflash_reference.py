@@ -14,6 +14,10 @@ Usage:
                                                every record of one message type
                                                (optionally one instance), one JSON
                                                object per line
+  dataflash_reference.py FILE.bin --to-text OUT.log
+                                               the binary log in the text form, one
+                                               line per message, as ground stations
+                                               write it (see "Text output" below)
 Options:
   --raw        print stored integers as they are (no format-character scaling)
 
@@ -27,9 +31,18 @@ Value conventions of the JSON output (binary form):
   * n, N, Z strings are cut at the first NUL; a (int16_t[32]) is a list.
   * float/double are the exact binary value widened to double; NaN and
     +/-inf become null.
+
+Text output (--to-text), the form Mission Planner writes and pymavlink's
+DFReader_text reads: "NAME, v1, v2, ..." with ", " between fields; FMT lines
+as "FMT, type, length, NAME, format, Col1,Col2,..." (the columns joined by a
+bare comma).  Integers in decimal; c, C, e, E, L scaled as above and printed
+with repr() (round-trip for the double); f with "%.9g" (enough digits to give
+back the float32); d with repr(); NaN and +/-inf as nan; strings as they are;
+a (int16_t[32]) as pymavlink shows an array, array('h', [...]).
 """
 
 import argparse
+import array
 import json
 import math
 import struct
@@ -450,6 +463,36 @@ def summary(df, raw):
     return out
 
 
+def _text_value(c, v):
+    if c == "a":
+        return str(array.array("h", v))
+    if c in STRING_CHARS:
+        return v
+    if v is None:
+        return "nan"        # _clean() made NaN and +/-inf null
+    if c == "f":
+        return "%.9g" % v
+    if c in FLOAT_CHARS or c in SCALE:
+        return repr(float(v))
+    return str(int(v))
+
+
+def to_text(df, out):
+    """Writes the binary log `df` in the text form (see the module's docstring)."""
+    if df.text:
+        raise ValueError("already a text log")
+
+    def on_record(f, rec):
+        if f.name == "FMT":
+            fields = [str(rec["Type"]), str(rec["Length"]), rec["Name"], rec["Format"],
+                      rec["Columns"]]
+        else:
+            fields = [_text_value(c, rec[lab]) for c, lab in zip(f.fmt, f.labels)]
+        out.write(", ".join([f.name] + fields) + "\n")
+
+    df.walk(on_record, False)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description="Reference ArduPilot DataFlash reader (test peer).")
     ap.add_argument("file")
@@ -459,11 +502,17 @@ def main(argv=None):
     ap.add_argument("--raw", action="store_true",
                     help="no scaling of c/C/e/E/L fields")
     ap.add_argument("--indent", type=int, default=None, help="indent summary JSON")
+    ap.add_argument("--to-text", metavar="OUT", default=None,
+                    help="write the binary log in the text form to OUT")
     args = ap.parse_args(argv)
 
     with open(args.file, "rb") as fh:
         data = fh.read()
     df = DataFlash(data)
+    if args.to_text is not None:
+        with open(args.to_text, "w", encoding="latin-1", newline="\n") as out:
+            to_text(df, out)
+        return 0
     if args.message is None:
         json.dump(summary(df, args.raw), sys.stdout, indent=args.indent, allow_nan=False)
         sys.stdout.write("\n")

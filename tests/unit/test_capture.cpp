@@ -271,6 +271,9 @@ TEST(capture_file, content_detection) {
             CaptureKind::kSampleCsv);
   EXPECT_EQ(detect("(1.000000) can0 174#00\n(1.000100) can0 178#00\n").kind,
             CaptureKind::kCandumpLog);
+  const CaptureFormat text_log = detect("FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns\n");
+  EXPECT_EQ(text_log.kind, CaptureKind::kFlightLog);
+  EXPECT_EQ(text_log.protocol, "dataflash_text");
   EXPECT_EQ(detect(std::string(100, '\x01')).kind, CaptureKind::kUnknown);
   EXPECT_EQ(detect("").kind, CaptureKind::kUnknown);
   TempDir dir;

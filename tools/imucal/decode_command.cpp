@@ -24,7 +24,7 @@ constexpr const char* kDecodeUsage =
     "usage: imucal decode CAPTURE [--protocol auto|NAME] [--layout NAME|FILE] [--options JSON]\n"
     "                     [-o OUT.csv | --list]\n"
     "  CAPTURE: an imucal capture (serial or HID records), candump -l log, MAVLink .tlog,\n"
-    "  PX4 ULog, ROS 1 or ROS 2 (MCAP) bag, ArduPilot DataFlash .bin, sample CSV or a raw\n"
+    "  PX4 ULog, ROS 1 or ROS 2 (MCAP) bag, ArduPilot DataFlash .bin or .log, sample CSV or a raw\n"
     "  byte dump (mavlink, witmotion, csv lines). Samples keep the frames' own time; without\n"
     "  one, the arrival time of their record, or for a raw dump the time the bytes take at\n"
     "  the options' \"baud\" (default 115200, 10 bits a byte).\n"
