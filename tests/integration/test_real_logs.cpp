@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <filesystem>
@@ -36,9 +37,12 @@ std::string output_path(const std::string& log, const char* suffix) {
   return kOut + std::to_string(::getpid()) + "_" + log + suffix;
 }
 
+// `log` is a file of kLogs, or a path.
 Replay replay(const std::string& log, const std::string& args = "") {
-  const std::string out = output_path(log, ".out"), err = output_path(log, ".err");
-  const int rc = imucal("replay '" + kLogs + log + "' --json " + args + " > '" + out + "' 2> '" +
+  const std::string name = std::filesystem::path(log).filename().string();
+  const std::string path = log.find('/') == std::string::npos ? kLogs + log : log;
+  const std::string out = output_path(name, ".out"), err = output_path(name, ".err");
+  const int rc = imucal("replay '" + path + "' --json " + args + " > '" + out + "' 2> '" +
                         err + "'");
   Replay r{rc, slurp(out), slurp(err)};
   std::filesystem::remove(out);
@@ -166,6 +170,27 @@ TEST(real_logs, an_ardupilot_dataflash_log_of_a_vehicle_at_rest_is_refused_as_wi
   EXPECT_TRUE(r.out.empty());
   EXPECT_NE(r.err.find("no_motion"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("rate_too_low"), std::string::npos) << r.err;
+}
+
+// The same log in the text form (.log), as the independent reader writes it: recognised by
+// its content, and refused for the same reason.
+TEST(real_logs, an_ardupilot_text_log_is_recognised_and_read_like_its_binary_form) {
+  SKIP_WITHOUT("ardusub_small.BIN");
+  const std::string log = output_path("ardusub_small", ".log");
+  ASSERT_EQ(std::system(("/usr/bin/python3 '" IMUCAL_SOURCE_DIR "/tests/reference/dataflash_reference.py' '" +
+                         kLogs + "ardusub_small.BIN' --to-text '" + log + "'").c_str()),
+            0);
+  const Replay r = replay(log);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("no_motion"), std::string::npos) << r.err;
+  const std::string text_list = output_path("text_list", ".jsonl");
+  const std::string binary_list = output_path("binary_list", ".jsonl");
+  EXPECT_EQ(imucal("decode '" + log + "' --list > '" + text_list + "' 2>/dev/null"), 0);
+  EXPECT_EQ(imucal("decode '" + kLogs + "ardusub_small.BIN' --list > '" + binary_list + "' 2>/dev/null"), 0);
+  const std::string listed = slurp(text_list);
+  EXPECT_NE(listed.find("\"message\":\"IMU\""), std::string::npos) << listed;
+  EXPECT_EQ(listed, slurp(binary_list));
+  for (const std::string& f : {log, text_list, binary_list}) std::filesystem::remove(f);
 }
 
 // `decode --list` names the streams a log holds, for choosing one.
