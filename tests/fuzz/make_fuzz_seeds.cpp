@@ -334,6 +334,36 @@ int main(int argc, char** argv) {
       write("tlog", k, with_split_byte(static_cast<std::uint8_t>(k * 31), t));
     }
   }
+  // DataFlash text logs (.log): the description as ArduSub 4.1 logs it, then IMU and MAG
+  // records (the first of ardusub_small.BIN), with "\n" and with "\r\n".
+  {
+    const std::string log =
+        "FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns\n"
+        "FMT, 178, 76, UNIT, QbZ, TimeUS,Id,Label\n"
+        "FMT, 180, 20, MULT, Qbd, TimeUS,Id,Mult\n"
+        "FMT, 177, 44, FMTU, QBNN, TimeUS,FmtType,UnitIds,MultIds\n"
+        "FMT, 162, 54, IMU, QBffffffIIfBBHH, TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz\n"
+        "FMT, 130, 37, MAG, QBhhhhhhhhhBI, TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S\n"
+        "UNIT, 265652649, 115, s\nUNIT, 265652650, 35, instance\nUNIT, 265652651, 69, rad/s\n"
+        "UNIT, 265652652, 111, m/s/s\nUNIT, 265652653, 71, Gauss\nUNIT, 265652654, 79, degC\n"
+        "UNIT, 265652655, 122, Hz\nUNIT, 265652656, 45, \n"
+        "MULT, 265652660, 70, 1e-06\nMULT, 265652661, 48, 1.0\nMULT, 265652662, 67, 0.001\n"
+        "FMTU, 265652670, 162, s#EEEooo--O--zz, F-000000-----00\n"
+        "FMTU, 265652671, 130, s#GGGGGGGGG-s, F-CCCCCCCCC-F\n"
+        "IMU, 265678654, 0, -0.00774979312, -0.00615001842, 0.00251821405, 0.151492462, -0.247631446, "
+        "-9.77017403, 0, 0, 51.0491104, 1, 1, 7997, 3998\n"
+        "MAG, 265678700, 0, 210, -35, 420, 0, 0, 0, 0, 0, 0, 1, 265678700\n"
+        "IMU, 265718654, 0, -0.0077, -0.0061, 0.0025, 0.1515, -0.2476, -9.7702, 0, 0, 51.05, 1, 1, 7997, 3998\n";
+    std::string crlf;
+    for (const char c : log) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+    int k = 0;
+    for (const std::string& text : {log, crlf}) {
+      for (const std::uint8_t split : {0, 1, 7}) {
+        write("dataflash_text", k++, with_split_byte(split, Bytes(text.begin(), text.end())));
+      }
+    }
+  }
+
   // CSV lines: contract (docs/contracts.md §2) and x-io Fusion headers.
   {
     const char* texts[] = {

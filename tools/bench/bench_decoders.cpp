@@ -20,6 +20,7 @@
 #include "protocol/candump_record.hpp"
 #include "protocol/csv_line_decoder.hpp"
 #include "protocol/dataflash_decoder.hpp"
+#include "protocol/dataflash_text_decoder.hpp"
 #include "protocol/hid_decoder.hpp"
 #include "protocol/hid_encoder.hpp"
 #include "protocol/mavlink_decoder.hpp"
@@ -281,6 +282,40 @@ void BM_DataflashLog(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * log.size()));
 }
 BENCHMARK(BM_DataflashLog);
+
+// A DataFlash text log: IMU lines and a MAG line every fourth, floats printed with %.9g.
+const Bytes& dataflash_text_stream() {
+  static const Bytes b = [] {
+    std::string s =
+        "FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns\n"
+        "FMT, 162, 40, IMU, QBffffffcB, TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,T,GH\n"
+        "FMT, 117, 19, MAG, QBhhhB, TimeUS,I,MagX,MagY,MagZ,Health\n";
+    std::mt19937 rng(6);
+    char line[256];
+    for (int i = 0; i < kSamples; ++i) {
+      const ImuSample x = sample(rng, i);
+      const auto t_us = static_cast<long long>(x.time_ns / 1000);
+      std::snprintf(line, sizeof line, "IMU, %lld, 0, %.9g, %.9g, %.9g, %.9g, %.9g, %.9g, 41.25, 1\n",
+                    t_us, x.gyro_radps[0], x.gyro_radps[1], x.gyro_radps[2], x.accel_mps2[0],
+                    x.accel_mps2[1], x.accel_mps2[2]);
+      s += line;
+      if (i % 4 == 0) {
+        std::snprintf(line, sizeof line, "MAG, %lld, 0, %d, %d, %d, 1\n", t_us,
+                      static_cast<int>(x.mag_uT[0] * 10), static_cast<int>(x.mag_uT[1] * 10),
+                      static_cast<int>(x.mag_uT[2] * 10));
+        s += line;
+      }
+    }
+    return Bytes(s.begin(), s.end());
+  }();
+  return b;
+}
+
+void BM_DataflashText(benchmark::State& state) {
+  DataflashTextDecoder d;
+  run_stream(state, d, dataflash_text_stream());
+}
+BENCHMARK(BM_DataflashText)->Arg(4096);
 
 void BM_LogCopy(benchmark::State& state) {
   const Bytes& log = real_log("px4_sample.ulg");
