@@ -305,12 +305,16 @@ void DataflashCatalog::on_sensor(std::uint8_t type, const Layout& layout,
   }
   ImuSample sample;
   sample.time_ns = dataflash_time_ns(time_us);
+  // A sensor's three values, or false with `out` left as it was (a sample carries no value
+  // of a sensor it does not flag present).
   const auto read3 = [&](const std::array<int, 3>& columns, Quantity q, Vec3d& out) {
+    Vec3d v{};
     for (std::size_t i = 0; i < 3; ++i) {
       const double factor = si_factor(layout, columns[i], q);
-      out[i] = value(columns[i]) * factor;
-      if (factor == 0.0 || !std::isfinite(out[i])) return false;
+      v[i] = value(columns[i]) * factor;
+      if (factor == 0.0 || !std::isfinite(v[i])) return false;
     }
+    out = v;
     return true;
   };
   const auto healthy = [&](int column) { return column == kNoColumn || value(column) != 0.0; };

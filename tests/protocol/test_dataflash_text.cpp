@@ -169,6 +169,20 @@ TEST(proto_dataflash_text, damage_is_counted_and_loses_nothing_else) {
   expect_split_invariant(make_text(), bytes_of(damaged), 20);
 }
 
+// A sensor whose value is not finite is left out, values and all; the others of the record stay.
+TEST(proto_dataflash_text, a_value_that_is_not_finite_drops_its_sensor_only) {
+  std::string log = described_text();
+  log += "IMU, 1000, 0, 0.1, 0.2, 1e999, 0.5, -0.25, -9.75, 45.12, 1\n";
+  log += "IMU, 2000, 0, 0.1, 0.2, 0.3, 0.5, nan, -9.75, 45.12, 1\n";
+  const Decoded d = decode_whole(make_text(), bytes_of(log));
+  ASSERT_EQ(d.samples.size(), 2u);
+  EXPECT_EQ(d.samples[0].present, ImuSample::kAccel | ImuSample::kTemperature);
+  EXPECT_EQ(d.samples[0].gyro_radps, (imucal::Vec3d{0.0, 0.0, 0.0}));
+  EXPECT_EQ(d.samples[1].present, ImuSample::kGyro | ImuSample::kTemperature);
+  EXPECT_EQ(d.samples[1].accel_mps2, (imucal::Vec3d{0.0, 0.0, 0.0}));
+  EXPECT_EQ(d.counters.malformed, 2u);
+}
+
 TEST(proto_dataflash_text, selects_the_instance_and_lists_the_sources) {
   DataflashOptions o;
   o.instance = 1;
