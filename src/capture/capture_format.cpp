@@ -23,7 +23,7 @@ std::string_view to_string(CaptureKind kind) {
 }
 
 bool is_flight_log_protocol(std::string_view protocol) {
-  return protocol == "ulog" || protocol == "dataflash";
+  return protocol == "ulog" || protocol == "dataflash" || protocol == "dataflash_text";
 }
 
 bool is_sqlite_database(std::span<const std::uint8_t> head) {

@@ -23,7 +23,7 @@ enum class CaptureKind : std::uint8_t {
   kTlog,        // MAVLink .tlog: 8-byte big-endian microsecond timestamp before each packet
   kSampleCsv,   // docs/contracts.md §2 sample CSV: header, then one row per sample, timed by a column
   kRawStream,   // bytes without timing (a dump of what a serial port sent): witmotion, mavlink
-  kFlightLog,   // a flight controller's own log (PX4 ULog, ArduPilot DataFlash): timed inside
+  kFlightLog,   // a flight controller's own log (PX4 ULog, ArduPilot DataFlash .bin/.log): timed inside
   kSqliteBag,   // a ROS 2 bag in sqlite3 storage (.db3, or its directory): rows timed when recorded
 };
 
@@ -32,7 +32,8 @@ std::string_view to_string(CaptureKind kind);
 struct CaptureFormat {
   CaptureKind kind = CaptureKind::kUnknown;
   // The protocol_table() name of the bytes' decoder ("mavlink", "witmotion", "csv", "candump",
-  // "tlog", "ulog", "dataflash"; "mcap" for kSqliteBag); empty for kRecords (the header names it) and kUnknown.
+  // "tlog", "ulog", "dataflash", "dataflash_text"; "mcap" for kSqliteBag); empty for kRecords (the
+  // header names it) and kUnknown.
   std::string protocol;
 };
 
