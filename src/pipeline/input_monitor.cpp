@@ -25,7 +25,9 @@ std::string raise_rate_advice(std::string_view protocol) {
   }
   if (protocol == "dataflash" || protocol == "dataflash_text") {
     return " Log the IMU faster: the IMU_FAST bit of ArduPilot's LOG_BITMASK writes it at the "
-           "main loop rate.";
+           "main loop rate. A log with batch sampler records (INS_LOG_BAT_MASK; `imucal decode "
+           "--list` shows ISBD rows) has the gyro at the sensor's rate: --options "
+           "'{\"batch_sampler\":true}'.";
   }
   if (protocol == "witmotion") {
     return " Set the sensor's return rate higher (WitMotion RATE register, e.g. 100 Hz).";

@@ -11,6 +11,7 @@ target_sources(imucal_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/crc32.cpp
   ${CMAKE_CURRENT_LIST_DIR}/candump_record.cpp
   ${CMAKE_CURRENT_LIST_DIR}/csv_line_decoder.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/dataflash_batch_sampler.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dataflash_catalog.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dataflash_decoder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/dataflash_options.cpp

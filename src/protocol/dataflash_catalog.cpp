@@ -61,7 +61,8 @@ bool unit_id(double id, std::uint8_t& slot) {
 DataflashCatalog::DataflashCatalog(const DataflashOptions& options)
     : options_(options),
       layouts_(std::make_unique<std::array<Layout, 256>>()),
-      unit_labels_(std::make_unique<std::array<std::array<char, dataflash::kLabelsBytes + 1>, 256>>()) {
+      unit_labels_(std::make_unique<std::array<std::array<char, dataflash::kLabelsBytes + 1>, 256>>()),
+      batches_(options) {
   reset();
 }
 
@@ -71,6 +72,7 @@ void DataflashCatalog::reset() noexcept {
   multipliers_.fill(0.0);
   multiplier_defined_.fill(false);
   source_count_ = 0;
+  batches_.reset();
 }
 
 int DataflashCatalog::find(std::string_view name) const noexcept {
@@ -136,6 +138,11 @@ void DataflashCatalog::define(std::uint8_t type, std::size_t length, std::string
     if (l.time_us != kNoColumn && std::find(l.mag.begin(), l.mag.end(), kNoColumn) == l.mag.end()) {
       l.role = Role::kMag;
     }
+  } else if (name == "ISBH" || name == "ISBD") {
+    const DataflashBatchSampler::ColumnOf of = column;
+    const bool header = name == "ISBH";
+    if (header ? batches_.define_header(of, format) : batches_.define_data(of, format))
+      l.role = header ? Role::kBatchHeader : Role::kBatchData;
   } else if (name == "FMTU") {
     l.format_type = column("FmtType");
     l.unit_ids = column("UnitIds");
@@ -162,6 +169,8 @@ void DataflashCatalog::on_record(std::uint8_t type, const DataflashRecord& recor
     case Role::kFormatUnits: on_format_units(l, record, counters); break;
     case Role::kUnit: on_unit(l, record, counters); break;
     case Role::kMult: on_mult(l, record, counters); break;
+    case Role::kBatchHeader: batches_.on_header(record, counters); break;
+    case Role::kBatchData: batches_.on_data(record, sink, counters); break;
     case Role::kNone: break;
   }
 }
@@ -320,7 +329,8 @@ void DataflashCatalog::on_sensor(std::uint8_t type, const Layout& layout,
   const auto healthy = [&](int column) { return column == kNoColumn || value(column) != 0.0; };
   bool bad = false;
   if (is_imu) {
-    if (healthy(layout.gyro_healthy)) {
+    // with the batch sampler chosen, the gyro comes from its batches at the sensor's rate
+    if (healthy(layout.gyro_healthy) && !options_.batch_sampler) {
       if (read3(layout.gyro, Quantity::kRate, sample.gyro_radps)) sample.present |= ImuSample::kGyro;
       else bad = true;
     }
@@ -359,6 +369,7 @@ nlohmann::json DataflashCatalog::describe_sources() const {
     Decoder::describe_records(row, s.records, s.first_us, s.last_us);
     out.push_back(row);
   }
+  batches_.describe(out);
   return out;
 }
 

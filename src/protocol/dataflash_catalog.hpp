@@ -5,7 +5,8 @@
 // columns it reads (TimeUS, I, GyrX.., AccX.., T, GH, AH; MagX.., Health; FmtType, UnitIds,
 // MultIds; Id, Label, Mult). FMTU, UNIT and MULT give each column its unit and multiplier, and
 // IMU and MAG records become samples in SI units, of the instances the options choose. The
-// sources table counts every IMU and MAG instance for describe_sources().
+// sources table counts every IMU and MAG instance for describe_sources(). The batch sampler's
+// ISBH and ISBD go to DataflashBatchSampler.
 //
 // Sized at construction; nothing here allocates or throws while decoding.
 #pragma once
@@ -18,6 +19,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "protocol/dataflash_batch_sampler.hpp"
 #include "protocol/dataflash_format.hpp"
 #include "protocol/dataflash_options.hpp"
 #include "protocol/decoder_counters.hpp"
@@ -35,6 +37,8 @@ class DataflashRecord {
   virtual std::uint64_t unsigned_integer(std::size_t column) const noexcept = 0;
   // A string column (n, N, Z), without its padding.
   virtual std::string_view text(std::size_t column) const noexcept = 0;
+  // An `a` column (int16[32]); false when the record does not hold 32 integers there.
+  virtual bool int16_array(std::size_t column, std::array<std::int16_t, 32>& out) const noexcept = 0;
 
  protected:
   DataflashRecord() = default;
@@ -50,7 +54,7 @@ class DataflashCatalog {
   static constexpr int kNoColumn = -1;
   static constexpr std::size_t kAnyLength = static_cast<std::size_t>(-1);
 
-  enum class Role : std::uint8_t { kNone, kImu, kMag, kFormatUnits, kUnit, kMult };
+  enum class Role : std::uint8_t { kNone, kImu, kMag, kFormatUnits, kUnit, kMult, kBatchHeader, kBatchData };
 
   // One message type as its FMT (and FMTU) describe it.
   struct Layout {
@@ -129,6 +133,7 @@ class DataflashCatalog {
   std::array<bool, 256> multiplier_defined_{};
   std::array<Source, kMaxSources> sources_{};
   std::size_t source_count_ = 0;
+  DataflashBatchSampler batches_;  // ISBH, ISBD
 };
 
 }  // namespace imucal::protocol

@@ -57,6 +57,11 @@ class BinaryRecord final : public DataflashRecord {
   std::string_view text(std::size_t column) const noexcept override {
     return fixed_text(field(column), dataflash::field_bytes(layout_.format[column]));
   }
+  bool int16_array(std::size_t column, std::array<std::int16_t, 32>& out) const noexcept override {
+    if (layout_.format[column] != 'a') return false;
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = static_cast<std::int16_t>(bytes::load_u16_le(field(column) + 2 * k));
+    return true;
+  }
 
  private:
   const std::uint8_t* field(std::size_t column) const noexcept { return message_ + layout_.offset[column]; }

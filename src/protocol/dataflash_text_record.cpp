@@ -1,6 +1,8 @@
 #include "protocol/dataflash_text_record.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 
 #include <fast_float/fast_float.h>
@@ -109,6 +111,21 @@ bool DataflashTextRecord::parse_column(char type, std::size_t column) noexcept {
       return true;
     }
   }
+}
+
+bool DataflashTextRecord::int16_array(std::size_t column, std::array<std::int16_t, 32>& out) const noexcept {
+  std::string_view text = texts_[column];
+  if (text.size() < 2 || text.front() != '[' || text.back() != ']') return false;
+  text = text.substr(1, text.size() - 2);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+    const std::size_t end = std::min(text.find_first_of(" \t"), text.size());
+    std::int64_t v = 0;
+    if (!dataflash_text::parse_integer(text.substr(0, end), v) || v < INT16_MIN || v > INT16_MAX) return false;
+    out[k] = static_cast<std::int16_t>(v);
+    text.remove_prefix(end);
+  }
+  return dataflash_text::trim(text).empty();
 }
 
 }  // namespace imucal::protocol

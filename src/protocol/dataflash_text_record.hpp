@@ -39,6 +39,8 @@ class DataflashTextRecord final : public DataflashRecord {
   double number(std::size_t column) const noexcept override { return numbers_[column]; }
   std::uint64_t unsigned_integer(std::size_t column) const noexcept override { return unsigned_[column]; }
   std::string_view text(std::size_t column) const noexcept override { return texts_[column]; }
+  // Mission Planner prints an `a` column as "[v0 v1 ... v31]".
+  bool int16_array(std::size_t column, std::array<std::int16_t, 32>& out) const noexcept override;
 
  private:
   bool parse_column(char type, std::size_t column) noexcept;

@@ -15,6 +15,7 @@
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
 #include "protocol/dataflash_decoder.hpp"
+#include "protocol/function_sink.hpp"
 #include "reference_reader.hpp"
 
 namespace {
@@ -187,6 +188,112 @@ TEST(proto_dataflash, selects_the_instance) {
   EXPECT_EQ(d.samples.back().gyro_radps[0], static_cast<double>(-0.1f * 9.0f));
   EXPECT_THROW(DataflashOptions::from_json({{"instance", 300}}), imucal::ConfigError);
   EXPECT_THROW(DataflashOptions::from_json({{"imu", 1}}), imucal::ConfigError);
+}
+
+// ---- the batch sampler: ISBH and ISBD, as LogStructure.h defines them ----------------------
+
+constexpr std::uint8_t kIsbh = 190, kIsbd = 191;
+constexpr std::uint16_t kGyroMul = 938;  // ArduPilot's INT16_MAX / radians(2000)
+
+void isbh(DataflashWriter& w, std::uint16_t n, std::uint8_t sensor, std::uint8_t instance, std::uint16_t mul,
+          std::uint16_t count, std::uint64_t sample_us, float rate_hz) {
+  Bytes p;
+  DataflashWriter::put<std::uint64_t>(p, sample_us + 500'000);  // written after the batch
+  DataflashWriter::put<std::uint16_t>(p, n);
+  p.push_back(sensor);
+  p.push_back(instance);
+  DataflashWriter::put<std::uint16_t>(p, mul);
+  DataflashWriter::put<std::uint16_t>(p, count);
+  DataflashWriter::put<std::uint64_t>(p, sample_us);
+  DataflashWriter::put<float>(p, rate_hz);
+  w.message(kIsbh, p);
+}
+
+// Samples 32·seqno .. 32·seqno+31 of axis a: raw value (a + 1)·(i − 40).
+void isbd(DataflashWriter& w, std::uint16_t n, std::uint16_t seqno) {
+  Bytes p;
+  DataflashWriter::put<std::uint64_t>(p, 9'000'000);
+  DataflashWriter::put<std::uint16_t>(p, n);
+  DataflashWriter::put<std::uint16_t>(p, seqno);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int k = 0; k < 32; ++k) DataflashWriter::put<std::int16_t>(p, static_cast<std::int16_t>((axis + 1) * (32 * seqno + k - 40)));
+  w.message(kIsbd, p);
+}
+
+// The described log with ISBH/ISBD, a gyro batch of 64 samples at 1 kHz from 2 s on (IMU 0),
+// then an accelerometer batch, and the 10 IMU records of instance 0 and 1 of log_with_records.
+DataflashWriter batch_log() {
+  DataflashWriter w = log_with_records();
+  w.fmt(kIsbh, 3 + 8 + 2 + 1 + 1 + 2 + 2 + 8 + 4, "ISBH", "QHBBHHQf", "TimeUS,N,type,instance,mul,smp_cnt,SampleUS,smp_rate");
+  w.fmt(kIsbd, 3 + 8 + 2 + 2 + 3 * 64, "ISBD", "QHHaaa", "TimeUS,N,seqno,x,y,z");
+  isbh(w, 7, 1, 0, kGyroMul, 64, 2'000'000, 1000.0f);
+  isbd(w, 7, 0);
+  isbd(w, 7, 1);
+  isbh(w, 8, 0, 0, 208, 32, 2'100'000, 1000.0f);  // accelerometer
+  isbd(w, 8, 0);
+  return w;
+}
+
+TEST(proto_dataflash, batch_sampler_gyro_at_the_sensor_rate_when_chosen) {
+  DataflashWriter w = batch_log();
+  // GIVEN no option: the batches are counted and listed, the IMU messages give the gyro
+  const Decoded plain = decode_whole(make_dataflash(), w.bytes());
+  EXPECT_EQ(plain.samples.size(), 13u);
+  EXPECT_EQ(plain.counters.filtered, 10u + 3u);  // instance 1, and the three ISBD records
+  DataflashDecoder lister;
+  imucal::protocol::FunctionSink ignore([](const ImuSample&) {});
+  lister.feed(w.bytes(), 0, ignore);
+  lister.finish(ignore);
+  const nlohmann::json sources = lister.describe_sources();
+  bool gyro_row = false;
+  for (const auto& row : sources) {
+    if (row["message"] == "ISBD" && row["sensor"] == "gyro") {
+      gyro_row = true;
+      EXPECT_EQ(row["records"], 64);
+      EXPECT_EQ(row["sample_rate_hz"], 1000.0);
+      EXPECT_EQ(row["used"], false);
+    }
+  }
+  EXPECT_TRUE(gyro_row) << sources.dump();
+
+  // WHEN batch_sampler THEN the gyro is the batch's: sample i at SampleUS + i ms, raw / mul
+  DataflashOptions o;
+  o.batch_sampler = true;
+  const Decoded d = decode_whole(make_dataflash(o), w.bytes());
+  std::vector<ImuSample> gyro, accel;
+  for (const ImuSample& s : d.samples) {
+    if (s.has_gyro()) gyro.push_back(s);
+    if (s.has_accel()) accel.push_back(s);
+    EXPECT_FALSE(s.has_gyro() && s.has_accel());  // never from the same record
+  }
+  ASSERT_EQ(gyro.size(), 64u);
+  for (std::size_t i = 0; i < gyro.size(); ++i) {
+    EXPECT_EQ(gyro[i].time_ns, 2'000'000'000 + static_cast<std::int64_t>(i) * 1'000'000) << i;
+    for (int a = 0; a < 3; ++a)
+      EXPECT_DOUBLE_EQ(gyro[i].gyro_radps[a], (a + 1) * (static_cast<double>(i) - 40.0) / kGyroMul) << i;
+  }
+  EXPECT_EQ(accel.size(), 10u);  // the IMU messages' accelerometer, without their gyro
+  EXPECT_EQ(d.counters.sequence_errors, 0u);
+  expect_split_invariant(make_dataflash(o), w.bytes(), 50);
+}
+
+TEST(proto_dataflash, batch_records_without_their_header_or_out_of_order_are_counted) {
+  DataflashWriter w = batch_log();
+  isbd(w, 9, 0);  // batch 9 never had an ISBH: no samples
+  isbh(w, 10, 1, 0, kGyroMul, 96, 3'000'000, 1000.0f);
+  isbd(w, 10, 0);
+  isbd(w, 10, 2);  // record 1 lost: record 2 keeps its place in time
+  isbd(w, 10, 5);  // beyond the batch's 96 samples
+  DataflashOptions o;
+  o.batch_sampler = true;
+  const Decoded d = decode_whole(make_dataflash(o), w.bytes());
+  std::vector<ImuSample> gyro;
+  for (const ImuSample& s : d.samples)
+    if (s.has_gyro()) gyro.push_back(s);
+  ASSERT_EQ(gyro.size(), 64u + 64u);
+  EXPECT_EQ(gyro[64 + 32].time_ns, 3'000'000'000 + 64 * 1'000'000);  // sample 64 of batch 10
+  EXPECT_EQ(d.counters.sequence_errors, 1u + 1u + 1u);  // no header, the gap, the one beyond
+  EXPECT_EQ(d.counters.malformed, 1u);                  // beyond smp_cnt
 }
 
 TEST(proto_dataflash, a_damaged_record_makes_up_no_sample) {

@@ -207,6 +207,32 @@ TEST(proto_dataflash_text, selects_the_instance_and_lists_the_sources) {
   EXPECT_EQ(sources[2]["message"], "MAG");
 }
 
+TEST(proto_dataflash_text, batch_sampler_records_as_mission_planner_prints_them) {
+  // ISBD's int16[32] columns print as "[v0 v1 ... v31]"
+  std::string log = text_log();
+  log += "FMT, 190, 31, ISBH, QHBBHHQf, TimeUS,N,type,instance,mul,smp_cnt,SampleUS,smp_rate\n";
+  log += "FMT, 191, 207, ISBD, QHHaaa, TimeUS,N,seqno,x,y,z\n";
+  log += "ISBH, 2500000, 7, 1, 0, 938, 32, 2000000, 1000\n";
+  std::string axes[3];
+  for (int a = 0; a < 3; ++a) {
+    axes[a] = "[";
+    for (int k = 0; k < 32; ++k) axes[a] += (k ? " " : "") + std::to_string((a + 1) * (k - 40));
+    axes[a] += "]";
+  }
+  log += "ISBD, 2600000, 7, 0, " + axes[0] + ", " + axes[1] + ", " + axes[2] + "\n";
+  log += "ISBD, 2600000, 7, 1, [1 2 3], " + axes[1] + ", " + axes[2] + "\n";  // 3 values, not 32
+  DataflashOptions o;
+  o.batch_sampler = true;
+  const Decoded d = decode_whole(make_text(o), bytes_of(log));
+  std::vector<ImuSample> gyro;
+  for (const ImuSample& s : d.samples)
+    if (s.has_gyro()) gyro.push_back(s);
+  ASSERT_EQ(gyro.size(), 32u);
+  EXPECT_EQ(gyro[31].time_ns, 2'031'000'000);
+  EXPECT_DOUBLE_EQ(gyro[31].gyro_radps[2], 3.0 * (31 - 40) / 938.0);
+  EXPECT_EQ(d.counters.malformed, 1u);
+}
+
 TEST(proto_dataflash_text, recognises_a_text_log_by_its_first_fmt_line) {
   const auto looks = [](const std::string& s) { return DataflashTextDecoder::looks_like_log(bytes_of(s)); };
   EXPECT_TRUE(looks("FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns\n"));
