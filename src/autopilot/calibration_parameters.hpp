@@ -6,16 +6,16 @@
 // (offsets o, scales k, soft iron M), s = p(r) the value it streams from the sensor's r, and
 // imucal's model s = H·t + b (t the true value):
 //
-//   gyro   PX4, ArduPilot:  s = r − o                    →  o' = o + b          (H not held)
-//   accel  PX4, ArduPilot:  s = (r − o)∘k                →  o' = o + b∘/k,  k' = k∘/diag(Sa)
-//   mag    PX4:             s = M·(r − o)    [gauss]     →  o' = o + M⁻¹·h,  M' = Sm⁻¹·M
-//          ArduPilot:       s = M·(r + o)    [mGauss]    →  o' = o − M⁻¹·h,  M' = Sm⁻¹·M
+//   gyro   PX4, ArduPilot:  s = R·(r − o)                 →  o' = o + Rᵀ·b        (H not held)
+//   accel  PX4, ArduPilot:  s = R·((r − o)∘k)             →  k' = diag(Rᵀ·Sa⁻¹·R)∘k,
+//                                                            o' = o + (Rᵀ·Sa⁻¹·ba)∘/k'
+//   mag    PX4:             s = R·M·(r − o)    [gauss]    →  M' = Rᵀ·Sm⁻¹·R·M,  o' = o + M⁻¹·Rᵀ·h
+//          ArduPilot:       s = M·(σ·(R·r + o)) [mGauss]  →  M' = Sm⁻¹·M,  o' = o − (σ·M)⁻¹·h
 //
-// (eq. A.1–A.4 there). These hold where the autopilot turns the sensor into the body frame
-// after the correction with no rotation, or before it: the board's rotation parameters must be
-// zero, and a rotated board is refused naming them. What a format cannot hold (the gyro's
-// scale and misalignment, the accelerometer's misalignment, an asymmetric M') is left out
-// and said in `notes`.
+// (eq. A.1–A.4 there), R the rotation from the sensor's axes to the body's that the autopilot's
+// parameters name (board_rotation.hpp). What a format cannot hold (the gyro's scale and
+// misalignment, the accelerometer's misalignment, an asymmetric M') is left out and said in
+// `notes`.
 
 #pragma once
 
@@ -44,8 +44,8 @@ struct ParameterExport {
 // gives what `calibration` finds true, from the `current` ones. Only the sensors the
 // calibration estimated are written: the gyro offsets always, the accelerometer's offsets and
 // scales with an accel model, the compass's with a mag model. Throws InputError naming every
-// parameter needed and missing from `current`, a rotation it cannot compose with, or a
-// calibration with an axis not yet observable.
+// parameter needed and missing from `current`, a rotation outside the shared table, or a
+// calibration that has not converged.
 ParameterExport compose_parameters(Autopilot autopilot, const filter::Calibration& calibration,
                                    const Parameters& current, int instance);
 

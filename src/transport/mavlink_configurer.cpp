@@ -251,7 +251,9 @@ void MavlinkConfigurer::start_requests(Clock::time_point now) {
   ++request_cycles_;
   // (after a reboot too: the parameters may have been changed by another ground station)
   if (const auto kind = autopilot_kind(); kind && imu_instance_ >= 0 && imu_instance_ <= 2) {
-    params_.read(autopilot_->sysid, autopilot_->compid, autopilot::parameters_to_read(*kind, imu_instance_), now);
+    // PX4 encodes integer parameters bytewise, ArduPilot by value (C cast)
+    params_.read(autopilot_->sysid, autopilot_->compid, autopilot::parameters_to_read(*kind, imu_instance_), now,
+                 *kind == autopilot::Autopilot::px4);
   }
   message_index_ = 0;
   attempt_ = 0;

@@ -7,9 +7,10 @@ namespace imucal::transport {
 namespace mav = protocol::mavlink;
 
 void MavlinkParameterClient::read(std::uint8_t sysid, std::uint8_t compid, const std::vector<std::string>& names,
-                                  Clock::time_point now) {
+                                  Clock::time_point now, bool bytewise) {
   sysid_ = sysid;
   compid_ = compid;
+  bytewise_ = bytewise;
   to_read_.assign(names.rbegin(), names.rend());  // taken from the back, in the given order
   reads_.clear();
   unanswered_.clear();
@@ -67,10 +68,10 @@ void MavlinkParameterClient::next_set(Clock::time_point now) {
 
 void MavlinkParameterClient::on_param_value(const mav::ParamValue& v, Clock::time_point now) {
   if (const auto it = reads_.find(v.id); it != reads_.end()) {
-    values_[v.id] = v.value;
+    values_[v.id] = mav::param_number(v, bytewise_);
     reads_.erase(it);
   } else if (values_.count(v.id) != 0) {
-    values_[v.id] = v.value;  // an echo of a set, or the autopilot's own change
+    values_[v.id] = mav::param_number(v, bytewise_);  // an echo of a set, or the autopilot's own change
   }
   if (!setting() || set_order_[set_index_].first != v.id) return;
   if (v.value == set_order_[set_index_].second) {

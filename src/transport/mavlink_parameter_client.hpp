@@ -41,7 +41,9 @@ class MavlinkParameterClient {
   explicit MavlinkParameterClient(Send send) : send_(std::move(send)) {}
 
   // Reads `names` from the autopilot at (sysid, compid); forgets what was read before.
-  void read(std::uint8_t sysid, std::uint8_t compid, const std::vector<std::string>& names, Clock::time_point now);
+  // `bytewise`: the autopilot sends integers' bytes in param_value (PX4), else their value.
+  void read(std::uint8_t sysid, std::uint8_t compid, const std::vector<std::string>& names, Clock::time_point now,
+            bool bytewise);
   // Sets `values`, one after another. False (and nothing sent) while a set is under way.
   bool set(const autopilot::Parameters& values, Clock::time_point now);
   // The link was lost: everything under way stops; what was read is forgotten.
@@ -69,6 +71,7 @@ class MavlinkParameterClient {
 
   Send send_;
   std::uint8_t sysid_ = 0, compid_ = 0;
+  bool bytewise_ = false;
   // reads
   std::vector<std::string> to_read_;       // not yet asked
   std::map<std::string, Pending> reads_;   // asked, waiting

@@ -41,7 +41,7 @@ struct Fixture {
 
 TEST(mavlink_parameter_client, reads_four_at_a_time_and_lists_what_is_never_answered) {
   Fixture f;
-  f.client.read(1, 1, {"A", "B", "C", "D", "E"}, f.t0);
+  f.client.read(1, 1, {"A", "B", "C", "D", "E"}, f.t0, false);
   ASSERT_EQ(f.sent.size(), 4u);  // four in flight
   f.client.on_param_value(f.answer("A", 1.5f), f.t0);
   f.client.tick(f.t0);
@@ -62,7 +62,7 @@ TEST(mavlink_parameter_client, reads_four_at_a_time_and_lists_what_is_never_answ
 
 TEST(mavlink_parameter_client, sets_one_at_a_time_confirmed_by_the_echo) {
   Fixture f;
-  f.client.read(1, 1, {}, f.t0);
+  f.client.read(1, 1, {}, f.t0, false);
   ASSERT_TRUE(f.client.set({{"A", 0.25}, {"B", -1.0}, {"C", 3.0}}, f.t0));
   EXPECT_FALSE(f.client.set({{"X", 1.0}}, f.t0));  // one set at a time
   ASSERT_EQ(f.sent.size(), 1u);
@@ -89,11 +89,24 @@ TEST(mavlink_parameter_client, sets_one_at_a_time_confirmed_by_the_echo) {
 
 TEST(mavlink_parameter_client, a_lost_link_ends_a_set_as_unanswered) {
   Fixture f;
-  f.client.read(1, 1, {}, f.t0);
+  f.client.read(1, 1, {}, f.t0, false);
   ASSERT_TRUE(f.client.set({{"A", 1.0}, {"B", 2.0}}, f.t0));
   f.client.stop();
   EXPECT_FALSE(f.client.setting());
   EXPECT_EQ(f.client.status()["apply"]["unanswered"], nlohmann::json::array({"A", "B"}));
+}
+
+TEST(mavlink_parameter_client, integers_are_read_as_the_autopilot_encodes_them) {
+  // PX4 copies an INT32's bytes into the float; ArduPilot sends the value as a float
+  for (const bool bytewise : {true, false}) {
+    Fixture f;
+    f.client.read(1, 1, {"SENS_BOARD_ROT"}, f.t0, bytewise);
+    mav::ParamValue v = f.answer("SENS_BOARD_ROT", bytewise ? 0.0f : 2.0f);
+    v.type = 6;  // INT32
+    v.bits = bytewise ? 2u : 0x40000000u;
+    f.client.on_param_value(v, f.t0);
+    EXPECT_EQ(f.client.values().at("SENS_BOARD_ROT"), 2.0) << bytewise;
+  }
 }
 
 }  // namespace

@@ -127,16 +127,72 @@ TEST(autopilot_parameters, ardupilot_parameters_correct_the_raw_readings_to_the_
   EXPECT_TRUE(boot_note);
 }
 
+// Rotations written out as PX4's and ArduPilot's rotate() code turns a vector: yaw 90 (value 2)
+// takes (x, y, z) to (−y, x, z); roll 180 (value 8) to (x, −y, −z).
+Matrix3d yaw90() {
+  Matrix3d r;
+  r << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  return r;
+}
+Matrix3d roll180() { return Vector3d(1, -1, -1).asDiagonal(); }
+
+TEST(autopilot_parameters, a_rotated_board_is_composed_in_the_sensors_axes) {
+  const Sensor sensor;
+  // PX4 with SENS_BOARD_ROT = 2 (yaw 90): the stream is R·(correction in the sensor's axes)
+  Parameters current = {{"SENS_BOARD_ROT", 2}, {"SENS_BOARD_X_OFF", 0}, {"SENS_BOARD_Y_OFF", 0}, {"SENS_BOARD_Z_OFF", 0},
+                        {"CAL_GYRO0_ROT", -1}, {"CAL_ACC0_ROT", -1}, {"CAL_MAG0_ROT", -1}};
+  const Vector3d o_g{0.004, 0.0, -0.001}, o_a{0.1, -0.05, 0.0}, k_a{1.0, 1.0, 1.0};
+  set3(current, "CAL_GYRO0_", "OFF", o_g);
+  set3(current, "CAL_ACC0_", "OFF", o_a);
+  set3(current, "CAL_ACC0_", "SCALE", k_a);
+  set3(current, "CAL_MAG0_", "OFF", Vector3d::Zero());
+  set3(current, "CAL_MAG0_", "SCALE", Vector3d::Ones());
+  set3(current, "CAL_MAG0_", "ODIAG", Vector3d::Zero());
+  const Matrix3d r = yaw90();
+  // the sensor's errors in its own axes; the truth t is in the body's: the sensor reads Rᵀ·t
+  filter::Calibration c = converged();
+  c.bias_radps = r * (sensor.gyro_offset - o_g);
+  c.accel.matrix = r * sensor.accel_gain.asDiagonal() * r.transpose();  // diagonal under a 90° turn
+  c.accel.bias_mps2 = r * (sensor.accel_offset - o_a);
+  c.mag.soft_iron = r * sensor.soft_iron * r.transpose();
+  c.mag.hard_iron_uT = r * sensor.hard_iron_uT;
+  const ParameterExport e = compose_parameters(Autopilot::px4, c, current, 0);
+  const Vector3d t{0.5, -1.2, 2.0}, f{0.3, -0.4, 9.81}, m_uT{20.0, -3.0, 42.0};
+  const Vector3d gyro = r * ((r.transpose() * t + sensor.gyro_offset) - get3(e.values, "CAL_GYRO0_", "OFF"));
+  EXPECT_TRUE(gyro.isApprox(t, 1e-12)) << gyro.transpose();
+  const Vector3d raw_a = sensor.accel_gain.cwiseProduct(r.transpose() * f) + sensor.accel_offset;
+  const Vector3d accel =
+      r * (raw_a - get3(e.values, "CAL_ACC0_", "OFF")).cwiseProduct(get3(e.values, "CAL_ACC0_", "SCALE"));
+  EXPECT_TRUE(accel.isApprox(f, 1e-12)) << accel.transpose();
+  const Vector3d raw_m = (sensor.soft_iron * (r.transpose() * m_uT) + sensor.hard_iron_uT) * 0.01;
+  const Matrix3d m_new = symmetric(get3(e.values, "CAL_MAG0_", "SCALE"), get3(e.values, "CAL_MAG0_", "ODIAG"));
+  const Vector3d mag = r * m_new * (raw_m - get3(e.values, "CAL_MAG0_", "OFF")) * 100.0;
+  EXPECT_TRUE(mag.isApprox(m_uT, 1e-9)) << mag.transpose();
+
+  // ArduPilot with AHRS_ORIENTATION = 8 (roll 180): offsets before the board's rotation
+  Parameters ap = {{"AHRS_ORIENTATION", 8}};
+  set3(ap, "INS_GYROFFS_", "", o_g);
+  const Matrix3d rb = roll180();
+  filter::Calibration g = converged();
+  g.accel_model = filter::AccelModel::none;
+  g.mag_model = filter::MagModel::none;
+  g.bias_radps = rb * (sensor.gyro_offset - o_g);
+  const ParameterExport a = compose_parameters(Autopilot::ardupilot, g, ap, 0);
+  const Vector3d gyro_ap = rb * ((rb.transpose() * t + sensor.gyro_offset) - get3(a.values, "INS_GYROFFS_", ""));
+  EXPECT_TRUE(gyro_ap.isApprox(t, 1e-12)) << gyro_ap.transpose();
+}
+
 TEST(autopilot_parameters, what_cannot_be_composed_is_refused_by_name) {
   filter::Calibration c = converged();
   c.mag_model = filter::MagModel::none;
-  Parameters px4 = {{"SENS_BOARD_ROT", 2}, {"SENS_BOARD_X_OFF", 0}, {"SENS_BOARD_Y_OFF", 0}, {"SENS_BOARD_Z_OFF", 0}};
+  Parameters px4 = {{"SENS_BOARD_ROT", 0}, {"SENS_BOARD_X_OFF", 0}, {"SENS_BOARD_Y_OFF", 0}, {"SENS_BOARD_Z_OFF", 0}};
   set3(px4, "CAL_GYRO0_", "OFF", Vector3d::Zero());
   set3(px4, "CAL_ACC0_", "OFF", Vector3d::Zero());
   set3(px4, "CAL_ACC0_", "SCALE", Vector3d::Ones());
-  // a rotated board
+  // a rotation beyond the shared table
+  px4["SENS_BOARD_ROT"] = 45;
   EXPECT_THAT([&] { compose_parameters(Autopilot::px4, c, px4, 0); },
-              ThrowsMessage<InputError>(HasSubstr("SENS_BOARD_ROT = 2: a rotated board")));
+              ThrowsMessage<InputError>(HasSubstr("SENS_BOARD_ROT = 45: a rotation outside the shared table")));
   // missing parameters, every one named
   px4["SENS_BOARD_ROT"] = 0;
   px4.erase("CAL_ACC0_YSCALE");
