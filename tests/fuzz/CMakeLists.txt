@@ -21,7 +21,7 @@ add_library(imucal_fuzz_protocol STATIC ${_core_sources})
 target_include_directories(imucal_fuzz_protocol PUBLIC ${PROJECT_SOURCE_DIR}/include
   ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(imucal_fuzz_protocol PUBLIC nlohmann_json::nlohmann_json PkgConfig::LIBZSTD
-  PkgConfig::LIBLZ4 PkgConfig::ZLIB BZip2::BZip2)
+  PkgConfig::LIBLZ4 PkgConfig::ZLIB BZip2::BZip2 SQLite::SQLite3)
 target_compile_definitions(imucal_fuzz_protocol PRIVATE
   IMUCAL_PROTOCOLS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/protocols"
   IMUCAL_PROTOCOLS_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/imucal/protocols")
