@@ -82,6 +82,11 @@ CaptureReader::CaptureReader(const std::string& path, CaptureKind kind, std::siz
   }
   size_bytes_ = file_.size();
   if (kind_ == CaptureKind::kSqliteBag) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(files_.front(), ec)) {
+      throw InputError(path + ": a ROS 2 bag in sqlite3 storage is read from its file, not from a pipe; give the .db3 "
+                              "file or the bag's directory");
+    }
     bag_ = std::make_unique<SqliteBagSource>(files_);
     size_bytes_ = total_size(files_);
     protocol_ = "mcap";
