@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (tests/fuzz: one per decoder, the layout parser, the capture
-# reader and replay transport, the daemon's config loader, the API's request path) with clang,
+# Builds the libFuzzer targets (tests/fuzz: one per stream protocol of the table, the datagram
+# and layout decoders, the layout parser, the capture reader and replay transport, the daemon's
+# config loader, the API's request path) with clang,
 # ASan and UBSan, in the ASan build directory of tools/sanitize.sh (tools/sanitizer_build.sh),
 # and runs each for a bounded time from its seed corpus (findings: BUILD/tests/fuzz/artifacts/).
 #   tools/fuzz.sh            60 s per target
@@ -23,19 +24,18 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-# Every target, as tests/fuzz/CMakeLists.txt finds them: one per tests/fuzz/fuzz_NAME.cpp.
-if [ ${#targets[@]} -eq 0 ]; then
-  for source in tests/fuzz/fuzz_*.cpp; do
-    name=${source#tests/fuzz/fuzz_}
-    targets+=("${name%.cpp}")
-  done
-fi
-
 . tools/sanitizer_build.sh
 sanitizer_build asan -DIMUCAL_FUZZ_SECONDS="$seconds"
-cmake --build "$build_dir" -j2 --target "${targets[@]/#/fuzz_}"
-
 fuzz_dir="$build_dir/tests/fuzz"
+# Every target tests/fuzz/CMakeLists.txt defines (one per stream protocol of the table, one per
+# tests/fuzz/fuzz_NAME.cpp), as the build knows them, unless named on the command line.
+if [ ${#targets[@]} -eq 0 ]; then
+  cmake --build "$build_dir" -j2 --target fuzz_targets
+  while read -r target; do targets+=("$target"); done < <(
+    ninja -C "$build_dir" -t targets all | sed -n 's|^tests/fuzz/fuzz_\([a-z0-9_]*\): CXX_EXECUTABLE_LINKER.*|\1|p' | sort)
+else
+  cmake --build "$build_dir" -j2 --target "${targets[@]/#/fuzz_}"
+fi
 mkdir -p "$fuzz_dir/artifacts"
 jobs="${IMUCAL_FUZZ_JOBS:-2}"
 

@@ -53,13 +53,10 @@ add_custom_command(OUTPUT ${_seeds}/stamp
   COMMENT "Writing fuzz seed corpora")
 add_custom_target(fuzz_seeds ALL DEPENDS ${_seeds}/stamp)
 
-# Every fuzz target: one per fuzz_NAME.cpp here, so that a new target is one new file (tools/fuzz.sh
-# finds the same files; tools/sanitize.sh --fuzz-targets builds them while sanitized tests run).
+# One fuzz target: fuzz_NAME from SOURCE, registered as the ctest test fuzz.NAME over its
+# seeds (seeds/NAME).
 add_custom_target(fuzz_targets)
-file(GLOB _fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/fuzz_*.cpp)
-foreach(_source ${_fuzz_sources})
-  get_filename_component(_name ${_source} NAME_WE)
-  string(REGEX REPLACE "^fuzz_" "" _name ${_name})
+function(imucal_add_fuzz_target _name _source)
   add_executable(fuzz_${_name} ${_source})
   add_dependencies(fuzz_targets fuzz_${_name})
   if(_name STREQUAL "rpc_request" OR _name STREQUAL "config")
@@ -78,4 +75,37 @@ foreach(_source ${_fuzz_sources})
     COMMAND sh -c "mkdir -p '${_corpus}' '${_artifacts}' && exec env ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \"$0\" -max_total_time=${IMUCAL_FUZZ_SECONDS} -seed=1 -rss_limit_mb=1024 -artifact_prefix='${_artifacts}/' '${_corpus}' '${_seeds}/${_name}'"
       $<TARGET_FILE:fuzz_${_name}>)
   set_tests_properties(fuzz.${_name} PROPERTIES LABELS fuzz TIMEOUT 600)
+endfunction()
+
+# Every stream protocol of the table that needs no layout gets fuzz_protocol.cpp as its target:
+# the names and framing are read off the rows of kProtocols, so a new row is fuzzed without an
+# edit here ({"NAME", "summary", Framing::kStream, false, ...).
+file(READ ${PROJECT_SOURCE_DIR}/src/protocol/protocol_table.cpp _table)
+# (semicolons and brackets in the summaries would split or join CMake list items)
+string(REGEX REPLACE "[][;]" " " _table "${_table}")
+string(REGEX MATCHALL "{\"[a-z0-9_]+\", \"[^\"]*\",[ \n]*Framing::kStream,[ \n]*false," _rows "${_table}")
+set(_table_protocols "")
+foreach(_row IN LISTS _rows)
+  string(REGEX REPLACE "^{\"([a-z0-9_]+)\".*" "\\1" _protocol "${_row}")
+  list(APPEND _table_protocols ${_protocol})
+endforeach()
+if(NOT "mavlink" IN_LIST _table_protocols)
+  message(FATAL_ERROR "tests/fuzz: no stream protocol read off src/protocol/protocol_table.cpp")
+endif()
+foreach(_protocol IN LISTS _table_protocols)
+  imucal_add_fuzz_target(${_protocol} ${CMAKE_CURRENT_LIST_DIR}/fuzz_protocol.cpp)
+  target_compile_definitions(fuzz_${_protocol} PRIVATE IMUCAL_FUZZ_PROTOCOL="${_protocol}"
+    IMUCAL_FUZZ_OPTIONS_FILE="${CMAKE_CURRENT_LIST_DIR}/protocol_options.json")
+endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/protocol/protocol_table.cpp)
+
+# The rest, one per fuzz_NAME.cpp here (the datagram and layout decoders, the layout parser,
+# the capture reader, the configuration loader, the request path): a new one is a new file
+# (tools/fuzz.sh runs whatever fuzz_targets builds).
+file(GLOB _fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/fuzz_*.cpp)
+list(REMOVE_ITEM _fuzz_sources ${CMAKE_CURRENT_LIST_DIR}/fuzz_protocol.cpp)
+foreach(_source ${_fuzz_sources})
+  get_filename_component(_name ${_source} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" _name ${_name})
+  imucal_add_fuzz_target(${_name} ${_source})
 endforeach()

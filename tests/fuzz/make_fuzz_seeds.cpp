@@ -376,7 +376,7 @@ int main(int argc, char** argv) {
         "1.5,-2.25,3e2,0.001,0.002,1.0\n"};
     int k = 0;
     for (const char* t : texts) {
-      write("csv_lines", k, with_split_byte(static_cast<std::uint8_t>(k * 2 + 1), Bytes(t, t + std::strlen(t))));
+      write("csv", k, with_split_byte(static_cast<std::uint8_t>(k * 2 + 1), Bytes(t, t + std::strlen(t))));
       ++k;
     }
   }
