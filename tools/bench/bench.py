@@ -10,8 +10,8 @@ absolute times drift):
             line through the server's dispatcher; 5 repetitions each, the least disturbed
             reported with the median beside it
   replay    `imucal replay --speed max` samples/s on the 400 s paper experiment as CSV, MAVLink
-            and WitMotion captures, a ROS 2 bag (MCAP, zstd; needs node and the test peers) and a
-            ROS 1 bag (lz4; needs python3-rosbag),
+            and WitMotion captures, a ROS 2 bag (MCAP, zstd; needs node and the test peers), the
+            same in sqlite3 storage (.db3) and a ROS 1 bag (lz4; needs python3-rosbag),
             next to `awk` summing one CSV column and `cat` of the capture
   live      imucald at 200 Hz over a pty (`imucal emulate`) with 1 device and 4 watching clients:
             CPU % of a core (per thread), RSS, context switches, worker tick rate, overruns, tick
@@ -221,6 +221,12 @@ def make_captures(build, workdir, quick):
                        "--compression", "lz4"], cwd=tests_dir, stdout=subprocess.DEVNULL,
                       stderr=subprocess.DEVNULL).returncode == 0:
         paths["rosbag"] = ros1
+    # and the same ROS 2 bag in sqlite3 storage (the CDR of the MCAP peer in rosbag2's tables)
+    db3 = os.path.join(workdir, "paper.db3")
+    if "mcap" in paths and subprocess.run(
+            ["/usr/bin/python3", os.path.join("protocol", "db3_vectors.py"), paths["csv"], db3], cwd=tests_dir,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0:
+        paths["db3"] = db3
     return paths
 
 
@@ -231,8 +237,9 @@ def replay(build, captures, quick):
     results = []
     awk = best_time(["awk", "-F,", "{s+=$2} END {print s}", captures["csv"]], repeats)
     for protocol, path in captures.items():
-        t = best_time([imucal, "replay", path, "--protocol", protocol, "--speed", "max", "--json",
-                       "--quiet"], repeats)
+        # (a .db3 is recognised by content: its decoder is "mcap")
+        t = best_time([imucal, "replay", path, "--protocol", "auto" if protocol == "db3" else protocol,
+                       "--speed", "max", "--json", "--quiet"], repeats)
         baseline_name = "awk" if protocol == "csv" else "cat"
         baseline = awk if protocol == "csv" else best_time(["cat", path], repeats)
         results.append({"input": protocol, "bytes": os.path.getsize(path), "samples": rows,
@@ -601,6 +608,8 @@ def targets(results):
             check("replay of a ROS 2 bag (MCAP, zstd), MB/s", r["MB_per_s"], ">= 100", r["MB_per_s"] >= 100.0)
         elif r["input"] == "rosbag":
             check("replay of a ROS 1 bag (lz4), MB/s", r["MB_per_s"], ">= 100", r["MB_per_s"] >= 100.0)
+        elif r["input"] == "db3":
+            check("replay of a ROS 2 bag (sqlite3), MB/s", r["MB_per_s"], ">= 100", r["MB_per_s"] >= 100.0)
         else:
             check("replay %s, samples/s" % r["input"], r["samples_per_s"], ">= 2e6",
                   r["samples_per_s"] >= 2e6)
