@@ -31,6 +31,7 @@
 // sanitizers).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -261,13 +262,24 @@ void report(const char* protocol, std::size_t bytes, std::size_t frames, std::si
               p::to_json(run.counters).dump().c_str());
 }
 
-// Every protocol of the table is covered here; a new row must get its garbage test too.
+// Every protocol of the table is covered here: for each row there must be a garbage_streams
+// test named after it (NAME, or NAME_ and more). The names come from the table, so a new row
+// fails this test until its garbage test exists.
 TEST(garbage_streams, covers_every_protocol_of_the_table) {
-  std::vector<std::string> names;
-  for (const auto& d : p::protocol_table()) names.emplace_back(d.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"mavlink", "tlog", "ulog", "mcap", "rosbag", "dataflash",
-                                             "dataflash_text", "witmotion", "witmotion_record", "csv",
-                                             "candump", "hid", "can"}));
+  std::vector<std::string> tests;
+  const ::testing::UnitTest& all = *::testing::UnitTest::GetInstance();
+  for (int i = 0; i < all.total_test_suite_count(); ++i) {
+    const ::testing::TestSuite& suite = *all.GetTestSuite(i);
+    if (std::string(suite.name()) != "garbage_streams") continue;
+    for (int j = 0; j < suite.total_test_count(); ++j) tests.emplace_back(suite.GetTestInfo(j)->name());
+  }
+  for (const auto& d : p::protocol_table()) {
+    const std::string name(d.name);
+    const bool covered = std::any_of(tests.begin(), tests.end(), [&](const std::string& t) {
+      return t == name || t.rfind(name + "_", 0) == 0;
+    });
+    EXPECT_TRUE(covered) << "no garbage_streams test for the protocol \"" << name << "\"";
+  }
 }
 
 // ---- WitMotion ------------------------------------------------------------------------------
@@ -629,7 +641,7 @@ TEST(garbage_streams, dataflash_resynchronises_at_the_next_marker_and_invents_no
 
 // WitMotion's combined records have no checksum either: a record counts only when the next
 // start follows it, so noise costs at most the record before it and invents nothing.
-TEST(garbage_streams, witmotion_records_lose_at_most_the_record_before_the_noise) {
+TEST(garbage_streams, witmotion_record_loses_at_most_the_record_before_the_noise) {
   Rng rng(0x5761'000B);
   Bytes clean;
   for (int k = 0; k < 3000; ++k) {
