@@ -98,7 +98,11 @@ const names = px4 ? {
 const params = new Map();
 for (const n of [...names.gyroOff, ...names.accOff, ...names.magOff, ...names.magOdi, ...names.zero]) params.set(n, 0);
 for (const n of [...names.accScale, ...names.magDiag]) params.set(n, 1);
-if (!px4) params.set('INS_GYRO_CAL', 1);
+if (px4) for (const n of ['CAL_GYRO0_ROT', 'CAL_ACC0_ROT', 'CAL_MAG0_ROT']) params.set(n, -1);  // internal
+else {
+  params.set('INS_GYRO_CAL', 1);
+  params.set('COMPASS_SCALE', 0);  // 0: no scale factor
+}
 
 // QGroundControl: 5 tab-separated fields (vehicle, component, name, value, type); Mission
 // Planner: NAME,VALUE. '#' lines are comments.
