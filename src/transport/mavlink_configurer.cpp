@@ -182,9 +182,12 @@ void MavlinkConfigurer::on_heartbeat(const protocol::LinkMessage& m, const mav::
                  autopilot_name(), static_cast<int>(autopilot_->version), settings_.rate_hz);
     send_heartbeat();  // with the system id it now has
     next_heartbeat_ = now + std::chrono::seconds(1);
+    read_parameters(now);
     start_requests(now);
   } else if (back) {
     spdlog::info("device {}: {} is back; asking for the IMU again", device_name_, autopilot_name());
+    // after a reboot the parameters may have been changed (by another ground station)
+    read_parameters(now);
     start_requests(now);
   }
 }
@@ -247,14 +250,16 @@ std::string MavlinkConfigurer::apply(const autopilot::Parameters& values) {
   return {};
 }
 
-void MavlinkConfigurer::start_requests(Clock::time_point now) {
-  ++request_cycles_;
-  // (after a reboot too: the parameters may have been changed by another ground station)
+void MavlinkConfigurer::read_parameters(Clock::time_point now) {
   if (const auto kind = autopilot_kind(); kind && imu_instance_ >= 0 && imu_instance_ <= 2) {
     // PX4 encodes integer parameters bytewise, ArduPilot by value (C cast)
     params_.read(autopilot_->sysid, autopilot_->compid, autopilot::parameters_to_read(*kind, imu_instance_), now,
                  *kind == autopilot::Autopilot::px4);
   }
+}
+
+void MavlinkConfigurer::start_requests(Clock::time_point now) {
+  ++request_cycles_;
   message_index_ = 0;
   attempt_ = 0;
   round_ = 0;

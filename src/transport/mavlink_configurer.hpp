@@ -97,6 +97,9 @@ class MavlinkConfigurer final : public DeviceConfigurer {
   void tick(Clock::time_point now);
   void on_heartbeat(const protocol::LinkMessage& message, const protocol::mavlink::Heartbeat& h);
   void on_command_ack(const protocol::LinkMessage& message, const protocol::mavlink::CommandAck& ack);
+  // The calibration parameters of the chosen IMU, from a PX4 or ArduPilot autopilot: once it is
+  // heard, and again when it is back after a silence.
+  void read_parameters(Clock::time_point now);
   void start_requests(Clock::time_point now);
   void send_interval_request(Clock::time_point now);
   void next_message(Clock::time_point now, const std::string& why);
