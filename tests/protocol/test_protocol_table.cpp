@@ -1,5 +1,6 @@
 // The protocol descriptor table: names, factories, content sniffing for `--protocol auto`,
 // layout lookup, and the counters' JSON shape.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include "protocol/candump_record.hpp"
 #include "protocol/layout_lookup.hpp"
 #include "protocol/mavlink_encoder.hpp"
+#include "protocol/function_sink.hpp"
 #include "protocol/protocol_descriptor.hpp"
 #include "protocol/witmotion_encoder.hpp"
 
@@ -106,6 +108,46 @@ TEST(proto_table, names_and_factories) {
   EXPECT_THROW(make_decoder("hid", {{"layout", "no-such-pad"}}), ConfigError);
   EXPECT_THROW(make_decoder("witmotion", {{"gyro_range", 2000}}), ConfigError);
   EXPECT_THROW(make_decoder("witmotion", nlohmann::json::array()), ConfigError);
+}
+
+// The contract every row of the table keeps, checked for each row as it stands (a new row is
+// checked without an edit here): an unknown option key is refused naming it; a layout
+// protocol without its layout is refused naming "layout"; the decoder's framing is the row's;
+// every byte fed is counted; no input gives no sample; noise scores no probe of 80 or more.
+TEST(proto_table, every_row_keeps_the_decoder_contract) {
+  std::mt19937 rng(11);
+  const Bytes noise = random_bytes(rng, 4096);
+  for (const ProtocolDescriptor& row : protocol_table()) {
+    const std::string name(row.name);
+    nlohmann::json options = nlohmann::json::object();
+    if (row.needs_layout) {
+      EXPECT_THAT([&] { make_decoder(name, options); },
+                  ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("layout")))
+          << name;
+      options["layout"] = name == "hid" ? "dualsense" : "bosch-mm7";
+      if (name == "candump") options["interface"] = "can0";
+    }
+    nlohmann::json unknown = options;
+    unknown["no_such_option"] = 1;
+    EXPECT_THAT([&] { make_decoder(name, unknown); },
+                ::testing::ThrowsMessage<ConfigError>(::testing::HasSubstr("no_such_option")))
+        << name;
+    const auto decoder = make_decoder(name, options);
+    ASSERT_NE(decoder, nullptr) << name;
+    EXPECT_EQ(decoder->framing(), row.framing) << name;
+    std::size_t samples = 0;
+    imucal::protocol::FunctionSink count([&](const imucal::ImuSample&) { ++samples; });
+    decoder->finish(count);
+    EXPECT_EQ(samples, 0u) << name;
+    if (row.framing == Framing::kStream) {
+      decoder->feed(noise, 0, count);
+      decoder->finish(count);
+      EXPECT_EQ(decoder->counters().bytes, noise.size()) << name;
+      EXPECT_LT(row.probe(noise), 80) << name;
+    } else {
+      EXPECT_EQ(row.probe(noise), 0) << name;  // the transport says what a datagram is
+    }
+  }
 }
 
 TEST(proto_table, probe_recognises_each_stream_format) {
