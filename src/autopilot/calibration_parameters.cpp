@@ -1,6 +1,7 @@
 #include "autopilot/calibration_parameters.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -85,7 +86,7 @@ class Current {
   double get(const std::string& name) {
     const auto it = p_.find(name);
     if (it != p_.end()) return it->second;
-    missing_.push_back(name);
+    if (std::find(missing_.begin(), missing_.end(), name) == missing_.end()) missing_.push_back(name);
     return 0.0;
   }
   Eigen::Vector3d vector(const std::array<std::string, 3>& names) {

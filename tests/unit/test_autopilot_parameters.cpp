@@ -199,6 +199,16 @@ TEST(autopilot_parameters, what_cannot_be_composed_is_refused_by_name) {
   px4.erase("CAL_GYRO0_ZOFF");
   EXPECT_THAT([&] { compose_parameters(Autopilot::px4, c, px4, 0); },
               ThrowsMessage<InputError>(HasSubstr("lack CAL_GYRO0_ZOFF, CAL_ACC0_YSCALE")));
+  // a parameter every sensor needs is named once
+  Parameters no_board = px4;
+  no_board.erase("SENS_BOARD_ROT");
+  try {
+    compose_parameters(Autopilot::px4, c, no_board, 0);
+    ADD_FAILURE() << "composed without SENS_BOARD_ROT";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.find("SENS_BOARD_ROT"), m.rfind("SENS_BOARD_ROT")) << m;
+  }
   // a calibration that has not converged
   c.converged = false;
   c.needs = {{"rotate_z", "rotate about z by at least 90° and stop"}};
