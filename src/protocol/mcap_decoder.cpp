@@ -243,19 +243,8 @@ void McapDecoder::on_message(std::span<const std::uint8_t> body, SampleSink& sin
   RosTopics::Topic* c = topics_.find(bytes::load_u16_le(body.data()));
   if (c == nullptr || c->kind == Kind::other) return (void)++counters_.unknown_messages;
   const std::uint64_t log_time_ns = bytes::load_u64_le(body.data() + 6);
-  RosTopics::count(*c, log_time_ns);
-  if (!topics_.chosen(*c)) return (void)++counters_.filtered;
-  const std::span<const std::uint8_t> data = body.subspan(mcap::kMessageDataOffset);
-  const std::optional<ros::StampedReading> reading =
-      c->kind == Kind::imu ? ros::parse_imu(data, ros::Serialization::cdr)
-                           : ros::parse_magnetic_field(data, ros::Serialization::cdr);
-  if (!reading) return (void)++counters_.malformed;
-  if (reading->sample.present == 0) return;
-  ImuSample s = reading->sample;
-  const bool use_stamp = options_.time_source == BagOptions::TimeSource::kHeader && reading->stamp_ns != 0;
-  s.time_ns = use_stamp ? reading->stamp_ns : static_cast<std::int64_t>(log_time_ns);
-  ++counters_.samples;
-  sink.on_sample(s);
+  topics_.deliver(*c, log_time_ns, body.subspan(mcap::kMessageDataOffset), ros::Serialization::cdr,
+                  options_.time_source, counters_, sink);
 }
 
 nlohmann::json McapDecoder::describe_sources() const { return topics_.describe(); }

@@ -73,6 +73,23 @@ void RosTopics::count(Topic& topic, std::uint64_t time_ns) noexcept {
   ++topic.messages;
 }
 
+void RosTopics::deliver(Topic& topic, std::uint64_t record_ns, std::span<const std::uint8_t> data,
+                        ros::Serialization serialization, BagOptions::TimeSource time_source,
+                        DecoderCounters& counters, SampleSink& sink) const noexcept {
+  count(topic, record_ns);
+  if (!chosen(topic)) return (void)++counters.filtered;
+  const std::optional<ros::StampedReading> reading = topic.kind == Kind::imu
+                                                         ? ros::parse_imu(data, serialization)
+                                                         : ros::parse_magnetic_field(data, serialization);
+  if (!reading) return (void)++counters.malformed;
+  if (reading->sample.present == 0) return;
+  ImuSample s = reading->sample;
+  const bool use_stamp = time_source == BagOptions::TimeSource::kHeader && reading->stamp_ns != 0;
+  s.time_ns = use_stamp ? reading->stamp_ns : static_cast<std::int64_t>(record_ns);
+  ++counters.samples;
+  sink.on_sample(s);
+}
+
 void RosTopics::finish() {
   if (imu_topic_.empty() || !choice_needed_.empty()) return;
   std::string names;

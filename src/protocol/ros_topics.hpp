@@ -6,11 +6,17 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
+
+#include "protocol/bag_options.hpp"
+#include "protocol/decoder_counters.hpp"
+#include "protocol/ros_messages.hpp"
+#include "protocol/sample_sink.hpp"
 
 namespace imucal::protocol {
 
@@ -42,6 +48,13 @@ class RosTopics {
   bool chosen(const Topic& topic) const noexcept;
   // A message of the topic, at `time_ns` (the bag's record time), for describe().
   static void count(Topic& topic, std::uint64_t time_ns) noexcept;
+  // A message of an Imu or MagneticField topic recorded at `record_ns`, its serialised `data`:
+  // counted; for a chosen topic, its reading goes to `sink` at its header stamp (or at
+  // `record_ns` by `time_source`, or when the publisher left the stamp unset). A topic not
+  // chosen counts as filtered, a message that does not parse as malformed.
+  void deliver(Topic& topic, std::uint64_t record_ns, std::span<const std::uint8_t> data,
+               ros::Serialization serialization, BagOptions::TimeSource time_source,
+               DecoderCounters& counters, SampleSink& sink) const noexcept;
   // At the end of the bag: a topic an option named that the bag does not have.
   void finish();
   void clear() noexcept;

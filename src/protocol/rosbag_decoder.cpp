@@ -180,18 +180,7 @@ void RosbagDecoder::on_message(const Level& level, SampleSink& sink) noexcept {
   if (topic == nullptr || topic->kind == RosTopics::Kind::other) return (void)++counters_.unknown_messages;
   const std::uint64_t record_ns =
       static_cast<std::uint64_t>(bytes::load_u32_le(time->data())) * 1'000'000'000u + bytes::load_u32_le(time->data() + 4);
-  RosTopics::count(*topic, record_ns);
-  if (!topics_.chosen(*topic)) return (void)++counters_.filtered;
-  const std::optional<ros::StampedReading> reading =
-      topic->kind == RosTopics::Kind::imu ? ros::parse_imu(level.data, ros::Serialization::ros1)
-                                          : ros::parse_magnetic_field(level.data, ros::Serialization::ros1);
-  if (!reading) return (void)++counters_.malformed;
-  if (reading->sample.present == 0) return;
-  ImuSample s = reading->sample;
-  const bool use_stamp = options_.time_source == BagOptions::TimeSource::kHeader && reading->stamp_ns != 0;
-  s.time_ns = use_stamp ? reading->stamp_ns : static_cast<std::int64_t>(record_ns);
-  ++counters_.samples;
-  sink.on_sample(s);
+  topics_.deliver(*topic, record_ns, level.data, ros::Serialization::ros1, options_.time_source, counters_, sink);
 }
 
 nlohmann::json RosbagDecoder::describe_sources() const { return topics_.describe(); }
