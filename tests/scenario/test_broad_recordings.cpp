@@ -143,3 +143,27 @@ TEST(broad_recording, sigmas_cover_the_errors_against_the_optical_truth) {
   }
   EXPECT_GE(std::sqrt(sum_offset_z2 / n), 0.5);
 }
+
+// GIVEN both trials, one sensor moved slowly (05) and fast (09), with the same injected error,
+// WHEN each is calibrated on its own,
+// THEN their scales agree within 3 σ of their difference. Each trial's optical fit shares the
+// gyro's residuals with the filter (tools/broad_stretch_residuals.py: 8e-3 rad per stretch at
+// the fit's own parameters), so the error against it says little; the other trial does not
+// share them. A σ as small as the error against the optical fit (1e-4 to 8e-4) would put the
+// two x scales, 1.5e-2 apart, more than 10 σ apart (docs/robust_filter.md §7.1).
+TEST(broad_recording, sigmas_cover_the_scale_of_the_same_sensor_in_the_other_trial) {
+  for (const Trial& trial : {kTrial05, kTrial09})
+    if (!std::filesystem::exists(broad_dir() / trial.file))
+      GTEST_SKIP() << "BROAD recording not found under " << broad_dir();
+  const filter::Calibration slow =
+      replay_with_injected_error(kTrial05, filter::Reference::attitude, filter::AccelModel::none).calibration;
+  const filter::Calibration fast =
+      replay_with_injected_error(kTrial09, filter::Reference::attitude, filter::AccelModel::none).calibration;
+  for (int i = 0; i < 3; ++i) {
+    const double difference = slow.scale()[i] - fast.scale()[i];
+    const double sigma = std::hypot(slow.scale_sigma[i], fast.scale_sigma[i]);
+    std::printf("axis %d: scale 05 %.5f, 09 %.5f, difference %+.2e, σ of the difference %.2e\n", i,
+                slow.scale()[i], fast.scale()[i], difference, sigma);
+    EXPECT_LE(std::abs(difference), 3.0 * sigma) << "axis " << i;
+  }
+}
