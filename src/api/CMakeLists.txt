@@ -3,6 +3,8 @@ target_sources(imucal_daemon PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/connection_manager.cpp
   ${CMAKE_CURRENT_LIST_DIR}/line_reassembler.cpp
   ${CMAKE_CURRENT_LIST_DIR}/output_queue.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/reply_line.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/reply_text.cpp
   ${CMAKE_CURRENT_LIST_DIR}/request_dispatcher.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rpc_connection.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rpc_server.cpp

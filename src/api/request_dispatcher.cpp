@@ -14,28 +14,34 @@ constexpr std::size_t kMaxBatchRequests = 64;
 
 using Json = nlohmann::json;
 
+// Runs `call`; what it throws is handed to `failed` as the RpcError it stands for (any exception
+// but RpcError is a -32603 internal error), and what `failed` returns is returned.
+template <typename Call, typename Failed>
+auto catching_rpc_errors(Call&& call, Failed&& failed) -> decltype(call()) {
+  try {
+    return call();
+  } catch (const RpcError& e) {
+    return failed(e);
+  } catch (const std::exception& e) {
+    return failed(RpcError(rpc_code::kInternalError, std::string("internal error: ") + e.what()));
+  }
+}
+
+// The line's reply now when every reply is in, else later.
+RequestDispatcher::LineReply reply_when_complete(std::shared_ptr<ReplyLine> line) {
+  if (line->complete()) return line->text();
+  return RequestDispatcher::LineReply(std::move(line));
+}
+
 }  // namespace
-
-std::string to_text(const Json& message) {
-  return message.dump(-1, ' ', false, Json::error_handler_t::replace);
-}
-
-std::string to_line(const Json& message) {
-  std::string line = to_text(message);
-  line.push_back('\n');
-  return line;
-}
-
-Json error_reply(const Json& id, int code, const std::string& message) {
-  return Json{{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", code}, {"message", message}}}};
-}
 
 Json RequestDispatcher::error(const Json& id, int code, const std::string& message) {
   count(counters_.errors);
   return error_reply(id, code, message);
 }
 
-std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscription& subscription) {
+RequestDispatcher::LineReply RequestDispatcher::handle_line(std::string_view line,
+                                                            WatchSubscription& subscription) {
   if (line.find_first_not_of(" \t\r") == std::string_view::npos) return {};
   Json message;
   try {
@@ -43,45 +49,43 @@ std::string RequestDispatcher::handle_line(std::string_view line, WatchSubscript
   } catch (const imucal::JsonTextError& e) {
     count(counters_.requests);
     if (e.kind() == imucal::JsonTextError::Kind::too_deep)
-      return to_line(error(nullptr, rpc_code::kInvalidRequest,
-                           "request nested deeper than " + std::to_string(kMaxNestingDepth) +
-                               " levels"));
-    return to_line(error(nullptr, rpc_code::kParseError,
-                         e.byte() != 0 ? "parse error at byte " + std::to_string(e.byte()) +
-                                             " of the request"
-                                       : "parse error: a number in the request is out of range"));
+      return {to_line(error(nullptr, rpc_code::kInvalidRequest,
+                            "request nested deeper than " + std::to_string(kMaxNestingDepth) +
+                                " levels"))};
+    return {to_line(error(nullptr, rpc_code::kParseError,
+                          e.byte() != 0 ? "parse error at byte " + std::to_string(e.byte()) +
+                                              " of the request"
+                                        : "parse error: a number in the request is out of range"))};
   }
+  std::shared_ptr<ReplyLine> replies;
   if (!message.is_array()) {
-    auto reply = handle_request(message, subscription);
+    auto reply = handle_request(message, subscription, replies);
+    if (replies) return reply_when_complete(std::move(replies));
     if (!reply) return {};
     reply->push_back('\n');
-    return std::move(*reply);
+    return {std::move(*reply)};
   }
   if (message.empty()) {
     count(counters_.requests);
-    return to_line(error(nullptr, rpc_code::kInvalidRequest, "empty batch"));
+    return {to_line(error(nullptr, rpc_code::kInvalidRequest, "empty batch"))};
   }
   // a batch's reply is one message: bounded in count here, so that one request line cannot
   // ask for megabytes of replies (1,500 status calls fit in 64 KiB)
   if (message.size() > kMaxBatchRequests) {
     count(counters_.requests);
-    return to_line(error(nullptr, rpc_code::kInvalidRequest,
-                         "batch of " + std::to_string(message.size()) + " requests; at most " +
-                             std::to_string(kMaxBatchRequests)));
+    return {to_line(error(nullptr, rpc_code::kInvalidRequest,
+                          "batch of " + std::to_string(message.size()) + " requests; at most " +
+                              std::to_string(kMaxBatchRequests)))};
   }
-  std::string replies;
-  for (const Json& request : message) {
-    if (auto reply = handle_request(request, subscription)) {
-      replies += replies.empty() ? '[' : ',';
-      replies += *reply;
-    }
-  }
-  if (!replies.empty()) replies += "]\n";
-  return replies;
+  replies = std::make_shared<ReplyLine>(true, counters_);
+  for (const Json& request : message)
+    if (auto reply = handle_request(request, subscription, replies)) replies->add(std::move(*reply));
+  return reply_when_complete(std::move(replies));
 }
 
 std::optional<std::string> RequestDispatcher::handle_request(const Json& request,
-                                                             WatchSubscription& subscription) {
+                                                             WatchSubscription& subscription,
+                                                             std::shared_ptr<ReplyLine>& line) {
   count(counters_.requests);
   if (!request.is_object())
     return to_text(error(nullptr, rpc_code::kInvalidRequest, "a request must be a JSON object"));
@@ -106,23 +110,19 @@ std::optional<std::string> RequestDispatcher::handle_request(const Json& request
   if (params != request.end() && !params->is_object()) {
     reply = to_text(error(id, rpc_code::kInvalidParams, "'params' must be an object"));
   } else {
-    try {
-      const std::string result = invoke(method->get_ref<const std::string&>(),
-                                        params == request.end() ? Json(nullptr) : *params,
-                                        subscription);
-      // {"id":…,"jsonrpc":"2.0","result":…}, spliced: the result may be text already. One
-      // allocation, with room for the line end that handle_line adds.
-      const std::string id_text = to_text(id);
-      constexpr std::string_view kIdKey = "{\"id\":";
-      constexpr std::string_view kResultKey = ",\"jsonrpc\":\"2.0\",\"result\":";
-      reply.reserve(kIdKey.size() + id_text.size() + kResultKey.size() + result.size() + 2);
-      reply.append(kIdKey).append(id_text).append(kResultKey).append(result).push_back('}');
-    } catch (const RpcError& e) {
-      reply = to_text(error(id, e.code(), e.what()));
-    } catch (const std::exception& e) {
-      reply = to_text(
-          error(id, rpc_code::kInternalError, std::string("internal error: ") + e.what()));
+    const std::string& name = method->get_ref<const std::string&>();
+    const Json no_params;
+    const Json& arguments = params == request.end() ? no_params : *params;
+    if (handler_.answers_later(name)) {
+      if (!line) line = std::make_shared<ReplyLine>(false, counters_);
+      const LateReply late = line->add_later(id, is_notification);
+      catching_rpc_errors([&] { handler_.call_later(name, arguments, late); },
+                          [&](const RpcError& e) { late(e); });
+      return std::nullopt;
     }
+    reply = catching_rpc_errors(
+        [&] { return result_reply_text(id, invoke(name, arguments, subscription)); },
+        [&](const RpcError& e) { return to_text(error(id, e.code(), e.what())); });
   }
   if (is_notification) return std::nullopt;
   return reply;

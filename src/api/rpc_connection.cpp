@@ -35,6 +35,7 @@ void RpcConnection::stop() {
   stall_timer_.cancel();
   flush_timer_.cancel();
   subscription_.stop();
+  late_.reset();  // a reply completed from now on is dropped
 }
 
 void RpcConnection::disconnect() {
@@ -42,7 +43,7 @@ void RpcConnection::disconnect() {
 }
 
 void RpcConnection::do_read() {
-  if (reading_ || stopped_ || peer_done_) return;
+  if (reading_ || stopped_ || peer_done_ || late_) return;
   // Back-pressure: a client that does not read its replies is not read from either.
   if (!closing_ && queue_.replies_full()) return;
   reading_ = true;
@@ -66,7 +67,7 @@ void RpcConnection::on_read(const ErrorCode& ec, std::size_t bytes) {
         handle_line(line_);
       }
     }
-    if (!stopped_ && queue_.empty() && !writing_) disconnect();
+    if (!stopped_ && queue_.empty() && !writing_ && !late_) disconnect();
     return;
   }
   if (ec) {
@@ -78,24 +79,53 @@ void RpcConnection::on_read(const ErrorCode& ec, std::size_t bytes) {
     return;
   }
   reassembler_.append(std::string_view(read_buffer_.data(), bytes));
+  if (handle_received_lines()) do_read();
+}
+
+bool RpcConnection::handle_received_lines() {
   for (;;) {
     const auto result = reassembler_.next(line_);
-    if (result == LineReassembler::Result::need_more) break;
+    if (result == LineReassembler::Result::need_more) return true;
     if (result == LineReassembler::Result::oversize) {
       on_oversize();
-      return;
+      return false;
     }
     handle_line(line_);
-    if (stopped_) return;
+    if (stopped_ || late_) return false;
   }
-  do_read();
 }
 
 void RpcConnection::handle_line(const std::string& line) {
   last_request_ = Clock::now();
-  std::string reply = context_.dispatcher.handle_line(line, subscription_);
-  if (!reply.empty())
-    enqueue(std::make_shared<const std::string>(std::move(reply)), OutputQueue::Kind::reply);
+  RequestDispatcher::LineReply reply = context_.dispatcher.handle_line(line, subscription_);
+  if (reply.later) {
+    late_ = std::move(reply.later);
+    // `this` outlives the line's completion: only late_ holds the line (ReplyLine's lifetime)
+    late_->on_complete([this](std::string late_line) { on_late_reply(std::move(late_line)); });
+    return;
+  }
+  if (!reply.now.empty())
+    enqueue(std::make_shared<const std::string>(std::move(reply.now)), OutputQueue::Kind::reply);
+}
+
+void RpcConnection::on_late_reply(std::string line) {
+  if (!line.empty())
+    enqueue(std::make_shared<const std::string>(std::move(line)), OutputQueue::Kind::reply);
+  // The lines that waited are answered from a handler of their own: this runs inside the
+  // RpcHandler's completion, which must not be called into again from here. Until then late_
+  // stays, so that nothing is read before them.
+  asio::post(socket_.get_executor(), [self = shared_from_this()] { self->resume_reading(); });
+}
+
+void RpcConnection::resume_reading() {
+  if (stopped_) return;
+  late_.reset();
+  if (!handle_received_lines()) return;
+  if (peer_done_) {
+    if (queue_.empty() && !writing_) disconnect();
+    return;
+  }
+  do_read();
 }
 
 void RpcConnection::on_oversize() {
@@ -158,7 +188,7 @@ void RpcConnection::on_write(const ErrorCode& ec, std::size_t bytes) {
       finish_closing();
       return;
     }
-    if (peer_done_) {
+    if (peer_done_ && !late_) {
       disconnect();
       return;
     }

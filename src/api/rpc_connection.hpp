@@ -1,6 +1,9 @@
 // One client of the JSON-RPC server: reads and reassembles request lines, answers them through
 // the dispatcher, and writes replies and watch notifications from its bounded output queue with
-// asynchronous writes, so that a slow client only ever delays itself.
+// asynchronous writes, so that a slow client only ever delays itself. While the reply to a
+// line comes later (a request the handler answers later), the client's further lines wait
+// unread, so that its replies keep the order of its requests and at most one line's replies
+// are pending.
 //
 // Lifetime: owned by the ConnectionManager; pending operations hold a shared_ptr. After stop()
 // no handler touches the server again.
@@ -53,7 +56,7 @@ class RpcConnection : public std::enable_shared_from_this<RpcConnection> {
   }
   // Idle: no request since `since` and no watch; such a connection may yield its place.
   bool idle_since(Clock::time_point since) const {
-    return !stopped_ && !subscription_.active() && last_request_ <= since;
+    return !stopped_ && !subscription_.active() && !late_ && last_request_ <= since;
   }
   Clock::time_point last_request() const { return last_request_; }
   // A notification for (stream, device), queued now or held until its pacing allows.
@@ -63,7 +66,12 @@ class RpcConnection : public std::enable_shared_from_this<RpcConnection> {
  private:
   void do_read();
   void on_read(const boost::system::error_code& ec, std::size_t bytes);
+  // Answers the complete lines received; false when that stopped at a line answered later,
+  // at an oversize line or at the connection's end.
+  bool handle_received_lines();
   void handle_line(const std::string& line);
+  void on_late_reply(std::string line);
+  void resume_reading();
   void on_oversize();
   void enqueue(SharedBytes bytes, OutputQueue::Kind kind);
   void do_write();
@@ -80,6 +88,8 @@ class RpcConnection : public std::enable_shared_from_this<RpcConnection> {
   LineReassembler reassembler_;
   OutputQueue queue_;
   WatchSubscription subscription_;
+  // The line whose reply comes later, from its request until the lines after it are read on.
+  std::shared_ptr<ReplyLine> late_;
   std::array<char, 8192> read_buffer_{};
   std::string line_;
   asio::steady_timer stall_timer_;

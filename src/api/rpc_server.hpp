@@ -10,6 +10,10 @@
 //   array is an invalid request.
 // - `params` must be an object when present (else -32602); absent params reach the handler as
 //   null.
+// - A method the handler answers later (RpcHandler::call_later, e.g. `save`, which waits for the
+//   disk) leaves the io thread free for every other client meanwhile; that client's reply (its
+//   whole batch's, as one array) is sent when the call completes, and its further requests are
+//   read only then. A client that has gone by then is not answered.
 // - A client over the limit receives {"jsonrpc":"2.0","id":null,"error":{"code":-32001,...}}
 //   and is closed.
 //

@@ -6,6 +6,9 @@ target_include_directories(test_line_framing PRIVATE ${PROJECT_SOURCE_DIR}/src/a
 imucal_add_test(test_rpc_server ${CMAKE_CURRENT_LIST_DIR}/test_rpc_server.cpp)
 target_link_libraries(test_rpc_server PRIVATE imucal::daemon)
 
+imucal_add_test(test_late_replies ${CMAKE_CURRENT_LIST_DIR}/test_late_replies.cpp)
+target_link_libraries(test_late_replies PRIVATE imucal::daemon)
+
 imucal_add_test(test_imucalctl ${CMAKE_CURRENT_LIST_DIR}/test_imucalctl.cpp)
 target_link_libraries(test_imucalctl PRIVATE imucal::daemon)
 add_dependencies(test_imucalctl imucalctl)

@@ -2,9 +2,13 @@
 // server and imucalctl tests and the latency measurement.
 #pragma once
 
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "api/rpc_handler.hpp"
 
@@ -85,6 +89,23 @@ class FakeRpcHandler : public api::RpcHandler {
     return device == "imu0" || device == "imu1";
   }
 
+  // `slow` is answered later: its replies wait in late_replies until a test completes them (on
+  // the io thread, ServerHarness::on_io).
+  bool answers_later(std::string_view method) const override { return method == "slow"; }
+  void call_later(std::string_view, const nlohmann::json&, api::LateReply reply) override {
+    const std::lock_guard lock(late_mutex_);
+    late_replies.push_back(std::move(reply));
+    late_changed_.notify_all();
+  }
+  // Whether `count` slow calls have come in (false after a bound that only a broken server
+  // reaches).
+  bool wait_for_slow_calls(std::size_t count) {
+    std::unique_lock lock(late_mutex_);
+    return late_changed_.wait_for(lock, std::chrono::seconds(20),
+                                  [&] { return late_replies.size() >= count; });
+  }
+  std::vector<api::LateReply> late_replies;  // io thread, or under late_mutex_
+
   static nlohmann::json status() {
     auto device = [](const std::string& name) {
       return nlohmann::json{{"name", name},
@@ -103,6 +124,9 @@ class FakeRpcHandler : public api::RpcHandler {
   }
 
  private:
+  std::mutex late_mutex_;
+  std::condition_variable late_changed_;
+
   std::string device_of(const nlohmann::json& params) const {
     if (!params.is_object() || !params.contains("device") || !params["device"].is_string())
       throw api::RpcError(api::rpc_code::kInvalidParams, "'device' (string) is required");

@@ -2,7 +2,6 @@
 // run by a thread of its own. The test thread reaches the server through on_io().
 #pragma once
 
-#include <future>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -10,6 +9,7 @@
 #include "fake_rpc_handler.hpp"
 #include "api/rpc_server.hpp"
 #include "core/asio.hpp"
+#include "support/run_on_io.hpp"
 #include "support/temp_dir.hpp"
 
 namespace imucal::test_support {
@@ -33,10 +33,7 @@ class ServerHarness {
   // Runs `f` on the io thread and waits for its result.
   template <typename F>
   auto on_io(F f) -> std::invoke_result_t<F> {
-    std::packaged_task<std::invoke_result_t<F>()> task(std::move(f));
-    auto result = task.get_future();
-    asio::post(io_, [&task] { task(); });
-    return result.get();
+    return run_on_io(io_, std::move(f));
   }
 
   void publish(const std::string& stream, const std::string& device, const nlohmann::json& params) {
@@ -44,6 +41,7 @@ class ServerHarness {
   }
 
   api::ServerStats stats() const { return server_.stats(); }
+  FakeRpcHandler& handler() { return handler_; }
   const std::string& socket_path() const { return socket_path_; }
   const TempDir& dir() const { return dir_; }
 

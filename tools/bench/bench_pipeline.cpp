@@ -99,7 +99,7 @@ void BM_CalibrationRequestLine(benchmark::State& state) {
       R"({"jsonrpc": "2.0", "id": 17, "method": "calibration", "params": {"device": "imu0"}})";
   std::size_t bytes = 0;
   for (auto _ : state) {
-    const std::string reply = dispatcher.handle_line(line, subscription);
+    const std::string reply = dispatcher.handle_line(line, subscription).now;
     bytes += reply.size();
     benchmark::DoNotOptimize(reply.data());
   }
