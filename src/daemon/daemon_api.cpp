@@ -14,6 +14,10 @@ namespace {
 
 nlohmann::json vec(const Vec3d& v) { return nlohmann::json::array({v[0], v[1], v[2]}); }
 
+RpcError unknown_api_method(std::string_view method) {
+  return RpcError(rpc_code::kMethodNotFound, "unknown method \"" + std::string(method) + "\"");
+}
+
 }  // namespace
 
 nlohmann::json sample_notification(const std::string& device, const DeviceSnapshot& s) {
@@ -115,16 +119,20 @@ nlohmann::json DaemonApi::call(std::string_view method, const nlohmann::json& pa
       throw RpcError(rpc_code::kServerError, e.what());
     }
   }
-  if (method == "save") {
-    const std::string name = device_param(params, false);
-    try {
-      const auto files = name.empty() ? devices_.save(std::nullopt) : devices_.save(name);
-      return {{"files", files}};
-    } catch (const InputError& e) {
-      throw RpcError(rpc_code::kServerError, e.what());
-    }
-  }
-  throw RpcError(rpc_code::kMethodNotFound, "unknown method \"" + std::string(method) + "\"");
+  throw unknown_api_method(method);
+}
+
+void DaemonApi::call_later(std::string_view method, const nlohmann::json& params,
+                           api::LateReply reply) {
+  if (method != "save") throw unknown_api_method(method);
+  const std::string name = device_param(params, false);
+  const auto device = name.empty() ? std::nullopt : std::optional<std::string_view>(name);
+  devices_.save_later(device, [reply = std::move(reply)](const DeviceManager::SaveOutcome& outcome) {
+    if (outcome.error.empty())
+      reply(nlohmann::json{{"files", outcome.files}});
+    else
+      reply(RpcError(rpc_code::kServerError, outcome.error));
+  });
 }
 
 }  // namespace imucal::daemon

@@ -1,5 +1,6 @@
 // The daemon's side of the socket API (docs/contracts.md §4): version, status, devices, calibration, reset
 // and save, answered from the device manager and the worker. `watch` is the server's own.
+// `save` is answered later, once the StateWriter's thread has written the files.
 // Threading: io thread only, like the server that calls it.
 #pragma once
 
@@ -23,6 +24,10 @@ class DaemonApi final : public api::RpcHandler {
   // `calibration`, written without a json tree (the reply clients poll most).
   std::optional<std::string> call_text(std::string_view method,
                                        const nlohmann::json& params) override;
+  // `save`: its reply, the files written or the devices that failed, once they are written.
+  bool answers_later(std::string_view method) const override { return method == "save"; }
+  void call_later(std::string_view method, const nlohmann::json& params,
+                  api::LateReply reply) override;
   bool has_device(std::string_view device) const override { return devices_.has(device); }
 
   nlohmann::json status() const;

@@ -15,12 +15,13 @@
 
 namespace imucal::daemon {
 
-DeviceManager::DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config)
+DeviceManager::DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config,
+                             StateWriter::WriteFunction write)
     : io_(io),
       worker_(worker),
       config_(config),
       writer_(std::make_unique<StateWriter>(
-          io, [this](const StateWriter::Result& r) { on_background_save(r); })) {}
+          io, [this](const StateWriter::Result& r) { on_background_save(r); }, std::move(write))) {}
 
 DeviceManager::~DeviceManager() {
   for (auto& d : devices_) {
@@ -119,15 +120,18 @@ bool DeviceManager::save_device(Device& device, std::string& error, SaveWhen whe
   }
 }
 
+void DeviceManager::queue_save(Device& device) {
+  if (device.save.queued_sequence == device.latest.sequence + 1) return;
+  device.save.queued_sequence = device.latest.sequence + 1;  // + 1: 0 means "nothing queued"
+  writer_->submit({state_file_path(config_.state_dir, device.config.name), device.config,
+                   device.latest.calibration, device.latest.sequence});
+}
+
 void DeviceManager::save_in_background() {
   std::error_code ec;
   std::filesystem::create_directories(config_.state_dir, ec);
-  for (auto& d : devices_) {
-    if (file_is_current(*d) || d->save.queued_sequence == d->latest.sequence + 1) continue;
-    d->save.queued_sequence = d->latest.sequence + 1;  // + 1: 0 means "nothing queued"
-    writer_->submit({state_file_path(config_.state_dir, d->config.name), d->config,
-                     d->latest.calibration, d->latest.sequence});
-  }
+  for (auto& d : devices_)
+    if (!file_is_current(*d)) queue_save(*d);
 }
 
 void DeviceManager::on_background_save(const StateWriter::Result& result) {
@@ -136,6 +140,70 @@ void DeviceManager::on_background_save(const StateWriter::Result& result) {
     if (d->save.queued_sequence == result.sequence + 1) d->save.queued_sequence = 0;
     record_save(*d, result.sequence, result.error);
   }
+  settle_pending_saves(result);
+}
+
+namespace {
+// What save() throws and a save_later reports when a device failed.
+std::string save_failure_message(const std::string& failures, std::size_t files_saved) {
+  return "state not saved: " + failures +
+         (files_saved == 0 ? "" : " (" + std::to_string(files_saved) + " other file(s) saved)");
+}
+}  // namespace
+
+DeviceManager::SaveOutcome DeviceManager::outcome_of(const PendingSave& pending) {
+  SaveOutcome outcome;
+  std::string failures;
+  for (const auto& file : pending.files) {
+    if (file.error.empty())
+      outcome.files.push_back(file.path);
+    else
+      failures += (failures.empty() ? "" : "; ") + file.error;
+  }
+  if (!failures.empty()) outcome.error = save_failure_message(failures, outcome.files.size());
+  return outcome;
+}
+
+void DeviceManager::settle_pending_saves(const StateWriter::Result& result) {
+  std::vector<PendingSave> settled;
+  std::erase_if(pending_saves_, [&](PendingSave& pending) {
+    bool all_done = true;
+    for (auto& file : pending.files) {
+      // a write of this snapshot or a newer one (a newer snapshot replaces a queued one)
+      if (!file.done && file.device == result.device && result.sequence >= file.sequence) {
+        file.done = true;
+        file.error = result.error;
+      }
+      all_done = all_done && file.done;
+    }
+    if (all_done) settled.push_back(std::move(pending));
+    return all_done;
+  });
+  // answered once the list is consistent again: an answer may start another save
+  for (const auto& pending : settled) pending.done(outcome_of(pending));
+}
+
+void DeviceManager::save_later(std::optional<std::string_view> name, SaveDone done) {
+  if (name && !has(*name)) throw std::out_of_range("unknown device \"" + std::string(*name) + "\"");
+  std::error_code ec;
+  std::filesystem::create_directories(config_.state_dir, ec);
+  PendingSave pending{{}, std::move(done)};
+  bool writing = false;
+  for (auto& d : devices_) {
+    if (name && d->config.name != *name) continue;
+    PendingSave::File file{d->config.name, state_file_path(config_.state_dir, d->config.name).string(),
+                           d->latest.sequence, file_is_current(*d), {}};
+    if (!file.done) {
+      queue_save(*d);
+      writing = true;
+    }
+    pending.files.push_back(std::move(file));
+  }
+  if (!writing) {
+    pending.done(outcome_of(pending));
+    return;
+  }
+  pending_saves_.push_back(std::move(pending));
 }
 
 void DeviceManager::apply(const DaemonConfig& config) {
@@ -270,8 +338,7 @@ std::vector<std::string> DeviceManager::save(std::optional<std::string_view> nam
       failures += (failures.empty() ? "" : "; ") + error;
   }
   if (name && !found) throw std::out_of_range("unknown device \"" + std::string(*name) + "\"");
-  if (!failures.empty())
-    throw InputError("state not saved: " + failures + (files.empty() ? "" : " (" + std::to_string(files.size()) + " other file(s) saved)"));
+  if (!failures.empty()) throw InputError(save_failure_message(failures, files.size()));
   return files;
 }
 

@@ -3,7 +3,9 @@
 // as priors; SIGHUP applies a new device list, touching only devices whose configuration
 // changed; save writes state files. Everything the API reports about devices comes from here.
 //
-// Threading: io thread only (the worker sees channels, never this object).
+// Threading: io thread only (the worker sees channels, never this object). The API's and the
+// periodic saves are written by the StateWriter's thread, their outcomes handed back to the io
+// thread; only shutdown and a stopping device write on the io thread (SaveWhen::now).
 // Failure behaviour: a device whose reader cannot be created (bad layout file, ...) throws
 // ConfigError from start()/apply() naming the device; I/O problems while running are states.
 #pragma once
@@ -31,7 +33,10 @@ class DeviceManager {
  public:
   using SnapshotObserver = std::function<void(const DeviceConfig&, const DeviceSnapshot&)>;
 
-  DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config);
+  // `write` writes the StateWriter's jobs (tests put a stand-in here); by default
+  // save_state_file.
+  DeviceManager(asio::io_context& io, Worker& worker, const DaemonConfig& config,
+                StateWriter::WriteFunction write = {});
   ~DeviceManager();
 
   // Prepares state_dir and builds every configured device: its state file loaded, its reader
@@ -61,17 +66,32 @@ class DeviceManager {
   // stands in the way: apply not allowed for the device, no PX4 or ArduPilot heard, its
   // parameters not read yet, a calibration that has not converged or cannot be composed.
   nlohmann::json apply(std::string_view name);
-  // Writes the state file of one device (or all); returns the paths written. Every device is
-  // saved on its own: one that fails never keeps another from saving. Throws InputError
-  // naming each device that failed, after the others are written; `status` shows per device
-  // the last save and the last failure.
-  // Saves coalesce (SaveWhen::coalesced, the API's and the periodic saves): a device whose
-  // file already holds its latest snapshot is not written again, nor one written less than
-  // kMinSaveInterval ago, so that a flood of save requests costs one write per device and
+  // Writes the state file of one device (or all) on this thread, after any write the
+  // StateWriter has under way; returns the paths written. Every device is saved on its own: one
+  // that fails never keeps another from saving. Throws InputError naming each device that
+  // failed, after the others are written; `status` shows per device the last save and the last
+  // failure. Shutdown saves this way.
+  // Saves coalesce (SaveWhen::coalesced; save_later and the periodic saves always do): a device
+  // whose file already holds its latest snapshot is not written again, nor one written less
+  // than kMinSaveInterval ago, so that a flood of save requests costs one write per device and
   // second. SaveWhen::now (shutdown, a device stopped) always writes.
   enum class SaveWhen { coalesced, now };
   static constexpr std::chrono::seconds kMinSaveInterval{1};
-  std::vector<std::string> save(std::optional<std::string_view> name, SaveWhen when = SaveWhen::coalesced);
+  std::vector<std::string> save(std::optional<std::string_view> name, SaveWhen when);
+  // What a save did: the state files it names (written, or current already), and when any
+  // device failed, the message naming each failure (what save() throws).
+  struct SaveOutcome {
+    std::vector<std::string> files;
+    std::string error;  // empty when every device is saved
+  };
+  using SaveDone = std::function<void(const SaveOutcome&)>;
+  // The API's save: as save(name, SaveWhen::coalesced), but the files are written by the
+  // StateWriter's thread, so the io thread never waits for the disk. `done` runs on the io
+  // thread once the write of every device named is done, after `status` shows it (at once
+  // when no device needs a write). A device has one write queued at a time: a save that finds
+  // its latest snapshot queued waits for that write. Throws std::out_of_range for an unknown
+  // name.
+  void save_later(std::optional<std::string_view> name, SaveDone done);
   // The periodic save: every device whose file does not hold its latest snapshot (coalesced as
   // above) is written by the StateWriter's thread, so the io thread does not wait for the disk.
   // The outcome reaches `status` when the write is done; a failure is logged.
@@ -106,12 +126,29 @@ class DeviceManager {
     bool end_signalled = false;
   };
 
+  struct PendingSave {  // a save_later waiting for the StateWriter
+    struct File {
+      std::string device;
+      std::string path;
+      std::uint64_t sequence = 0;  // the snapshot whose write it waits for
+      bool done = false;
+      std::string error;  // empty on success
+    };
+    std::vector<File> files;  // in the devices' order
+    SaveDone done;
+  };
+
   std::unique_ptr<Device> make_device(const DeviceConfig& config);
   // Whether the device's file already holds its latest snapshot, or one written less than
   // kMinSaveInterval ago (then a coalesced save writes nothing).
   bool file_is_current(const Device& device) const;
   void record_save(Device& device, std::uint64_t sequence, const std::string& error);
+  // Hands the device's latest snapshot to the StateWriter unless it is queued already.
+  void queue_save(Device& device);
   void on_background_save(const StateWriter::Result& result);
+  // The pending saves that `result` completes are taken out and answered.
+  void settle_pending_saves(const StateWriter::Result& result);
+  static SaveOutcome outcome_of(const PendingSave& pending);
   void stop_device(Device& device, bool save_state);
   // Writes the device's state file and records the outcome; false (and logged) on failure.
   bool save_device(Device& device, std::string& error, SaveWhen when = SaveWhen::now);
@@ -122,6 +159,7 @@ class DeviceManager {
   Worker& worker_;
   DaemonConfig config_;
   std::vector<std::unique_ptr<Device>> devices_;
+  std::vector<PendingSave> pending_saves_;
   std::unique_ptr<StateWriter> writer_;
 };
 

@@ -1,7 +1,8 @@
 // Writes state files on a thread of its own, so that the io thread never waits for a disk on
-// the periodic saves (a write ends with fsync, which takes tens to hundreds of milliseconds on an
-// SD card). Jobs are written one at a time in the order given; a job for a device whose earlier
-// job has not started yet replaces it (only the newest snapshot is worth writing).
+// the periodic saves and the API's `save` (a write ends with fsync, which takes tens to hundreds
+// of milliseconds on an SD card). Jobs are written one at a time in the order given; a job for
+// a device whose earlier job has not started yet replaces it (only the newest snapshot is worth
+// writing).
 //
 // Threading: submit(), wait_idle() and the destructor on the io thread; each result is posted
 // to the io context, so `on_result` runs on the io thread too. The destructor writes what is

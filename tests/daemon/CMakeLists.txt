@@ -14,6 +14,7 @@ imucal_add_daemon_test(test_readers ${CMAKE_CURRENT_LIST_DIR}/test_readers.cpp)
 target_link_libraries(test_readers PRIVATE util)
 
 imucal_add_daemon_test(test_state_writer ${CMAKE_CURRENT_LIST_DIR}/test_state_writer.cpp)
+imucal_add_daemon_test(test_late_save ${CMAKE_CURRENT_LIST_DIR}/test_late_save.cpp)
 
 # imucald end to end through the shipped Python client (python/imucal_client.py)
 find_program(IMUCAL_PYTHON3 NAMES python3 REQUIRED)

@@ -45,13 +45,22 @@ class FuzzHandler final : public RpcHandler {
     if (method == "version") return {{"name", "imucald"}, {"version", "0.1.0"}, {"api", 1}};
     if (method == "status") return {{"uptime_s", 1.5}, {"devices", Json::array()}};
     if (method == "devices") return Json::array({{{"name", "imu0"}}, {{"name", "imu1"}}});
-    if (method == "calibration" || method == "reset" || method == "save") {
-      const std::string device = device_param(params, method == "reset");
-      if (method == "save" && device == "imu1") throw RpcError(rpc_code::kServerError, "cannot write");
-      return {{"device", device}, {"ok", true}};
+    if (method == "calibration" || method == "reset") {
+      return {{"device", device_param(params, method == "reset")}, {"ok", true}};
     }
     if (method == "internal") throw std::runtime_error("handler failed");
     throw RpcError(rpc_code::kMethodNotFound, "unknown method \"" + std::string(method) + "\"");
+  }
+  // `save` is answered later, as DaemonApi does; here its reply is complete before call_later
+  // returns (imu1's save fails), so that every line is answered at once.
+  bool answers_later(std::string_view method) const override { return method == "save"; }
+  void call_later(std::string_view, const Json& params, LateReply reply) override {
+    const std::string device = device_param(params, false);
+    if (device == "imu1") {
+      reply(RpcError(rpc_code::kServerError, "cannot write"));
+      return;
+    }
+    reply(Json{{"device", device}, {"ok", true}});
   }
   bool has_device(std::string_view device) const override {
     return device == "imu0" || device == "imu1";
@@ -184,7 +193,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
       if (line.size() > options.max_request_bytes) fail("a line over the cap", line, "");
       if (line.find('\n') != std::string::npos) fail("a line with a LF in it", line, "");
-      const std::string reply = dispatcher.handle_line(line, subscription);
+      RequestDispatcher::LineReply answer = dispatcher.handle_line(line, subscription);
+      if (answer.later) fail("a line answered later although every call completed", line, "");
+      const std::string reply = std::move(answer.now);
       check_line(line, reply);
     }
   }
