@@ -63,6 +63,8 @@ function(imucal_apply_build_settings target)
   endif()
 endfunction()
 
+include(${PROJECT_SOURCE_DIR}/tests/examples/examples.cmake)
+
 add_subdirectory(src)
 add_subdirectory(tools)
 add_subdirectory(web)

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dataflash_writer.hpp"
 #include "decoder_test_util.hpp"
 #include "imucal/core/error.hpp"
 #include "protocol/dataflash_decoder.hpp"
@@ -31,86 +32,13 @@ MakeDecoder make_dataflash(DataflashOptions options = {}) {
   return [options] { return std::make_unique<DataflashDecoder>(options); };
 }
 
-// ---- a log written by hand, after LogStructure.h ----------------------------------------------
+// ---- a log written by hand (dataflash_writer.hpp) ------------------------------------------------
 
-class DataflashWriter {
- public:
-  void fmt(std::uint8_t type, std::uint8_t length, const std::string& name, const std::string& format,
-           const std::string& labels) {
-    Bytes p{type, length};
-    append_text(p, name, 4);
-    append_text(p, format, 16);
-    append_text(p, labels, 64);
-    message(128, p);
-  }
-  void message(std::uint8_t type, const Bytes& payload) {
-    bytes_.push_back(0xA3);
-    bytes_.push_back(0x95);
-    bytes_.push_back(type);
-    bytes_.insert(bytes_.end(), payload.begin(), payload.end());
-  }
-  static void append_text(Bytes& b, const std::string& text, std::size_t width) {
-    for (std::size_t i = 0; i < width; ++i) b.push_back(i < text.size() ? text[i] : 0);
-  }
-  template <typename T>
-  static void put(Bytes& b, T value) {
-    std::uint8_t raw[sizeof(T)];
-    std::memcpy(raw, &value, sizeof(T));
-    b.insert(b.end(), raw, raw + sizeof(T));
-  }
-  Bytes& bytes() { return bytes_; }
+using imucal::examples::DataflashWriter;
+constexpr std::uint8_t kImu = imucal::examples::kDataflashImu, kMag = imucal::examples::kDataflashMag;
 
- private:
-  Bytes bytes_;
-};
-
-constexpr std::uint8_t kUnit = 177, kMult = 178, kFmtu = 179, kImu = 162, kMag = 117;
-
-// A log as ArduPilot 4.x writes one: the description first, then records.
 DataflashWriter described_log(const std::string& gyro_unit_id = "E") {
-  DataflashWriter w;
-  w.fmt(128, 89, "FMT", "BBnNZ", "Type,Length,Name,Format,Columns");
-  w.fmt(kUnit, 3 + 8 + 1 + 64, "UNIT", "QbZ", "TimeUS,Id,Label");
-  w.fmt(kMult, 3 + 8 + 1 + 8, "MULT", "Qbd", "TimeUS,Id,Mult");
-  w.fmt(kFmtu, 3 + 8 + 1 + 16 + 16, "FMTU", "QBNN", "TimeUS,FmtType,UnitIds,MultIds");
-  w.fmt(kImu, 3 + 8 + 1 + 24 + 2 + 1, "IMU", "QBffffffcB", "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,T,GH");
-  w.fmt(kMag, 3 + 8 + 1 + 6 + 1, "MAG", "QBhhhB", "TimeUS,I,MagX,MagY,MagZ,Health");
-  const auto unit = [&](char id, const std::string& label) {
-    Bytes p;
-    DataflashWriter::put<std::uint64_t>(p, 0);
-    p.push_back(static_cast<std::uint8_t>(id));
-    DataflashWriter::append_text(p, label, 64);
-    w.message(kUnit, p);
-  };
-  unit('s', "s");
-  unit('#', "instance");
-  unit('E', "rad/s");
-  unit('k', "deg/s");
-  unit('o', "m/s/s");
-  unit('G', "Gauss");
-  unit('O', "degC");
-  unit('-', "");
-  const auto mult = [&](char id, double m) {
-    Bytes p;
-    DataflashWriter::put<std::uint64_t>(p, 0);
-    p.push_back(static_cast<std::uint8_t>(id));
-    DataflashWriter::put<double>(p, m);
-    w.message(kMult, p);
-  };
-  mult('F', 1e-6);
-  mult('0', 1.0);
-  mult('C', 1e-3);
-  const auto fmtu = [&](std::uint8_t type, const std::string& units, const std::string& mults) {
-    Bytes p;
-    DataflashWriter::put<std::uint64_t>(p, 0);
-    p.push_back(type);
-    DataflashWriter::append_text(p, units, 16);
-    DataflashWriter::append_text(p, mults, 16);
-    w.message(kFmtu, p);
-  };
-  fmtu(kImu, "s#" + gyro_unit_id + gyro_unit_id + gyro_unit_id + "oooO-", "F-000000--");
-  fmtu(kMag, "s#GGG-", "F-CCC-");
-  return w;
+  return imucal::examples::dataflash_described_log(gyro_unit_id);
 }
 
 void imu_record(DataflashWriter& w, std::uint64_t t_us, std::uint8_t instance, float g,

@@ -8,22 +8,14 @@
 
 #include "protocol/function_sink.hpp"
 #include "skeleton_decoder.hpp"
+#include "skeleton_example.hpp"
 
 namespace imucal::protocol {
 namespace {
 
 std::vector<std::uint8_t> frame(std::int16_t gx, std::int16_t gy, std::int16_t gz,
                                 std::int16_t ax, std::int16_t ay, std::int16_t az) {
-  std::vector<std::uint8_t> f = {0xA5, 0x10};
-  for (const std::int16_t v : {gx, gy, gz, ax, ay, az}) {
-    f.push_back(static_cast<std::uint8_t>(v & 0xFF));
-    f.push_back(static_cast<std::uint8_t>((v >> 8) & 0xFF));
-  }
-  f.push_back(0);
-  unsigned sum = 0;
-  for (const std::uint8_t b : f) sum += b;
-  f.push_back(static_cast<std::uint8_t>(sum & 0xFF));
-  return f;
+  return examples::skeleton_frame({gx, gy, gz, ax, ay, az});
 }
 
 struct Decoded {
@@ -42,6 +34,24 @@ Decoded decode(const std::vector<std::uint8_t>& bytes, std::size_t chunk) {
   decoder.finish(sink);
   out.counters = decoder.counters();
   return out;
+}
+
+// Its example stream (skeleton_example.cpp), as a protocol of the table has one in
+// tests/examples/, decodes to the samples it was written from.
+TEST(skeleton_decoder, its_example_stream_decodes_to_the_samples_written) {
+  const std::vector<examples::ExampleStream> streams = examples::example_streams("skeleton", 50);
+  ASSERT_EQ(streams.size(), 1u);
+  const examples::ExampleStream& e = streams[0];
+  const Decoded d = decode(e.bytes, 64);
+  ASSERT_EQ(d.samples.size(), e.expected.size());
+  for (std::size_t i = 0; i < e.expected.size(); ++i) {
+    EXPECT_EQ(d.samples[i].present, e.expected[i].present) << i;
+    for (std::size_t k = 0; k < 3; ++k) {
+      EXPECT_NEAR(d.samples[i].gyro_radps[k], e.expected[i].gyro_radps[k], e.tolerance.gyro_radps) << i;
+      EXPECT_NEAR(d.samples[i].accel_mps2[k], e.expected[i].accel_mps2[k], e.tolerance.accel_mps2) << i;
+    }
+  }
+  EXPECT_EQ(d.counters.checksum_errors, 0u);
 }
 
 TEST(skeleton_decoder, a_frame_gives_one_sample_in_si_units) {
