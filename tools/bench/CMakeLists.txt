@@ -12,6 +12,7 @@ endfunction()
 
 imucal_add_bench(bench_sample_csv ${CMAKE_CURRENT_LIST_DIR}/bench_sample_csv.cpp)
 imucal_add_bench(bench_decoders ${CMAKE_CURRENT_LIST_DIR}/bench_decoders.cpp)
+imucal_use_example_streams(bench_decoders)
 imucal_add_bench(bench_filter ${CMAKE_CURRENT_LIST_DIR}/bench_filter.cpp)
 imucal_add_bench(bench_pipeline ${CMAKE_CURRENT_LIST_DIR}/bench_pipeline.cpp)
 # bench_pipeline also times the server's request dispatcher, an internal class of the daemon.

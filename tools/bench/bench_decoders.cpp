@@ -1,235 +1,95 @@
-// Decoder throughput (MB/s of wire bytes) on streams our encoders write, fed in reads of a
-// serial port's size (64 bytes) and of a file replay's (4096 bytes). Targets: >= 200 MB/s for
-// MAVLink and WitMotion, >= 50 MB/s for CSV lines.
+// Decoder throughput (MB/s of wire bytes): one benchmark for each example stream of each row
+// of the protocol table (tests/examples/), named BM_<label> after the example (BM_Witmotion,
+// BM_MavlinkHighresImuV2, BM_CsvLines, BM_HidDualSense, ...; --benchmark_list_tests lists
+// them), so a new row is benchmarked without an edit here. Streams of 50000
+// samples are fed in reads of a file replay's size (4096 bytes), and those that come over a
+// serial port also in reads of its size (64 bytes); datagram protocols get 1000 records, one
+// per read (records/s). Targets: >= 200 MB/s for MAVLink and WitMotion, >= 50 MB/s for CSV
+// lines. Then the real flight-controller logs, when present.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
+#include <map>
 #include <memory>
-#include <random>
 #include <string>
 #include <vector>
 
-#include "io/sample_csv_writer.hpp"
-#include "protocol/byte_order.hpp"
-#include "protocol/can_decoder.hpp"
-#include "protocol/can_encoder.hpp"
-#include "protocol/candump_decoder.hpp"
-#include "protocol/candump_record.hpp"
-#include "protocol/csv_line_decoder.hpp"
+#include "example_stream.hpp"
 #include "protocol/dataflash_decoder.hpp"
-#include "protocol/dataflash_text_decoder.hpp"
-#include "protocol/hid_decoder.hpp"
-#include "protocol/hid_encoder.hpp"
-#include "protocol/mavlink_decoder.hpp"
-#include "protocol/mavlink_encoder.hpp"
-#include "protocol/tlog_decoder.hpp"
+#include "protocol/protocol_descriptor.hpp"
 #include "protocol/ulog_decoder.hpp"
-#include "protocol/witmotion_decoder.hpp"
-#include "protocol/witmotion_encoder.hpp"
 
 namespace {
 
-using namespace imucal;
-using namespace imucal::protocol;
+namespace p = imucal::protocol;
 using Bytes = std::vector<std::uint8_t>;
+using imucal::examples::ExampleStream;
 
-constexpr int kSamples = 50'000;
+constexpr int kStreamSamples = 50'000;
+constexpr int kRecordSamples = 1'000;
 
 // Keeps the decoded values alive so the work is not optimised away.
-class SumSink final : public SampleSink {
+class SumSink final : public p::SampleSink {
  public:
-  void on_sample(const ImuSample& s) override { sum_ += s.gyro_radps[0] + s.accel_mps2[2] + s.mag_uT[1]; }
+  void on_sample(const imucal::ImuSample& s) override { sum_ += s.gyro_radps[0] + s.accel_mps2[2] + s.mag_uT[1]; }
   double sum_ = 0;
 };
 
-ImuSample sample(std::mt19937& rng, int i) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  ImuSample s;
-  s.time_ns = 1'000'000'000LL + i * 5'000'000LL;
-  s.present = ImuSample::kGyro | ImuSample::kAccel | ImuSample::kMag;
-  s.gyro_radps = {n(rng), n(rng), n(rng)};
-  s.accel_mps2 = {n(rng), n(rng), 9.8 + n(rng)};
-  s.mag_uT = {20 + n(rng), n(rng), 40 + n(rng)};
-  return s;
+// A protocol's examples, written on first use (a filtered run writes only the ones it needs).
+const ExampleStream& example(const std::string& protocol, std::size_t index) {
+  static std::map<std::string, std::vector<ExampleStream>> written;
+  auto it = written.find(protocol);
+  if (it == written.end()) {
+    const bool stream = p::find_protocol(protocol)->framing == p::Framing::kStream;
+    it = written.emplace(protocol, imucal::examples::example_streams(protocol, stream ? kStreamSamples : kRecordSamples))
+             .first;
+  }
+  return it->second[index];
 }
 
-void run_stream(benchmark::State& state, Decoder& decoder, const Bytes& stream) {
-  const auto chunk = static_cast<std::size_t>(state.range(0));
+// A fresh decoder each pass, as a file is read once (definitions and all); its construction
+// is nothing beside 50000 samples.
+void run_example(benchmark::State& state, const std::string& protocol, std::size_t index) {
+  const ExampleStream& e = example(protocol, index);
+  const auto chunk = e.records.empty() ? static_cast<std::size_t>(state.range(0)) : 0;
   SumSink sink;
+  std::uint64_t samples = 0, rejected = 0;
   for (auto _ : state) {
-    for (std::size_t pos = 0; pos < stream.size(); pos += chunk) {
-      decoder.feed({stream.data() + pos, std::min(chunk, stream.size() - pos)}, 0, sink);
+    const auto decoder = p::make_decoder(protocol, e.options);
+    for (std::size_t pos = 0; pos < e.bytes.size(); pos += chunk) {
+      decoder->feed({e.bytes.data() + pos, std::min(chunk, e.bytes.size() - pos)}, 0, sink);
     }
+    std::int64_t t = 0;
+    for (const Bytes& record : e.records) decoder->feed(record, t += 5'000'000, sink);
+    decoder->finish(sink);
     benchmark::DoNotOptimize(sink.sum_);
+    samples += decoder->counters().samples;
+    rejected += decoder->counters().checksum_errors + decoder->counters().malformed;
   }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * stream.size()));
-  state.counters["samples/s"] = benchmark::Counter(
-      static_cast<double>(decoder.counters().samples), benchmark::Counter::kIsRate);
-  if (decoder.counters().checksum_errors != 0) state.SkipWithError("decoder rejected frames");
-}
-
-const Bytes& witmotion_stream() {
-  static const Bytes b = [] {
-    Bytes out;
-    std::mt19937 rng(1);
-    WitmotionEncoder enc;
-    for (int i = 0; i < kSamples; ++i) enc.encode(sample(rng, i), out);
-    return out;
-  }();
-  return b;
-}
-
-Bytes mavlink_stream(int version, int message) {
-  Bytes out;
-  std::mt19937 rng(2);
-  MavlinkEncoderOptions o;
-  o.version = version;
-  MavlinkEncoder enc(o);
-  for (int i = 0; i < kSamples; ++i) {
-    const ImuSample s = sample(rng, i);
-    if (message == 0) enc.encode_highres_imu(s, out);
-    if (message == 1) enc.encode_scaled_imu(s, out);
-    if (message == 2) enc.encode_raw_imu(s, out);
+  if (e.records.empty()) {
+    state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * e.bytes.size()));
+  } else {
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * e.records.size()));
   }
-  return out;
+  state.counters["samples/s"] = benchmark::Counter(static_cast<double>(samples), benchmark::Counter::kIsRate);
+  if (rejected != 0) state.SkipWithError("decoder rejected frames");
 }
 
-void BM_Witmotion(benchmark::State& state) {
-  WitmotionDecoder d;
-  run_stream(state, d, witmotion_stream());
-}
-BENCHMARK(BM_Witmotion)->Arg(64)->Arg(4096);
-
-void BM_MavlinkHighresImuV2(benchmark::State& state) {
-  static const Bytes b = mavlink_stream(2, 0);
-  MavlinkDecoder d;
-  run_stream(state, d, b);
-}
-BENCHMARK(BM_MavlinkHighresImuV2)->Arg(64)->Arg(4096);
-
-void BM_MavlinkScaledImuV2(benchmark::State& state) {
-  static const Bytes b = mavlink_stream(2, 1);
-  MavlinkDecoder d;
-  run_stream(state, d, b);
-}
-BENCHMARK(BM_MavlinkScaledImuV2)->Arg(64)->Arg(4096);
-
-void BM_MavlinkRawImuV1(benchmark::State& state) {
-  static const Bytes b = mavlink_stream(1, 2);
-  MavlinkDecoder d;
-  run_stream(state, d, b);
-}
-BENCHMARK(BM_MavlinkRawImuV1)->Arg(64)->Arg(4096);
-
-void BM_Tlog(benchmark::State& state) {
-  static const Bytes b = [] {
-    Bytes out;
-    std::mt19937 rng(3);
-    MavlinkEncoder enc;
-    for (int i = 0; i < kSamples; ++i) {
-      std::uint8_t ts[8];
-      bytes::store_u64_be(ts, 1'700'000'000'000'000ULL + static_cast<std::uint64_t>(i) * 5000);
-      out.insert(out.end(), ts, ts + 8);
-      enc.encode_highres_imu(sample(rng, i), out);
+void register_example_benchmarks() {
+  for (const p::ProtocolDescriptor& row : p::protocol_table()) {
+    const std::string protocol(row.name);
+    const std::vector<ExampleStream> labels = imucal::examples::example_streams(protocol, 1);
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      auto* b = benchmark::RegisterBenchmark(("BM_" + labels[i].label).c_str(),
+                                             [protocol, i](benchmark::State& state) { run_example(state, protocol, i); });
+      if (row.framing != p::Framing::kStream) continue;
+      if (labels[i].serial_reads) b->Arg(64);
+      b->Arg(4096);
     }
-    return out;
-  }();
-  TlogDecoder d;
-  run_stream(state, d, b);
-}
-BENCHMARK(BM_Tlog)->Arg(4096);
-
-void BM_CsvLines(benchmark::State& state) {
-  static const Bytes b = [] {
-    char* buf = nullptr;
-    std::size_t size = 0;
-    std::FILE* mem = open_memstream(&buf, &size);
-    {
-      io::SampleCsvWriter w(mem, "memory");
-      std::mt19937 rng(4);
-      for (int i = 0; i < kSamples; ++i) w.write(sample(rng, i));
-      w.finish();
-    }
-    std::fclose(mem);
-    Bytes out(buf, buf + size);
-    std::free(buf);
-    return out;
-  }();
-  // The header line arrives once; benchmark the rows with the map already known.
-  CsvLineOptions o;
-  o.header = std::string(io::SampleCsvWriter::kHeader);
-  CsvLineDecoder d(o);
-  const auto first_row = static_cast<std::size_t>(std::find(b.begin(), b.end(), '\n') - b.begin()) + 1;
-  const Bytes rows(b.begin() + static_cast<std::ptrdiff_t>(first_row), b.end());
-  run_stream(state, d, rows);
-}
-BENCHMARK(BM_CsvLines)->Arg(64)->Arg(4096);
-
-void BM_Candump(benchmark::State& state) {
-  static const CanLayout layout = CanLayout::load("bosch-mm7");
-  static const Bytes b = [] {
-    std::string log;
-    std::mt19937 rng(5);
-    CanEncoder enc(layout);
-    for (int i = 0; i < kSamples / 5; ++i) {
-      std::vector<CanFdFrame> frames;
-      ImuSample s = sample(rng, i);
-      s.accel_mps2 = {0.1, 0.2, 9.8};
-      enc.encode(s, static_cast<std::uint32_t>(i & 0xF), frames);
-      for (const auto& f : frames) {
-        CandumpRecord r;
-        r.time_ns = s.time_ns;
-        std::strcpy(r.interface, "can0");
-        r.frame = f;
-        log += format_candump_line(r) + "\n";
-      }
-    }
-    return Bytes(log.begin(), log.end());
-  }();
-  CandumpDecoder d(layout);
-  run_stream(state, d, b);
-}
-BENCHMARK(BM_Candump)->Arg(4096);
-
-void BM_HidDualSense(benchmark::State& state) {
-  static const HidLayout layout = HidLayout::load("dualsense");
-  std::vector<Bytes> reports;
-  std::mt19937 rng(6);
-  HidEncoder enc(layout);
-  for (int i = 0; i < 1000; ++i) reports.push_back(enc.encode(sample(rng, i), i * 4'000'000LL));
-  HidDecoder d(layout);
-  SumSink sink;
-  std::int64_t t = 0;
-  for (auto _ : state) {
-    for (const auto& r : reports) d.feed(r, t += 4'000'000, sink);
   }
-  benchmark::DoNotOptimize(sink.sum_);
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * reports.size()));
 }
-BENCHMARK(BM_HidDualSense);
-
-void BM_CanMm7(benchmark::State& state) {
-  static const CanLayout layout = CanLayout::load("bosch-mm7");
-  std::vector<CanFdFrame> frames;
-  std::mt19937 rng(7);
-  CanEncoder enc(layout);
-  for (int i = 0; i < 1000; ++i) {
-    ImuSample s = sample(rng, i);
-    s.accel_mps2 = {0.1, 0.2, 9.8};
-    enc.encode(s, static_cast<std::uint32_t>(i & 0xF), frames);
-  }
-  CanDecoder d(layout);
-  SumSink sink;
-  for (auto _ : state) {
-    for (const auto& f : frames) d.feed_frame(f, 0, sink);
-  }
-  benchmark::DoNotOptimize(sink.sum_);
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * frames.size()));
-}
-BENCHMARK(BM_CanMm7);
 
 // ---- real flight-controller logs (../shared/data/logs, when present) -------------------------
 // Target: >= 100 MB/s; BM_LogCopy is the same bytes copied in the same reads, the floor that
@@ -256,7 +116,7 @@ void BM_UlogLog(benchmark::State& state) {
   SumSink sink;
   std::uint64_t samples = 0;
   for (auto _ : state) {
-    UlogDecoder d;  // a log is read once: definitions and all
+    p::UlogDecoder d;  // a log is read once: definitions and all
     for (std::size_t pos = 0; pos < log.size(); pos += 4096)
       d.feed({log.data() + pos, std::min<std::size_t>(4096, log.size() - pos)}, 0, sink);
     d.finish(sink);
@@ -273,7 +133,7 @@ void BM_DataflashLog(benchmark::State& state) {
   if (log.empty()) return state.SkipWithError("ardusub_small.BIN not present");
   SumSink sink;
   for (auto _ : state) {
-    DataflashDecoder d;
+    p::DataflashDecoder d;
     for (std::size_t pos = 0; pos < log.size(); pos += 4096)
       d.feed({log.data() + pos, std::min<std::size_t>(4096, log.size() - pos)}, 0, sink);
     d.finish(sink);
@@ -282,40 +142,6 @@ void BM_DataflashLog(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * log.size()));
 }
 BENCHMARK(BM_DataflashLog);
-
-// A DataFlash text log: IMU lines and a MAG line every fourth, floats printed with %.9g.
-const Bytes& dataflash_text_stream() {
-  static const Bytes b = [] {
-    std::string s =
-        "FMT, 128, 89, FMT, BBnNZ, Type,Length,Name,Format,Columns\n"
-        "FMT, 162, 40, IMU, QBffffffcB, TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,T,GH\n"
-        "FMT, 117, 19, MAG, QBhhhB, TimeUS,I,MagX,MagY,MagZ,Health\n";
-    std::mt19937 rng(6);
-    char line[256];
-    for (int i = 0; i < kSamples; ++i) {
-      const ImuSample x = sample(rng, i);
-      const auto t_us = static_cast<long long>(x.time_ns / 1000);
-      std::snprintf(line, sizeof line, "IMU, %lld, 0, %.9g, %.9g, %.9g, %.9g, %.9g, %.9g, 41.25, 1\n",
-                    t_us, x.gyro_radps[0], x.gyro_radps[1], x.gyro_radps[2], x.accel_mps2[0],
-                    x.accel_mps2[1], x.accel_mps2[2]);
-      s += line;
-      if (i % 4 == 0) {
-        std::snprintf(line, sizeof line, "MAG, %lld, 0, %d, %d, %d, 1\n", t_us,
-                      static_cast<int>(x.mag_uT[0] * 10), static_cast<int>(x.mag_uT[1] * 10),
-                      static_cast<int>(x.mag_uT[2] * 10));
-        s += line;
-      }
-    }
-    return Bytes(s.begin(), s.end());
-  }();
-  return b;
-}
-
-void BM_DataflashText(benchmark::State& state) {
-  DataflashTextDecoder d;
-  run_stream(state, d, dataflash_text_stream());
-}
-BENCHMARK(BM_DataflashText)->Arg(4096);
 
 void BM_LogCopy(benchmark::State& state) {
   const Bytes& log = real_log("px4_sample.ulg");
@@ -334,4 +160,11 @@ BENCHMARK(BM_LogCopy);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  register_example_benchmarks();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
