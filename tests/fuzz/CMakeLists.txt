@@ -44,6 +44,7 @@ target_compile_options(imucal_fuzz_daemon PUBLIC ${_fuzz_sanitize} -fsanitize=fu
 
 add_executable(make_fuzz_seeds ${CMAKE_CURRENT_LIST_DIR}/make_fuzz_seeds.cpp)
 target_link_libraries(make_fuzz_seeds PRIVATE imucal_fuzz_protocol)
+imucal_use_example_streams(make_fuzz_seeds)
 target_compile_definitions(make_fuzz_seeds PRIVATE IMUCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set(_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 add_custom_command(OUTPUT ${_seeds}/stamp
