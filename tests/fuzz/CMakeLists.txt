@@ -2,8 +2,8 @@
 # replay transport, the daemon's configuration loader and the socket API's request path
 # (IMUCAL_BUILD_FUZZ=ON, clang).
 # Each is built with -fsanitize=fuzzer,address,undefined over an instrumented copy of the
-# protocol sources, seeded by make_fuzz_seeds (real-looking frames from our encoders and the
-# worked vectors), and registered as a ctest test "fuzz.<name>" that runs for
+# protocol sources, seeded by make_fuzz_seeds (each protocol's example streams, tests/examples/,
+# and the worked vectors), and registered as a ctest test "fuzz.<name>" that runs for
 # IMUCAL_FUZZ_SECONDS (label "fuzz"). A longer run: build/tests/fuzz/fuzz_mavlink CORPUS_DIR
 # -max_total_time=600.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
