@@ -2,8 +2,8 @@
 # replay transport, the daemon's configuration loader and the socket API's request path
 # (IMUCAL_BUILD_FUZZ=ON, clang).
 # Each is built with -fsanitize=fuzzer,address,undefined over an instrumented copy of the
-# protocol sources, seeded by make_fuzz_seeds (real-looking frames from our encoders and the
-# worked vectors), and registered as a ctest test "fuzz.<name>" that runs for
+# protocol sources, seeded by make_fuzz_seeds (each protocol's example streams, tests/examples/,
+# and the worked vectors), and registered as a ctest test "fuzz.<name>" that runs for
 # IMUCAL_FUZZ_SECONDS (label "fuzz"). A longer run: build/tests/fuzz/fuzz_mavlink CORPUS_DIR
 # -max_total_time=600.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -44,6 +44,7 @@ target_compile_options(imucal_fuzz_daemon PUBLIC ${_fuzz_sanitize} -fsanitize=fu
 
 add_executable(make_fuzz_seeds ${CMAKE_CURRENT_LIST_DIR}/make_fuzz_seeds.cpp)
 target_link_libraries(make_fuzz_seeds PRIVATE imucal_fuzz_protocol)
+imucal_use_example_streams(make_fuzz_seeds)
 target_compile_definitions(make_fuzz_seeds PRIVATE IMUCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set(_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 add_custom_command(OUTPUT ${_seeds}/stamp
