@@ -11,18 +11,15 @@ namespace {
 void can_garbage() {
   Rng rng(0xCA40'0006);
   const std::size_t target = garbage_target_bytes();
-  const p::CanLayout layout = p::CanLayout::load("bosch-mm7");
-  const p::CanEncoder encoder(layout);
+  const p::CanEncoder encoder = mm7_encoder();
+  const p::CanLayout& layout = encoder.layout();
   std::vector<Bytes> records, clean;
   std::vector<ImuSample> expected;
   std::vector<std::size_t> last_record;  // index of each sample's last frame
   std::size_t garbage = 0, frames = 0, unknown = 0, malformed = 0, oversize = 0, real_frames = 0;
   std::vector<p::CanFdFrame> group;
   for (int k = 0; garbage < target; ++k) {
-    ImuSample s = make_sample(rng, k);
-    s.present = layout.sensors;
-    group.clear();
-    encoder.encode(s, static_cast<std::uint32_t>(k), group);
+    const ImuSample s = encoded_sample(encoder, rng, k, group);
     for (const auto& f : group) {
       for (std::size_t g = rng.below(2) == 0 ? rng.between(1, 12) : 0; g > 0; --g) {
         Bytes r;
@@ -108,18 +105,12 @@ void can_garbage() {
   }
   expect_samples(run, expected, clean_run.samples, tolerance_of(examples::can_tolerance(layout)), false);
 
-  const p::DecoderCounters& c = run.counters;
-  EXPECT_EQ(c.bytes, total);
-  EXPECT_EQ(c.frames, frames);
-  EXPECT_EQ(c.samples, expected.size());
-  EXPECT_EQ(c.unknown_messages, unknown);
-  EXPECT_EQ(c.malformed, malformed);
-  EXPECT_EQ(c.oversize, oversize);
-  EXPECT_EQ(c.sequence_errors, 0u);
-  EXPECT_EQ(c.checksum_errors, 0u);
-  EXPECT_EQ(c.resyncs, 0u);
-  EXPECT_EQ(c.discarded_bytes, 0u);
-  EXPECT_EQ(c.filtered, 0u);
+  expect_counters(run.counters, {.bytes = total,
+                                 .frames = frames,
+                                 .samples = expected.size(),
+                                 .oversize = oversize,
+                                 .unknown_messages = unknown,
+                                 .malformed = malformed});
 }
 
 const GarbageRegistration kCanGarbage("can", "can_records", can_garbage);

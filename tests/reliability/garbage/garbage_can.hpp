@@ -4,12 +4,25 @@
 
 #include <cstring>
 
+#include "protocol/can_encoder.hpp"
 #include "protocol/can_frame.hpp"
 #include "protocol/can_layout.hpp"
 
 #include "garbage_support.hpp"
 
 namespace imucal::garbage {
+
+// Our encoder of the layout both CAN cases feed (Bosch MM7.10); its layout() is the decoders'.
+inline p::CanEncoder mm7_encoder() { return p::CanEncoder(p::CanLayout::load("bosch-mm7")); }
+
+// Sample k of a case, and in `frames` what our encoder makes of it (one frame a layout message).
+inline ImuSample encoded_sample(const p::CanEncoder& encoder, Rng& rng, int k, std::vector<p::CanFdFrame>& frames) {
+  ImuSample s = make_sample(rng, k);
+  s.present = encoder.layout().sensors;
+  frames.clear();
+  encoder.encode(s, static_cast<std::uint32_t>(k), frames);
+  return s;
+}
 
 inline bool is_layout_id(const p::CanLayout& layout, std::uint32_t id, bool extended) {
   for (const auto& msg : layout.messages) {

@@ -13,11 +13,11 @@ namespace imucal::garbage {
 namespace {
 
 void candump_garbage() {
+  const std::size_t max_line = p::CandumpDecoder::kMaxLineBytes;
+  const p::CanEncoder encoder = mm7_encoder();
+  const p::CanLayout& layout = encoder.layout();
   Rng rng(0xCA4D'0005);
   const std::size_t target = garbage_target_bytes();
-  const p::CanLayout layout = p::CanLayout::load("bosch-mm7");
-  const p::CanEncoder encoder(layout);
-  const std::size_t max_line = p::CandumpDecoder::kMaxLineBytes;
   std::string stream, clean;
   std::vector<ImuSample> expected;
   LineCounts counts;
@@ -30,10 +30,7 @@ void candump_garbage() {
   };
   std::vector<p::CanFdFrame> frames;
   for (int k = 0; counts.garbage < target; ++k) {
-    ImuSample s = make_sample(rng, k);
-    s.present = layout.sensors;
-    frames.clear();
-    encoder.encode(s, static_cast<std::uint32_t>(k), frames);
+    const ImuSample s = encoded_sample(encoder, rng, k, frames);
     for (const auto& f : frames) {
       // Garbage between any two lines, also inside a group: none of it touches the group.
       for (std::size_t g = rng.below(3) == 0 ? rng.between(1, 4) : 0; g > 0; --g) {
@@ -98,18 +95,7 @@ void candump_garbage() {
   Tolerance tol = tolerance_of(examples::can_tolerance(layout));
   expect_samples(run, expected, clean_samples, tol, true);  // times: whole microseconds
 
-  const p::DecoderCounters& c = run.counters;
-  EXPECT_EQ(c.bytes, stream.size());
-  EXPECT_EQ(c.frames, counts.lines);
-  EXPECT_EQ(c.samples, expected.size());
-  EXPECT_EQ(c.malformed, counts.malformed);
-  EXPECT_EQ(c.unknown_messages, counts.unknown);
-  EXPECT_EQ(c.oversize, counts.oversize);
-  EXPECT_EQ(c.discarded_bytes, counts.discarded);
-  EXPECT_EQ(c.resyncs, counts.runs);
-  EXPECT_EQ(c.sequence_errors, 0u);
-  EXPECT_EQ(c.checksum_errors, 0u);
-  EXPECT_EQ(c.filtered, 0u);
+  expect_counters(run.counters, counts.expected_counters(stream.size(), expected.size()));
 }
 
 const GarbageRegistration kCandumpGarbage("candump", "candump", candump_garbage);

@@ -64,18 +64,8 @@ void csv_garbage() {
   report("csv", stream.size(), expected.size(), counts.garbage, run);
   expect_samples(run, expected, clean_samples, Tolerance{}, true);  // the CSV round-trips exactly
 
-  const p::DecoderCounters& c = run.counters;
-  EXPECT_EQ(c.bytes, stream.size());
-  EXPECT_EQ(c.frames, counts.lines);
-  EXPECT_EQ(c.samples, expected.size());
-  EXPECT_EQ(c.malformed, counts.malformed);
-  EXPECT_EQ(c.oversize, counts.oversize);
-  EXPECT_EQ(c.discarded_bytes, counts.discarded);
-  EXPECT_EQ(c.resyncs, counts.runs);
-  EXPECT_EQ(c.unknown_messages, 0u);
-  EXPECT_EQ(c.checksum_errors, 0u);
-  EXPECT_EQ(c.filtered, 0u);
-  EXPECT_EQ(c.sequence_errors, 0u);
+  ASSERT_EQ(counts.unknown, 0u);  // a CSV line is data or malformed
+  expect_counters(run.counters, counts.expected_counters(stream.size(), expected.size()));
 }
 
 const GarbageRegistration kCsvGarbage("csv", "csv_lines", csv_garbage);

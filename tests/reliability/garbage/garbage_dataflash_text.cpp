@@ -87,18 +87,10 @@ void dataflash_text_garbage() {
   tol.mag_uT = 0.05 + 1e-9;
   expect_samples(run, expected, clean_samples, tol, true);
 
-  const p::DecoderCounters& c = run.counters;
-  EXPECT_EQ(c.bytes, stream.size());
-  EXPECT_EQ(c.frames, counts.lines);
-  EXPECT_EQ(c.samples, expected.size());
-  EXPECT_EQ(c.malformed, counts.malformed);
-  EXPECT_EQ(c.unknown_messages, counts.unknown + unknown_records);
-  EXPECT_EQ(c.filtered, filtered);
-  EXPECT_EQ(c.oversize, counts.oversize);
-  EXPECT_EQ(c.discarded_bytes, counts.discarded);
-  EXPECT_EQ(c.resyncs, counts.runs);
-  EXPECT_EQ(c.checksum_errors, 0u);
-  EXPECT_EQ(c.sequence_errors, 0u);
+  p::DecoderCounters want = counts.expected_counters(stream.size(), expected.size());
+  want.unknown_messages += unknown_records;
+  want.filtered = filtered;
+  expect_counters(run.counters, want);
 }
 
 const GarbageRegistration kDataflashTextGarbage("dataflash_text", "dataflash_text", dataflash_text_garbage);

@@ -87,18 +87,12 @@ void hid_garbage_test(const char* layout_name, std::uint64_t seed) {
   tol.time_hi_ns = static_cast<std::int64_t>(std::ceil(2 * tick_ns));
   expect_samples(run, shifted, clean_run.samples, tol, true);
 
-  const p::DecoderCounters& c = run.counters;
-  EXPECT_EQ(c.bytes, total);
-  EXPECT_EQ(c.frames, expected.size());
-  EXPECT_EQ(c.samples, expected.size());
-  EXPECT_EQ(c.unknown_messages, unknown);
-  EXPECT_EQ(c.malformed, malformed);
-  EXPECT_EQ(c.oversize, oversize);
-  EXPECT_EQ(c.checksum_errors, 0u);
-  EXPECT_EQ(c.resyncs, 0u);
-  EXPECT_EQ(c.discarded_bytes, 0u);
-  EXPECT_EQ(c.sequence_errors, 0u);
-  EXPECT_EQ(c.filtered, 0u);
+  expect_counters(run.counters, {.bytes = total,
+                                 .frames = expected.size(),
+                                 .samples = expected.size(),
+                                 .oversize = oversize,
+                                 .unknown_messages = unknown,
+                                 .malformed = malformed});
 }
 
 void hid_ds4_garbage() { hid_garbage_test("ds4", 0x41D0'0007); }

@@ -49,6 +49,18 @@ struct LineCounts {
     in_oversize = false;
     ++lines;
   }
+  // What a line decoder must count for a stream of `bytes` holding these lines and `samples`
+  // samples; every other counter stays 0.
+  p::DecoderCounters expected_counters(std::size_t bytes, std::size_t samples) const {
+    return {.bytes = bytes,
+            .frames = lines,
+            .samples = samples,
+            .resyncs = runs,
+            .discarded_bytes = discarded,
+            .oversize = oversize,
+            .unknown_messages = unknown,
+            .malformed = malformed};
+  }
 };
 
 // The length of a garbage line: mostly short, some around the decoder's bound, a few far over.

@@ -134,19 +134,14 @@ MavlinkStream build_mavlink(Rng& rng, bool tlog) {
 }
 
 void expect_mavlink_counters(const MavlinkStream& m, const Outcome& run) {
-  const p::DecoderCounters& c = run.counters;
-  EXPECT_EQ(c.bytes, m.stream.size());
   EXPECT_EQ(run.bytes_fed, m.stream.size());
-  EXPECT_EQ(c.frames, m.expected.size());
-  EXPECT_EQ(c.samples, m.expected.size());
-  EXPECT_EQ(c.discarded_bytes, m.garbage);
-  EXPECT_EQ(c.resyncs, m.runs);
-  EXPECT_EQ(c.checksum_errors, m.truncated);
-  EXPECT_EQ(c.oversize, m.oversize);
-  EXPECT_EQ(c.unknown_messages, 0u);
-  EXPECT_EQ(c.malformed, 0u);
-  EXPECT_EQ(c.filtered, 0u);
-  EXPECT_EQ(c.sequence_errors, 0u);
+  expect_counters(run.counters, {.bytes = m.stream.size(),
+                                 .frames = m.expected.size(),
+                                 .samples = m.expected.size(),
+                                 .checksum_errors = m.truncated,
+                                 .resyncs = m.runs,
+                                 .discarded_bytes = m.garbage,
+                                 .oversize = m.oversize});
 }
 
 namespace {

@@ -158,6 +158,24 @@ inline bool within(const imucal::Vec3d& a, const imucal::Vec3d& b, double tol) {
 
 // Samples == expected one to one and in order; values bit for bit as a clean decode gives
 // them (and its times when compare_clean_time); every value within quantisation of the source.
+// Every counter of a run against what the garbage holds. Each is compared by name, so that a
+// counter a case leaves out of `expected` is checked to be 0, and a counter added to the
+// decoders later is checked by every case.
+inline void expect_counters(const p::DecoderCounters& actual, const p::DecoderCounters& expected) {
+  EXPECT_EQ(actual.bytes, expected.bytes);
+  EXPECT_EQ(actual.frames, expected.frames);
+  EXPECT_EQ(actual.samples, expected.samples);
+  EXPECT_EQ(actual.checksum_errors, expected.checksum_errors);
+  EXPECT_EQ(actual.resyncs, expected.resyncs);
+  EXPECT_EQ(actual.discarded_bytes, expected.discarded_bytes);
+  EXPECT_EQ(actual.oversize, expected.oversize);
+  EXPECT_EQ(actual.unknown_messages, expected.unknown_messages);
+  EXPECT_EQ(actual.filtered, expected.filtered);
+  EXPECT_EQ(actual.malformed, expected.malformed);
+  EXPECT_EQ(actual.sequence_errors, expected.sequence_errors);
+  EXPECT_EQ(actual, expected) << "a counter not compared above differs";
+}
+
 inline void expect_samples(const Outcome& run, const std::vector<ImuSample>& expected,
                     const std::vector<ImuSample>& clean, const Tolerance& tol,
                     bool compare_clean_time) {

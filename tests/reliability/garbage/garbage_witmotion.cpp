@@ -97,19 +97,13 @@ void witmotion_garbage() {
   tol.time_hi_ns = static_cast<std::int64_t>(kMaxChunkBytes + 2 * wm::kFrameBytes);
   expect_samples(run, expected, clean_samples, tol, false);
 
-  const p::DecoderCounters& c = run.counters;
-  EXPECT_EQ(c.bytes, stream.size());
   EXPECT_EQ(run.bytes_fed, stream.size());
-  EXPECT_EQ(c.frames, expected.size());
-  EXPECT_EQ(c.samples, expected.size());
-  EXPECT_EQ(c.discarded_bytes, garbage);
-  EXPECT_EQ(c.resyncs, gaps);  // each garbage run between frames is one loss of sync
-  EXPECT_EQ(c.checksum_errors, candidates);
-  EXPECT_EQ(c.unknown_messages, 0u);
-  EXPECT_EQ(c.malformed, 0u);
-  EXPECT_EQ(c.oversize, 0u);
-  EXPECT_EQ(c.filtered, 0u);
-  EXPECT_EQ(c.sequence_errors, 0u);
+  expect_counters(run.counters, {.bytes = stream.size(),
+                                 .frames = expected.size(),
+                                 .samples = expected.size(),
+                                 .checksum_errors = candidates,
+                                 .resyncs = gaps,  // each garbage run between frames is one loss of sync
+                                 .discarded_bytes = garbage});
 }
 
 const GarbageRegistration kWitmotionGarbage("witmotion", "witmotion", witmotion_garbage);
