@@ -36,6 +36,8 @@ add_library(imucal_fuzz_daemon STATIC
   ${PROJECT_SOURCE_DIR}/src/filter/filter_config.cpp
   ${PROJECT_SOURCE_DIR}/src/filter/filter_options.cpp
   ${PROJECT_SOURCE_DIR}/src/api/line_reassembler.cpp
+  ${PROJECT_SOURCE_DIR}/src/api/reply_line.cpp
+  ${PROJECT_SOURCE_DIR}/src/api/reply_text.cpp
   ${PROJECT_SOURCE_DIR}/src/api/request_dispatcher.cpp
   ${PROJECT_SOURCE_DIR}/src/api/watch_subscription.cpp)
 target_include_directories(imucal_fuzz_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src/api)
