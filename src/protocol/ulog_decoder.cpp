@@ -354,9 +354,14 @@ void UlogDecoder::on_data(const std::uint8_t* payload, std::size_t size, SampleS
 
 void UlogDecoder::emit(Tracked& t, const std::uint8_t* data, SampleSink& sink) noexcept {
   const Plan& plan = t.plan;
+  // A sensor's three values, or false with `out` left as it was: a sample carries no value of
+  // a sensor it does not flag present.
   const auto read3 = [&](const std::array<std::size_t, 3>& at, double scale, Vec3d& out) {
-    for (std::size_t i = 0; i < 3; ++i) out[i] = load_f32(data + at[i]) * scale;
-    return std::isfinite(out[0]) && std::isfinite(out[1]) && std::isfinite(out[2]);
+    Vec3d v{};
+    for (std::size_t i = 0; i < 3; ++i) v[i] = load_f32(data + at[i]) * scale;
+    if (!(std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]))) return false;
+    out = v;
+    return true;
   };
   const auto put = [&](ImuSample& s) {
     if (s.present == 0) return;

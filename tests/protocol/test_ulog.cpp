@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -315,6 +317,23 @@ TEST(proto_ulog, definitions_that_cannot_be_laid_out_give_no_made_up_values) {
   const Decoded f = decode_whole(make_ulog(), future.bytes());
   EXPECT_TRUE(f.samples.empty());
   EXPECT_EQ(f.counters.unknown_messages, 3u);
+}
+
+// A sensor whose value is not finite is left out, values and all; the others of the record stay.
+TEST(proto_ulog, a_value_that_is_not_finite_drops_its_sensor_only) {
+  UlogWriter w;
+  w.flag_bits(0);
+  w.format(kCombinedFormat);
+  w.add_logged(0, 7, "sensor_combined");
+  Bytes record = combined_record(1'000'000, 0.5f, 0);
+  const float not_a_number = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(record.data() + 8 + 4, &not_a_number, 4);  // gyro_rad[1]
+  w.data(7, record);
+  const Decoded d = decode_whole(make_ulog(), w.bytes());
+  ASSERT_EQ(d.samples.size(), 1u);
+  EXPECT_EQ(d.samples[0].present, ImuSample::kAccel);
+  EXPECT_EQ(d.samples[0].gyro_radps, (imucal::Vec3d{0.0, 0.0, 0.0}));
+  EXPECT_EQ(d.counters.malformed, 1u);
 }
 
 }  // namespace
