@@ -310,20 +310,20 @@ TEST(ros2_sqlite_bag, rows_come_in_time_order_where_the_bag_indexes_it) {
   const std::string indexed = bag.write("indexed.db3", "--shuffle");
   const std::string plain = bag.write("plain.db3", "--shuffle --no-index");
   if (!bag.written) GTEST_SKIP() << missing_writer(Bag::db3);
+  const auto steps_backwards = [](const Decoded& d) {
+    std::size_t backwards = 0;
+    for (std::size_t k = 1; k < d.samples.size(); ++k)
+      backwards += d.samples[k].time_ns < d.samples[k - 1].time_ns ? 1 : 0;
+    return backwards;
+  };
   // GIVEN rows stored out of order WHEN the bag has rosbag2's timestamp index THEN time order
   const Decoded sorted = decode_db3(indexed);
   ASSERT_EQ(sorted.samples.size(), 2 * bag.rows.size());
-  std::size_t backwards = 0;
-  for (std::size_t k = 1; k < sorted.samples.size(); ++k)
-    backwards += sorted.samples[k].time_ns < sorted.samples[k - 1].time_ns ? 1 : 0;
-  EXPECT_EQ(backwards, 0u);
+  EXPECT_EQ(steps_backwards(sorted), 0u);
   // WHEN it has none (ROS 2 Foxy) THEN every row still, as stored
   const Decoded stored = decode_db3(plain);
   ASSERT_EQ(stored.samples.size(), sorted.samples.size());
-  backwards = 0;
-  for (std::size_t k = 1; k < stored.samples.size(); ++k)
-    backwards += stored.samples[k].time_ns < stored.samples[k - 1].time_ns ? 1 : 0;
-  EXPECT_GT(backwards, 100u);
+  EXPECT_GT(steps_backwards(stored), 100u);
 }
 
 TEST(ros2_sqlite_bag, a_split_bag_directory_reads_every_file_in_order) {

@@ -21,26 +21,21 @@ inline Bytes read_log(const std::string& name) {
   return imucal::protocol::test::read_bytes(IMUCAL_SOURCE_DIR "/../shared/data/logs/" + name);
 }
 
-// A real log and the samples a clean decode of it gives (none when the log is absent).
+// A real log and the samples a clean decode of it gives.
 struct DecodedLog {
   Bytes bytes;
   std::vector<ImuSample> clean;
 };
-template <class Decoder>
-DecodedLog read_decoded_log(const std::string& name, Rng& rng) {
-  DecodedLog log{read_log(name), {}};
-  Decoder decoder;
-  if (!log.bytes.empty()) log.clean = feed_stream(decoder, log.bytes, rng).samples;
-  return log;
-}
 
 // Runs `check(log, rng)` on a real log and its clean decode, with an Rng seeded `seed`; the
 // case is skipped when the log is absent.
 template <class Decoder, class Check>
 void with_decoded_log(const std::string& name, std::uint64_t seed, Check check) {
   Rng rng(seed);
-  const DecodedLog log = read_decoded_log<Decoder>(name, rng);
+  DecodedLog log{read_log(name), {}};
   if (log.bytes.empty()) GTEST_SKIP() << name << " not present";
+  Decoder decoder;
+  log.clean = feed_stream(decoder, log.bytes, rng).samples;
   check(log, rng);
 }
 
